@@ -41,7 +41,9 @@ def normalised_time(n_frames: int) -> np.ndarray:
     return np.linspace(0.0, 1.0, n_frames)
 
 
-def time_derivative(positions: np.ndarray, duration: float | np.ndarray, axis: int = -3) -> np.ndarray:
+def time_derivative(
+    positions: np.ndarray, duration: float | np.ndarray, axis: int = -3
+) -> np.ndarray:
     """Velocity of curves sampled on the uniform normalised grid τ ∈ [0, 1].
 
     Args:
@@ -301,7 +303,9 @@ class TrialSet:
 
     def trial(self, i: int) -> Trajectory:
         """Trial ``i`` as a :class:`Trajectory`."""
-        return Trajectory(self.positions[i], self.point_names, float(self.durations[i]), self.dataset)
+        return Trajectory(
+            self.positions[i], self.point_names, float(self.durations[i]), self.dataset
+        )
 
     def velocities(self) -> np.ndarray:
         """Velocities of every trial, ``(N, f, P, 3)`` m/s."""
@@ -310,7 +314,9 @@ class TrialSet:
     def mean(self) -> Trajectory:
         """The mean trial (positions averaged frame by frame, mean duration)."""
         return Trajectory(
-            self.positions.mean(axis=0), self.point_names, float(self.durations.mean()),
+            self.positions.mean(axis=0),
+            self.point_names,
+            float(self.durations.mean()),
             f"mean of {self.dataset}",
         )
 

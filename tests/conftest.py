@@ -1,0 +1,38 @@
+"""Shared fixtures. Real-data tests read ``../shared/data/mocap`` and skip when it is absent."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+REPO = Path(__file__).resolve().parents[1]
+MOCAP = Path(os.environ.get("EIGENMOTION_MOCAP", REPO.parent / "shared" / "data" / "mocap"))
+
+
+@pytest.fixture(scope="session")
+def mocap_dir() -> Path:
+    """The shared real-data folder; skips the test when it is absent."""
+    if not MOCAP.is_dir():
+        pytest.skip(f"real mocap data not found at {MOCAP} (set EIGENMOTION_MOCAP to its folder)")
+    return MOCAP
+
+
+@pytest.fixture(scope="session")
+def roag_files(mocap_dir: Path) -> list[Path]:
+    files = sorted((mocap_dir / "roag-imperial-mtl").glob("p0*_h_complete_data.csv"))
+    if not files:
+        pytest.skip(f"no ROAG files in {mocap_dir / 'roag-imperial-mtl'}")
+    return files
+
+
+@pytest.fixture(scope="session")
+def openpose_files(mocap_dir: Path) -> list[Path]:
+    files = sorted((mocap_dir / "human-assembly-openpose").glob("Task*/Human*/trial*.txt"))
+    if not files:
+        pytest.skip(f"no OpenPose files in {mocap_dir / 'human-assembly-openpose'}")
+    return files
