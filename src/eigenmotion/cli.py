@@ -66,8 +66,8 @@ def _reader_options(args: argparse.Namespace) -> dict[str, Any]:
                 raise InputError(f"--frame-rate: {args.format} files state their own frame rate")
             opts["frame_rate"] = args.frame_rate
         if args.units:
-            if args.format != "bvh":
-                raise InputError("--units is only for --format bvh or csv")
+            if args.format not in ("bvh", "c3d"):
+                raise InputError("--units is only for --format bvh, c3d or csv")
             opts["units"] = args.units
     point_map = _point_map(args.point_map)
     if point_map is not None:
@@ -95,7 +95,9 @@ def _add_reader_arguments(p: argparse.ArgumentParser) -> None:
         "--frame-rate", type=_positive, help="sampling rate, Hz (csv; roag/openpose override)"
     )
     p.add_argument(
-        "--units", choices=("m", "cm", "mm", "inch", "cmu", "auto"), help="length unit (bvh, csv)"
+        "--units",
+        choices=("m", "cm", "mm", "inch", "cmu", "auto"),
+        help="length unit (bvh, c3d, csv)",
     )
     p.add_argument("--columns", help='csv column map: "r_wrist=wx,wy,wz;r_elbow=ex,ey,ez"')
     p.add_argument(
