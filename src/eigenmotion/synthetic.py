@@ -44,6 +44,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 from scipy.special import betainc
 
+from eigenmotion.generate.elbow import elbow_position
 from eigenmotion.prepare import PrepareOptions, trials_from_recordings
 from eigenmotion.types import DEFAULT_FRAMES, Recording, TrialSet
 
@@ -166,39 +167,6 @@ def _hand_offsets(demo: Demonstrator, side: str) -> dict[str, np.ndarray]:
     }
 
 
-def elevation_basis(shoulder: np.ndarray, wrist: np.ndarray, side: str) -> tuple[np.ndarray, ...]:
-    """Unit vectors ``(n, u, w)`` of the elbow circle (METHOD §6), each ``(..., 3)``."""
-    n = wrist - shoulder
-    n = n / np.linalg.norm(n, axis=-1, keepdims=True)
-    g = np.array([0.0, 0.0, -1.0])
-    u = g - (n @ g)[..., None] * n
-    norm = np.linalg.norm(u, axis=-1, keepdims=True)
-    fallback = np.array([-1.0, 0.0, 0.0])
-    u_fb = fallback - (n @ fallback)[..., None] * n
-    u = np.where(
-        norm > 1e-6,
-        u / np.maximum(norm, 1e-12),
-        u_fb / np.linalg.norm(u_fb, axis=-1, keepdims=True),
-    )
-    w = np.cross(n, u) if side == "l" else np.cross(u, n)
-    return n, u, w
-
-
-def elbow_from_elevation(
-    shoulder: np.ndarray, wrist: np.ndarray, eea: np.ndarray, l_u: float, l_f: float, side: str
-) -> np.ndarray:
-    """Elbow position from shoulder, wrist, elbow elevation angle and link lengths (METHOD §6)."""
-    n, u, w = elevation_basis(shoulder, wrist, side)
-    d = np.linalg.norm(wrist - shoulder, axis=-1)
-    a = (l_u**2 - l_f**2 + d**2) / (2 * d)
-    rho = np.sqrt(np.maximum(l_u**2 - a**2, 0.0))
-    return (
-        shoulder
-        + a[..., None] * n
-        + rho[..., None] * (np.cos(eea)[..., None] * u + np.sin(eea)[..., None] * w)
-    )
-
-
 def _goal_eea(demo: Demonstrator, shoulder: np.ndarray, hand: np.ndarray, side: str) -> np.ndarray:
     """Goal elbow elevation angle: higher for high and for inward (contralateral) hand positions."""
     rel = (hand - shoulder) / demo.reach
@@ -278,9 +246,7 @@ def _arm_points(
     wrist = hand + rot @ off["wrist"]
     hand = hand + _limit_reach(shoulder, wrist, demo.reach) - wrist
     pts = {k: hand + rot @ v for k, v in off.items()}
-    pts["elbow"] = elbow_from_elevation(
-        shoulder, pts["wrist"], eea, demo.upper_arm, demo.forearm, side
-    )
+    pts["elbow"] = elbow_position(shoulder, pts["wrist"], eea, demo.upper_arm, demo.forearm, side)
     pts["shoulder"] = shoulder
     return pts
 
