@@ -1,0 +1,45 @@
+"""A single arm (e.g. a participant's arm) as a :class:`RobotModel` with points shoulder, elbow
+and wrist, for baselines that run on a human-sized arm (VSDH in the human-likeness benchmark)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from eigenmotion.robot.mjcf import arm_mjcf
+from eigenmotion.robot.model import RobotModel, robot_from_mjcf_text
+
+
+def build_arm_model(
+    l_upper: float,
+    l_fore: float,
+    side: str = "r",
+    n_dof: int = 7,
+    upper_arm_mass: float = 1.8,
+    forearm_mass: float = 1.2,
+    hand_mass: float = 0.5,
+) -> RobotModel:
+    """A 7-DOF (or 4-DOF) arm with its shoulder centre at the origin of its frame.
+
+    Joint structure and axes as the upper body's arm (x forward, y left, z up; arm hanging at
+    q = 0); points ``{side}_shoulder`` (fixed), ``{side}_elbow`` and ``{side}_wrist``. The rest
+    pose bends the elbow by 20°.
+
+    Args:
+        l_upper: shoulder-elbow length, m.
+        l_fore: elbow-wrist length, m.
+        side: ``"l"`` or ``"r"``.
+        n_dof: 7 (shoulder 3, elbow, forearm yaw, wrist 2) or 4 (shoulder 3, elbow).
+        upper_arm_mass, forearm_mass, hand_mass: segment masses, kg (uniform rods).
+    """
+    mjcf = arm_mjcf(l_upper, l_fore, side, n_dof, upper_arm_mass, forearm_mass, hand_mass)
+    point_map = {
+        # Pinocchio 4.1 drops sites of the fixed root body: the shoulder is the root body frame.
+        "points": {
+            f"{side}_shoulder": {"frame": "base_mount", "offset": [0.0, 0.0, 0.0]},
+            f"{side}_elbow": f"{side}_elbow",
+            f"{side}_wrist": f"{side}_wrist",
+        },
+        "link_lengths": {"upper_arm": float(l_upper), "forearm": float(l_fore)},
+        "rest_pose": {f"{side}_elbow_pitch": float(np.deg2rad(20.0))},
+    }
+    return robot_from_mjcf_text(mjcf, point_map, name=f"arm_{side}")

@@ -1,0 +1,127 @@
+"""MuJoCo plant: joint servos, wrist F/T compensation, pressing the ball."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from eigenmotion.control.vdm import VDMGains, make_data, make_vdm, point_states, vdm_step
+from eigenmotion.errors import InputError
+from eigenmotion.robot.ik import palms_on_ball
+from eigenmotion.robot.model import default_robot, rest_pose
+from eigenmotion.robot.scene import BallParams
+from eigenmotion.sim.plant import Plant, PlantParams, ServoGains
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return default_robot()
+
+
+def test_servo_tracks_a_set_point(robot):
+    plant = Plant(robot)
+    q0 = rest_pose(robot)
+    plant.reset(q0)
+    goal = q0 + np.deg2rad(10.0) * np.sign(np.random.default_rng(0).normal(size=robot.nv))
+    goal = np.clip(goal, robot.q_min, robot.q_max)
+    for _ in range(1500):
+        plant.step(goal, np.zeros(robot.nv))
+    q, v = plant.encoders()
+    np.testing.assert_allclose(q, goal, atol=1e-4)
+    np.testing.assert_allclose(v, 0.0, atol=1e-3)
+    # Without gravity feed-forward the stiff servo sags a little under gravity.
+    sag = Plant(robot, PlantParams(servo=ServoGains(gravity_feedforward=False)))
+    sag.reset(goal)
+    for _ in range(1500):
+        sag.step(goal, np.zeros(robot.nv))
+    error = np.abs(sag.encoders()[0] - goal).max()
+    assert 1e-3 < error < 0.05
+
+
+def _wave(robot, plant, steps):
+    q0 = rest_pose(robot)
+    for k in range(steps):
+        t = k * plant.dt
+        q = q0 + 0.3 * np.sin(2 * np.pi * t)
+        v = np.full(robot.nv, 0.3 * 2 * np.pi * np.cos(2 * np.pi * t))
+        plant.step(np.clip(q, robot.q_min, robot.q_max), v)
+
+
+def test_free_hand_reads_no_force_after_compensation(robot):
+    plant = Plant(robot)
+    plant.reset(rest_pose(robot))
+    for _ in range(100):
+        plant.step(rest_pose(robot), np.zeros(robot.nv))
+    raw = plant.measured_wrenches()
+    np.testing.assert_allclose(raw[:, 2], 0.7 * 9.81, rtol=1e-6)  # the forearm holds the hand
+    np.testing.assert_allclose(plant.wrist_wrenches(), 0.0, atol=1e-9)
+    _wave(robot, plant, 700)
+    dynamic = np.abs(plant.wrist_wrenches()).max()
+    static = np.abs(plant.hand_wrenches("static") - plant.measured_wrenches()).max()
+    assert dynamic < 1e-6
+    assert static > 0.1  # the hand's inertia matters when it moves
+
+
+def test_tare_removes_a_sensor_bias(robot):
+    bias = ((0.4, -0.2, 0.3, 0.01, 0.02, -0.03), (-0.1, 0.5, 0.2, 0.0, -0.01, 0.02))
+    plant = Plant(robot, PlantParams(sensor_bias=bias))
+    plant.reset(rest_pose(robot))
+    plant.step(rest_pose(robot), np.zeros(robot.nv))
+    assert np.abs(plant.wrist_wrenches()).max() > 0.1
+    estimate = plant.tare(20)
+    np.testing.assert_allclose(estimate, bias, atol=1e-9)
+    _wave(robot, plant, 300)
+    np.testing.assert_allclose(plant.wrist_wrenches(), 0.0, atol=1e-6)
+
+
+def test_pressing_the_ball_gives_the_contact_force(robot):
+    ball = BallParams()
+    centre = np.array(ball.position)
+    q_pre, err = palms_on_ball(robot, centre, ball.radius + 0.01)
+    assert err < 1e-6
+    plant = Plant(robot)
+    plant.reset(q_pre)
+    vdm = make_vdm(robot, gains=VDMGains.paper())  # soft springs, hands 10 cm inside the ball
+    data = make_data(vdm, q_pre)
+    q_in, _ = palms_on_ball(robot, centre, 0.05, q_pre)  # hands commanded inside the ball
+    target, _ = point_states(vdm, q_in, np.zeros(robot.nv))
+    target = target[: vdm.n_points]
+    start, _ = point_states(vdm, q_pre, np.zeros(robot.nv))
+    start = start[: vdm.n_points]
+    forces, contacts = [], []
+    for k in range(2000):
+        s = min(k / 1000, 1.0)
+        wrench = plant.wrist_wrenches()
+        vdm_step(vdm, data, start + (target - start) * s * s * (3 - 2 * s), None, wrench)
+        plant.step(data.q, data.v)
+        if k >= 1500:
+            forces.append(plant.wrist_wrenches()[:, :3])
+            contacts.append([plant.contact_force_on_hand(s) for s in ("l", "r")])
+    forces, contacts = np.array(forces), np.array(contacts)
+    # The ball pushes the left hand to the left (+y) and the right hand to the right (-y).
+    assert forces[:, 0, 1].mean() > 2.0
+    assert forces[:, 1, 1].mean() < -2.0
+    # The wrist F/T (hand weight and dynamics removed) equals the palm contact force.
+    np.testing.assert_allclose(forces, contacts, atol=0.05)
+    assert plant.ball_contact_sides() == {"l", "r"}
+    position, _ = plant.ball_pose()
+    np.testing.assert_allclose(position, centre, atol=0.02)
+
+
+def test_bad_options(robot):
+    with pytest.raises(InputError, match="ft_compensation"):
+        PlantParams(ft_compensation="magic")
+    with pytest.raises(InputError, match="substeps"):
+        PlantParams(substeps=0)
+
+
+def test_two_kilohertz_physics(robot):
+    from eigenmotion.robot.scene import SceneParams
+
+    plant = Plant(robot, PlantParams(scene=SceneParams(timestep=5e-4), substeps=2))
+    assert plant.dt == pytest.approx(1e-3)
+    plant.reset(rest_pose(robot))
+    for _ in range(100):
+        plant.step(rest_pose(robot), np.zeros(robot.nv))
+    assert plant.time == pytest.approx(0.1)
+    np.testing.assert_allclose(plant.wrist_wrenches(), 0.0, atol=1e-9)

@@ -1,0 +1,185 @@
+"""The whole reach -> grasp -> hold -> move -> hold task in MuJoCo, with its success criteria."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from eigenmotion.errors import InputError
+from eigenmotion.robot.model import default_robot, point_positions, rest_pose
+from eigenmotion.robot.scene import BallParams
+from eigenmotion.sim.task import (
+    PHASES,
+    SQUEEZE_RADIUS,
+    GraspRamp,
+    TaskCriteria,
+    TaskParams,
+    TaskTargets,
+    evaluate_task,
+    grasp_targets,
+    minimum_jerk_targets,
+    object_centre,
+    run_task,
+    wrists_from_hands,
+)
+from eigenmotion.types import Trajectory
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return default_robot()
+
+
+@pytest.fixture(scope="module")
+def result(robot):
+    return run_task(robot, minimum_jerk_targets(robot))
+
+
+def test_task_succeeds(result):
+    m = result.metrics
+    assert m["success"], m
+    assert not m["ball_dropped"]
+    assert 5.0 <= m["grip_force_mean_N"] <= 9.0
+    assert m["ball_path_rms_m"] <= 0.03
+    assert m["hand_tracking_rms_m"] <= 0.02
+    assert m["sim_time_s"] == pytest.approx(6.5)
+    assert m["wall_time_s"] > 0
+
+
+def test_task_log_is_consistent(robot, result):
+    log = result.log
+    n = len(log.times)
+    assert log.targets.shape == (n, 10, 3) and log.q.shape == (n, robot.nv)
+    assert log.wrist.shape == (n, 2, 6) and log.palm_contact.shape == (n, 2)
+    assert set(np.unique(log.phase)) == set(range(len(PHASES)))
+    assert np.all(np.diff(log.times) > 0)
+    # The logged current points are the forward kinematics of the logged joint angles.
+    k = n // 2
+    np.testing.assert_allclose(
+        log.points[k],
+        point_positions(robot, robot.create_data(), log.q[k], log.point_names),
+        atol=1e-12,
+    )
+    # Phases in order and of the scheduled lengths.
+    for name, (start, end) in result.phase_times.items():
+        times = log.times[log.mask(name)]
+        assert start < times.min() and times.max() <= end + 1e-9
+    # No contact during the reach, both palms on the ball while it is held.
+    assert not log.palm_contact[log.mask("reach")].any()
+    assert log.palm_contact[log.mask("move")].all(axis=1).mean() > 0.98
+    # The left hand feels the ball push it to the left (+y) while squeezing.
+    held = log.mask("hold")
+    assert np.all(log.wrist[held, 0, 1] > 2.0) and np.all(log.wrist[held, 1, 1] < -2.0)
+    # The ball went up with the hands and came back onto the stand.
+    assert log.ball_position[log.mask("move"), 2].max() > BallParams().position[2] + 0.07
+    np.testing.assert_allclose(log.ball_position[-1], BallParams().position, atol=0.03)
+
+
+def test_criteria_fail_when_violated(result):
+    strict = TaskCriteria(grip_force=(20.0, 30.0))
+    assert not evaluate_task(result.log, strict)["success"]
+    assert not evaluate_task(result.log, TaskCriteria(ball_path_rms=1e-4))["success"]
+    assert not evaluate_task(result.log, TaskCriteria(hand_tracking_rms=1e-5))["success"]
+
+
+def test_dropping_the_ball_is_detected(robot):
+    targets = minimum_jerk_targets(robot, squeeze_radius=0.2)  # hands never close on the ball
+    params = TaskParams(hold_time=0.2, final_hold_time=0.1)
+    short = TaskTargets(
+        targets.reach,
+        Trajectory(targets.move.positions, targets.move.point_names, 1.0),
+        GraspRamp(0.5),
+    )
+    metrics = run_task(robot, short, params).metrics
+    assert metrics["ball_dropped"] and not metrics["success"]
+
+
+def test_grasp_ramp_meets_both_ends(robot):
+    targets = minimum_jerk_targets(robot)
+    names = targets.reach.point_names
+    end, start = targets.reach.positions[-1], targets.move.positions[0]
+    ramp = grasp_targets(end, start, names, np.array([0.0, 0.5, 1.0]))
+    np.testing.assert_allclose(ramp[0], end, atol=1e-12)
+    np.testing.assert_allclose(ramp[-1], start, atol=1e-12)
+
+    # Half way the hand separation is half way between the two radii.
+    def hand(side):
+        return 0.5 * (ramp[1, names.index(f"{side}_thumb")] + ramp[1, names.index(f"{side}_pinky")])
+
+    r0 = BallParams().radius + 0.05
+    np.testing.assert_allclose(
+        np.linalg.norm(hand("l") - hand("r")) / 2, 0.5 * (r0 + SQUEEZE_RADIUS), atol=1e-9
+    )
+
+
+def test_minimum_jerk_targets_geometry(robot):
+    targets = minimum_jerk_targets(robot)
+    names = targets.reach.point_names
+    rest = point_positions(robot, robot.create_data(), rest_pose(robot), names)
+    np.testing.assert_allclose(targets.reach.positions[0], rest, atol=1e-12)
+    np.testing.assert_allclose(targets.move.positions[0], targets.move.positions[-1], atol=1e-12)
+    centre = np.array(BallParams().position)
+    np.testing.assert_allclose(object_centre(targets.move.positions[0], names), centre, atol=1e-12)
+    # Elbows at link lengths from the shoulders and from the wrists.
+    l_u = robot.link_lengths["upper_arm"]
+    for traj in (targets.reach, targets.move):
+        s = traj.point("l_shoulder")
+        e = traj.point("l_elbow")
+        np.testing.assert_allclose(np.linalg.norm(e - s, axis=1), l_u, atol=1e-9)
+
+
+def test_bad_targets(robot):
+    targets = minimum_jerk_targets(robot)
+    other = targets.move.select(targets.move.point_names[:5])
+    with pytest.raises(InputError, match="same points"):
+        TaskTargets(targets.reach, other)
+    with pytest.raises(InputError, match="ramp"):
+        TaskTargets(targets.reach, targets.move, GraspRamp(0.0))
+
+
+def test_wrists_from_hands(robot):
+    q = rest_pose(robot)
+    names = ("l_thumb", "l_middle", "l_pinky", "r_thumb", "r_middle", "r_pinky")
+    pts = point_positions(robot, robot.create_data(), q, names)
+    traj = Trajectory(np.stack([pts, pts]), names, 1.0)
+    out = wrists_from_hands(traj, robot)
+    wrists = point_positions(robot, robot.create_data(), q, ["l_wrist", "r_wrist"])
+    np.testing.assert_allclose(out.positions[0, -2:], wrists, atol=1e-12)
+
+
+def test_task_with_generated_targets(robot):
+    """Eigenmotion + EEA reach and object-frame eigenmotion move from the robot-scaled synthetic
+    demonstrations (the generation module), run through the same task."""
+    from eigenmotion import synthetic
+    from eigenmotion.generate import (
+        EigenMotion,
+        ElbowElevationModel,
+        HandOffsets,
+        ObjectMotionModel,
+    )
+    from eigenmotion.prepare import ArmDimensions, scale_to_robot
+    from eigenmotion.types import POINTS_OF_INTEREST
+
+    dims = ArmDimensions(
+        robot.link_lengths["upper_arm"],
+        robot.link_lengths["forearm"],
+        robot.link_lengths["shoulder_width"],
+        np.array([0.0, 0.0, 0.40]),
+    )
+    lengths = {s: (dims.upper_arm, dims.forearm) for s in ("l", "r")}
+    reach_set = scale_to_robot(synthetic.reaching_trials(seed=0), dims)
+    move_set = scale_to_robot(synthetic.moving_trials(seed=0), dims)
+    hands = [n for n in POINTS_OF_INTEREST if not n.endswith("elbow")]
+    guide = minimum_jerk_targets(robot)  # only for the pre-grasp and post-grasp poses
+    rest = point_positions(robot, robot.create_data(), rest_pose(robot), hands)
+    pre = guide.reach.select(hands).positions[-1]
+    reach = EigenMotion.fit(reach_set, points=hands).generate(rest, pre, duration=1.5)
+    reach = ElbowElevationModel.fit(reach_set).add_elbows(wrists_from_hands(reach, robot), lengths)
+    post = guide.move.select(hands).positions[0]
+    move = ObjectMotionModel.fit(move_set).generate(
+        post, post, hands, radius=SQUEEZE_RADIUS, offsets=HandOffsets.robot(), duration=3.6
+    )
+    move = ElbowElevationModel.fit(move_set).add_elbows(wrists_from_hands(move, robot), lengths)
+    targets = TaskTargets(reach.select(POINTS_OF_INTEREST), move.select(POINTS_OF_INTEREST))
+    metrics = run_task(robot, targets).metrics
+    assert metrics["success"], metrics
