@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from eigenmotion.errors import InputError
+from eigenmotion.generate.hand import wrists_from_hands
 from eigenmotion.robot.model import default_robot, point_positions, rest_pose
 from eigenmotion.robot.scene import BallParams
 from eigenmotion.sim.task import (
@@ -20,7 +21,6 @@ from eigenmotion.sim.task import (
     minimum_jerk_targets,
     object_centre,
     run_task,
-    wrists_from_hands,
 )
 from eigenmotion.types import Trajectory
 
@@ -137,16 +137,6 @@ def test_bad_targets(robot):
         TaskTargets(targets.reach, targets.move, GraspRamp(0.0))
 
 
-def test_wrists_from_hands(robot):
-    q = rest_pose(robot)
-    names = ("l_thumb", "l_middle", "l_pinky", "r_thumb", "r_middle", "r_pinky")
-    pts = point_positions(robot, robot.create_data(), q, names)
-    traj = Trajectory(np.stack([pts, pts]), names, 1.0)
-    out = wrists_from_hands(traj, robot)
-    wrists = point_positions(robot, robot.create_data(), q, ["l_wrist", "r_wrist"])
-    np.testing.assert_allclose(out.positions[0, -2:], wrists, atol=1e-12)
-
-
 def test_task_with_generated_targets(robot):
     """Eigenmotion + EEA reach and object-frame eigenmotion move from the robot-scaled synthetic
     demonstrations (the generation module), run through the same task."""
@@ -174,12 +164,16 @@ def test_task_with_generated_targets(robot):
     rest = point_positions(robot, robot.create_data(), rest_pose(robot), hands)
     pre = guide.reach.select(hands).positions[-1]
     reach = EigenMotion.fit(reach_set, points=hands).generate(rest, pre, duration=1.5)
-    reach = ElbowElevationModel.fit(reach_set).add_elbows(wrists_from_hands(reach, robot), lengths)
+    reach = ElbowElevationModel.fit(reach_set).add_elbows(
+        wrists_from_hands(reach, robot.wrist_offset), lengths
+    )
     post = guide.move.select(hands).positions[0]
     move = ObjectMotionModel.fit(move_set).generate(
         post, post, hands, radius=SQUEEZE_RADIUS, offsets=HandOffsets.robot(), duration=3.6
     )
-    move = ElbowElevationModel.fit(move_set).add_elbows(wrists_from_hands(move, robot), lengths)
+    move = ElbowElevationModel.fit(move_set).add_elbows(
+        wrists_from_hands(move, robot.wrist_offset), lengths
+    )
     targets = TaskTargets(reach.select(POINTS_OF_INTEREST), move.select(POINTS_OF_INTEREST))
     metrics = run_task(robot, targets).metrics
     assert metrics["success"], metrics

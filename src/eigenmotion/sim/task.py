@@ -565,29 +565,6 @@ def minimum_jerk_targets(
     return TaskTargets(reach, move, ramp or GraspRamp())
 
 
-def wrists_from_hands(trajectory: Trajectory, robot: RobotModel) -> Trajectory:
-    """The trajectory with ``l_wrist`` / ``r_wrist`` added from each hand triangle and the robot's
-    hand geometry: hand frame z = thumb - pinky, x = middle - centre (made orthogonal), wrist =
-    centre + R_hand @ wrist_offset (for elbow models that need the wrist, METHOD §6)."""
-    names, out, sides = trajectory.point_names, [], []
-    for side in ("l", "r"):
-        if not all(f"{side}_{p}" in names for p in _HAND):
-            continue
-        thumb, middle, pinky = (trajectory.point(f"{side}_{p}") for p in _HAND)
-        centre = 0.5 * (thumb + pinky)
-        z = thumb - pinky
-        z /= np.linalg.norm(z, axis=-1, keepdims=True)
-        x = middle - centre
-        x -= np.sum(x * z, axis=-1, keepdims=True) * z
-        x /= np.linalg.norm(x, axis=-1, keepdims=True)
-        rot = np.stack([x, np.cross(z, x), z], axis=-1)
-        out.append(centre + np.einsum("tij,j->ti", rot, robot.wrist_offset))
-        sides.append(f"{side}_wrist")
-    if not sides:
-        raise InputError(f"no complete hand triangle in {names}")
-    return trajectory.with_points(sides, np.stack(out, axis=1))
-
-
 def paper_task_params(**overrides) -> TaskParams:
     """Task parameters with METHOD §12's soft hold gains (k_p = 15 N/m, k_d = 2 N·s/m, α = 0.6),
     to use with move targets rebuilt at the paper's r_o = 0.05 m (about 7 N of grip)."""
