@@ -24,8 +24,28 @@ def _run(*args: str) -> subprocess.CompletedProcess[str]:
 
 def _openpose_file(tmp_path: Path, frames: int = 40) -> Path:
     t = np.linspace(0, 1, frames)[:, None]
-    base = np.array([0.25, 0.1, 0.7, -0.15, 0.1, 0.7, 0.23, -0.07, 0.85, -0.23, -0.07, 0.85,
-                     0.23, -0.25, 0.86, -0.12, -0.25, 0.84])  # fmt: skip
+    base = np.array(
+        [
+            0.25,
+            0.1,
+            0.7,
+            -0.15,
+            0.1,
+            0.7,
+            0.23,
+            -0.07,
+            0.85,
+            -0.23,
+            -0.07,
+            0.85,
+            0.23,
+            -0.25,
+            0.86,
+            -0.12,
+            -0.25,
+            0.84,
+        ]
+    )
     rows = base + 0.1 * np.sin(3 * t) * np.r_[np.ones(12), np.zeros(6)]
     p = tmp_path / "trial1.txt"
     np.savetxt(p, rows)

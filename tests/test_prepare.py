@@ -93,8 +93,13 @@ def test_trials_from_labels_keeps_targets_and_durations() -> None:
     labels = np.zeros(rec.n_samples, dtype=int)
     for k, (a, b) in enumerate(truth, start=1):
         labels[a:b] = k
-    rec = Recording(rec.positions, rec.point_names, rec.frame_rate, labels=labels,
-                    targets={1: np.array([9.0, 9, 9])})  # fmt: skip
+    rec = Recording(
+        rec.positions,
+        rec.point_names,
+        rec.frame_rate,
+        labels=labels,
+        targets={1: np.array([9.0, 9, 9])},
+    )
     trials = trials_from_labels(rec, PrepareOptions(n_frames=21, smooth=False))
     assert trials.labels == ("1", "2")
     assert np.allclose(trials.durations, 1.0)

@@ -58,9 +58,11 @@ def test_segment_lengths_constant_to_a_millimetre(reach: list, move: list) -> No
                 for k in ("shoulder", "elbow", "wrist", "thumb", "pinky", "middle")
             }
             for a, b, length in [
-                ("shoulder", "elbow", demo.upper_arm), ("elbow", "wrist", demo.forearm),
-                ("thumb", "pinky", 2 * demo.hand_half_width), ("wrist", "middle", None),
-            ]:  # fmt: skip
+                ("shoulder", "elbow", demo.upper_arm),
+                ("elbow", "wrist", demo.forearm),
+                ("thumb", "pinky", 2 * demo.hand_half_width),
+                ("wrist", "middle", None),
+            ]:
                 d = np.linalg.norm(p[a] - p[b], axis=1)
                 assert np.ptp(d) < 1e-3, (rec.source, s, a, b)
                 if length is not None:

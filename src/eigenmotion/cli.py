@@ -118,6 +118,40 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_demo(args: argparse.Namespace) -> int:
+    from eigenmotion.evaluate.demo import DemoOptions, run_demo
+    from eigenmotion.evaluate.report import default_out_dir
+
+    out = Path(args.out) if args.out else default_out_dir("eigenmotion-demo")
+    metrics = run_demo(out, DemoOptions(seed=args.seed, video=not args.no_video, force=args.force))
+    task = metrics["task"]
+    print(
+        f"results in {out}: metrics.json, report.md, figures/"
+        + ("" if args.no_video else ", task.mp4")
+    )
+    print(
+        "reaching, left hand RMS (cm): "
+        + ", ".join(
+            f"{k} {100 * v:.1f}" for k, v in metrics["reach"]["rms_hand_position_m"].items()
+        )
+    )
+    print(
+        f"task: {'success' if task['success'] else 'FAILED'}, grip {task['grip_force_mean_N']:.1f} N, "
+        f"total {metrics['wall_time_s']['total']:.0f} s"
+    )
+    return 0
+
+
+def _seed(value: str) -> int:
+    try:
+        seed = int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {value!r}") from None
+    if seed < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return seed
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every verb."""
     parser = _Parser(
@@ -133,11 +167,29 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_reader_arguments(p)
     p.add_argument(
-        "--segment", choices=("auto", "labels", "speed", "none"), default="auto",
+        "--segment",
+        choices=("auto", "labels", "speed", "none"),
+        default="auto",
         help="how to find trials: file labels, speed onset/offset, or none (default: labels if any)",
-    )  # fmt: skip
+    )
     p.add_argument("paths", nargs="+", metavar="PATH", help="files to read")
     p.set_defaults(func=_cmd_inspect)
+
+    p = sub.add_parser(
+        "demo",
+        help="the paper's experiments end to end on the embedded (synthetic) data set",
+        description="Fit the eigenmotion on the synthetic demonstrator's reaches and ball moves, "
+        "compare EM, EM-VDM, VSDH and minimum jerk (Tables I-IV, Figs. 8-10), run the "
+        "reach -> grasp -> move task in MuJoCo (Fig. 11) and write metrics.json, report.md, "
+        "figures/ and task.mp4.",
+    )
+    p.add_argument("--out", help="result folder (default: a new ./eigenmotion-demo[-N])")
+    p.add_argument("--no-video", action="store_true", help="skip rendering task.mp4")
+    p.add_argument(
+        "--seed", type=_seed, default=0, help="seed of the synthetic data set (default 0)"
+    )
+    p.add_argument("--force", action="store_true", help="replace an existing --out folder")
+    p.set_defaults(func=_cmd_demo)
 
     for register in _EXTRA_VERBS:
         register(sub)
@@ -150,6 +202,9 @@ _EXTRA_VERBS: list[Callable[[Any], None]] = []
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``eigenmotion`` console script; returns the exit status."""
+    from eigenmotion.viz.video import choose_gl_backend
+
+    choose_gl_backend()  # before anything imports mujoco
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.verb is None:

@@ -52,10 +52,19 @@ SYNTHETIC_TAG = "synthetic"
 REACH_DATASET = "synthetic-reaching (eigenmotion virtual demonstrator)"
 MOVE_DATASET = "synthetic-moving (eigenmotion virtual demonstrator)"
 POINTS = (
-    "l_thumb", "l_middle", "l_pinky", "l_elbow", "l_shoulder",
-    "r_thumb", "r_middle", "r_pinky", "r_elbow", "r_shoulder",
-    "l_wrist", "r_wrist",
-)  # fmt: skip
+    "l_thumb",
+    "l_middle",
+    "l_pinky",
+    "l_elbow",
+    "l_shoulder",
+    "r_thumb",
+    "r_middle",
+    "r_pinky",
+    "r_elbow",
+    "r_shoulder",
+    "l_wrist",
+    "r_wrist",
+)
 _SIGN = {"l": 1.0, "r": -1.0}
 
 
@@ -91,7 +100,7 @@ class Demonstrator:
     grid_spacing: float = 0.15
     rest_eea: float = np.deg2rad(8.0)
     move_duration: float = 3.6
-    move_amplitude: tuple[float, float, float] = (0.05, 0.14, 0.10)
+    move_amplitude: tuple[float, float, float] = (0.05, 0.10, 0.10)
     move_tilt: tuple[float, float, float] = (np.deg2rad(14.0), np.deg2rad(8.0), np.deg2rad(10.0))
     extra: dict[str, float] = field(default_factory=dict)
 
@@ -342,12 +351,13 @@ def _reach_trial(
         )
         points[s] = _arm_points(demo, s, sh[s], hand, rot, eea)
     return _record(
-        points, demo,
+        points,
+        demo,
         labels=np.full(n, label),
         targets={label: target},
         source=f"synthetic:reaching/seed{seed}/target{label:02d}",
         dataset=f"{REACH_DATASET}#{label}",
-    )  # fmt: skip
+    )
 
 
 def reaching_recordings(seed: int = 0, demo: Demonstrator | None = None) -> list[Recording]:
@@ -417,12 +427,13 @@ def _move_trial(demo: Demonstrator, k: int, rng: np.random.Generator, seed: int)
         )
         points[side] = _arm_points(demo, side, sh[side], hand, rot, eea)
     return _record(
-        points, demo,
+        points,
+        demo,
         labels=np.full(n, k),
         targets={k: c0.copy()},
         source=f"synthetic:moving/seed{seed}/trial{k:02d}",
         dataset=f"{MOVE_DATASET}#{k}",
-    )  # fmt: skip
+    )
 
 
 def moving_recordings(

@@ -23,9 +23,10 @@ from itertools import combinations_with_replacement
 from typing import Any
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from eigenmotion.errors import InputError
-from eigenmotion.generate.rotations import frame_from_axes, normalise, rotation_to_rpy
+from eigenmotion.generate.rotations import frame_from_axes, normalise
 from eigenmotion.types import SIDES, Trajectory, TrialSet
 
 GRAVITY_DOWN = np.array([0.0, 0.0, -1.0])
@@ -134,7 +135,7 @@ class ElbowOptions:
         normalise: divide hand positions by the arm length ``l_u + l_f`` before the fit.
         ridge: ridge term on the standardised regressors (0 = ordinary least squares).
         order: polynomial order of the response surface (2 = METHOD's quadratic); ``None``
-            (default) chooses 2 or 3 by 5-fold cross-validation over the training trials.
+            (default) chooses 1, 2 or 3 by 5-fold cross-validation over the training trials.
     """
 
     orientation: bool | None = None
@@ -175,17 +176,33 @@ def _end_point(positions: np.ndarray, names: Sequence[str], side: str, kind: str
     return 0.5 * (thumb + pinky)
 
 
-def hand_rpy(positions: np.ndarray, names: Sequence[str], side: str) -> np.ndarray:
-    """Roll, pitch, yaw ``(..., 3)`` of the hand frame of ``side`` (x: hand centre -> middle,
-    z: pinky -> thumb made orthogonal), mirrored into the left-arm convention for the right arm."""
+def hand_rotation(positions: np.ndarray, names: Sequence[str], side: str) -> np.ndarray:
+    """Rotation ``(..., 3, 3)`` of the hand frame of ``side`` (x: hand centre -> middle, z: pinky ->
+    thumb made orthogonal), mirrored into the left-arm convention for the right arm."""
     t = positions[..., names.index(f"{side}_thumb"), :]
     m = positions[..., names.index(f"{side}_middle"), :]
     k = positions[..., names.index(f"{side}_pinky"), :]
     if side == "r":
         t, m, k = t * MIRROR, m * MIRROR, k * MIRROR
     h = 0.5 * (t + k)
-    frame = frame_from_axes(m - h, np.cross(t - k, m - h))  # y = palm normal direction
-    return rotation_to_rpy(frame)
+    return frame_from_axes(m - h, np.cross(t - k, m - h))  # y = palm normal direction
+
+
+def mean_rotation(rotations: np.ndarray) -> np.ndarray:
+    """Chordal mean ``(3, 3)`` of rotations ``(..., 3, 3)`` (the nearest rotation to their mean)."""
+    u, _, vt = np.linalg.svd(rotations.reshape(-1, 3, 3).mean(axis=0))
+    return u @ np.diag([1.0, 1.0, np.linalg.det(u @ vt)]) @ vt
+
+
+def orientation_features(rotations: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """Rotation vectors ``(..., 3)`` rad of ``referenceᵀ R``: a smooth 3-parameter hand orientation.
+
+    Unlike roll-pitch-yaw it has no singularity at pitch ±90° (fingers pointing down, the rest
+    pose of a hanging arm); it is singular only at 180° from the reference.
+    """
+    rel = np.einsum("ji,...jk->...ik", reference, rotations)
+    flat = Rotation.from_matrix(rel.reshape(-1, 3, 3)).as_rotvec()
+    return flat.reshape(*rotations.shape[:-2], 3)
 
 
 @dataclass(frozen=True, eq=False)
@@ -204,7 +221,8 @@ class ElbowElevationModel:
         fit_rms_deg: RMS fit error over the training frames, degrees.
         fit_r2: coefficient of determination of the fit.
         n_samples: number of training frames.
-        orientation_offset: circular means of the hand roll, pitch, yaw regressors, rad.
+        orientation_reference: ``(3, 3)`` mean training hand rotation; the orientation regressors
+            are rotation vectors relative to it (:func:`orientation_features`).
         order_by_cv: whether the order was chosen by cross-validation on the training trials.
     """
 
@@ -220,7 +238,7 @@ class ElbowElevationModel:
     fit_rms_deg: float
     fit_r2: float
     n_samples: int
-    orientation_offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    orientation_reference: np.ndarray = field(default_factory=lambda: np.eye(3))
     order_by_cv: bool = False
 
     @property
@@ -264,6 +282,11 @@ class ElbowElevationModel:
         n_trials = trials.n_trials
         pos = trials.positions
         lengths: dict[str, tuple[float, float]] = {}
+        reference = (
+            mean_rotation(np.stack([hand_rotation(pos, names, s) for s in sides]))
+            if use_orientation
+            else None
+        )
         xs, ys, groups = [], [], []
         for s in sides:
             sh = pos[:, :, names.index(f"{s}_shoulder")]
@@ -274,16 +297,12 @@ class ElbowElevationModel:
                 float(np.median(np.linalg.norm(wr - el, axis=-1))),
             )
             ys.append(elbow_elevation_angle(sh, el, wr, s).reshape(-1))
-            x_side = _inputs(pos, names, s, kind, lengths[s], opts.normalise, use_orientation)
+            x_side = _inputs(pos, names, s, kind, lengths[s], opts.normalise, reference)
             xs.append(x_side.reshape(-1, x_side.shape[-1]))
             groups.append(np.repeat(np.arange(n_trials), trials.n_frames))
         x = np.concatenate(xs)
         y = np.concatenate(ys)
         group = np.concatenate(groups)
-        orientation_offset = np.zeros(3)
-        if use_orientation:  # angles relative to their circular means: no ±π jumps
-            orientation_offset = np.angle(np.exp(1j * x[:, 3:]).mean(axis=0))
-            x[:, 3:] = wrap(x[:, 3:] - orientation_offset)
         offset = float(np.angle(np.exp(1j * y).mean()))
         y_rel = wrap(y - offset)
         order_by_cv = opts.order is None
@@ -305,7 +324,7 @@ class ElbowElevationModel:
             fit_rms_deg=float(np.degrees(np.sqrt(np.mean(resid**2)))),
             fit_r2=1.0 - float((resid**2).sum()) / ss_tot if ss_tot > 0 else 1.0,
             n_samples=len(x),
-            orientation_offset=orientation_offset,
+            orientation_reference=np.eye(3) if reference is None else reference,
             order_by_cv=order_by_cv,
         )
 
@@ -327,11 +346,8 @@ class ElbowElevationModel:
         names = tuple(point_names)
         pos = np.asarray(positions, dtype=float)
         lengths = self._lengths(side, upper_arm, forearm)
-        x = _inputs(
-            pos, names, side, self.end_point, lengths, self.options.normalise, self.orientation
-        )
-        if self.orientation:
-            x = np.concatenate([x[..., :3], wrap(x[..., 3:] - self.orientation_offset)], axis=-1)
+        reference = self.orientation_reference if self.orientation else None
+        x = _inputs(pos, names, side, self.end_point, lengths, self.options.normalise, reference)
         fit = _evaluate(x, self.coefficients, self.feature_mean, self.feature_scale, self.order)
         return wrap(self.angle_offset + fit)
 
@@ -413,19 +429,21 @@ def _inputs(
     kind: str,
     lengths: tuple[float, float],
     normalise_by_length: bool,
-    orientation: bool,
+    reference: np.ndarray | None,
 ) -> np.ndarray:
     """Regressors ``(..., 3 or 6)``: hand position relative to the shoulder, mirrored into the
-    left-arm frame for the right arm, optionally over arm length, plus hand roll, pitch, yaw."""
+    left-arm frame for the right arm, optionally over arm length, plus (with a ``reference``
+    rotation) the hand orientation as a rotation vector relative to it."""
     sh = positions[..., names.index(f"{side}_shoulder"), :]
     rel = _end_point(positions, names, side, kind) - sh
     if side == "r":
         rel = rel * MIRROR
     if normalise_by_length:
         rel = rel / (lengths[0] + lengths[1])
-    if not orientation:
+    if reference is None:
         return rel
-    return np.concatenate([rel, hand_rpy(positions, names, side)], axis=-1)
+    orient = orientation_features(hand_rotation(positions, names, side), reference)
+    return np.concatenate([rel, orient], axis=-1)
 
 
 def _least_squares(
@@ -454,14 +472,14 @@ def _evaluate(
 
 
 def _choose_order(x: np.ndarray, y: np.ndarray, group: np.ndarray, ridge: float) -> int:
-    """Order 2 or 3 with the smaller 5-fold cross-validated error, folds = whole trials."""
+    """Order 1, 2 or 3 with the smallest 5-fold cross-validated error, folds = whole trials."""
     trials = np.unique(group)
     n_folds = min(5, trials.size)
     if n_folds < 2:
         return 2
     fold = np.searchsorted(trials, group) % n_folds
     best, best_err = 2, np.inf
-    for order in (2, 3):
+    for order in (1, 2, 3):
         n_feat = response_surface_features(x[:1], order).shape[1]
         err = 0.0
         for k in range(n_folds):

@@ -145,8 +145,15 @@ def time_series(
     colours = mpl.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, (name, (start, end)) in enumerate((spans or {}).items()):
         ax.axvspan(start, end, color=colours[i % len(colours)], alpha=0.08)
-        ax.text((start + end) / 2, 1.0, name, transform=ax.get_xaxis_transform(),
-                ha="center", va="bottom", fontsize=8)  # fmt: skip
+        ax.text(
+            (start + end) / 2,
+            1.0,
+            name,
+            transform=ax.get_xaxis_transform(),
+            ha="center",
+            va="bottom",
+            fontsize=8,
+        )
     if band is not None:
         ax.axhspan(*band, color="green", alpha=0.1, label=f"{band[0]:g}-{band[1]:g}")
     for name, (t, v) in series.items():
@@ -176,11 +183,19 @@ def target_vs_current(
     labels = list(target)
     fig = Figure(figsize=(10, 2.2 * len(labels)))
     axes = fig.subplots(len(labels), 1, sharex=True, squeeze=False)
+    colours = mpl.rcParams["axes.prop_cycle"].by_key()["color"]
     for ax, label in zip(axes[:, 0], labels, strict=True):
-        for name, (start, end) in (spans or {}).items():
-            ax.axvspan(start, end, alpha=0.06)
-            ax.text((start + end) / 2, 1.0, name, transform=ax.get_xaxis_transform(),
-                    ha="center", va="bottom", fontsize=7)  # fmt: skip
+        for i, (name, (start, end)) in enumerate((spans or {}).items()):
+            ax.axvspan(start, end, color=colours[i % len(colours)], alpha=0.08)
+            ax.text(
+                (start + end) / 2,
+                1.0,
+                name,
+                transform=ax.get_xaxis_transform(),
+                ha="center",
+                va="bottom",
+                fontsize=7,
+            )
         ax.plot(times, target[label], "--", color="red", label="target")
         ax.plot(times, current[label], "-", color="black", label="current")
         ax.set_ylabel(f"{label} (m)")
