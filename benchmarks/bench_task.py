@@ -1,6 +1,7 @@
 """Real-time factor of the whole reach -> grasp -> hold -> move -> hold simulation.
 
-Prints ``name: value`` lines (target, issue 4: at least 5x faster than real time).
+Prints ``name: value`` lines (target, issue 4: at least 5x faster than real time) for the default
+task: minimum-jerk targets, the paper's r_o = 0.05 m and the default hold gains.
 
     .venv/bin/python benchmarks/bench_task.py [--repeat N]
 """
@@ -12,7 +13,7 @@ import argparse
 import numpy as np
 
 from eigenmotion.robot.model import default_robot
-from eigenmotion.sim.task import minimum_jerk_targets, run_task
+from eigenmotion.sim.task import SQUEEZE_RADIUS, minimum_jerk_targets, run_task
 
 
 def main() -> None:
@@ -30,8 +31,10 @@ def main() -> None:
     print(f"realtime_factor_median: {np.median(rtf):.2f}")
     print(f"realtime_factor_min: {rtf.min():.2f}")
     print("realtime_factor_target: 5")
+    print(f"squeeze_radius_m: {SQUEEZE_RADIUS:.3f}")
     print(f"success: {m['success']}")
     print(f"grip_force_mean_N: {m['grip_force_mean_N']:.2f}")
+    print(f"grip_force_min_N: {m['grip_force_min_N']:.2f}")
     print(f"ball_path_rms_m: {m['ball_path_rms_m']:.4f}")
     print(f"hand_tracking_rms_m: {m['hand_tracking_rms_m']:.4f}")
 

@@ -12,15 +12,19 @@ from eigenmotion.robot.scene import BallParams
 from eigenmotion.sim.task import (
     PHASES,
     SQUEEZE_RADIUS,
+    STIFF_SQUEEZE_RADIUS,
     GraspRamp,
     TaskCriteria,
     TaskParams,
     TaskTargets,
     evaluate_task,
+    grasp_hold_gains,
     grasp_targets,
     minimum_jerk_targets,
     object_centre,
+    paper_task_params,
     run_task,
+    stiff_task_params,
 )
 from eigenmotion.types import Trajectory
 
@@ -44,6 +48,51 @@ def test_task_succeeds(result):
     assert m["hand_tracking_rms_m"] <= 0.02
     assert m["sim_time_s"] == pytest.approx(6.5)
     assert m["wall_time_s"] > 0
+
+
+def test_default_is_the_papers_squeeze(robot, result):
+    """The default commands the paper's r_o = 0.05 m: hands 0.10 m inside the 0.15 m ball, and
+    the grip comes from that penetration through α F_FT (about 7 N, issue 4)."""
+    assert SQUEEZE_RADIUS == 0.05
+    targets = minimum_jerk_targets(robot)
+    names = list(targets.move.point_names)
+    pos = targets.move.positions[0]
+    hand = {
+        s: 0.5 * (pos[names.index(f"{s}_thumb")] + pos[names.index(f"{s}_pinky")]) for s in "lr"
+    }
+    assert np.linalg.norm(hand["l"] - hand["r"]) / 2 == pytest.approx(0.05)
+    gains = TaskParams().hold_gains
+    k_p, _ = gains.spring_gains(names)
+    stiffness = {n: k for n, k in zip(names, k_p, strict=True)}
+    # METHOD's 45 N/m per hand, centred on the hand centre (thumb and pinky, no middle finger).
+    assert stiffness["l_thumb"] + stiffness["l_middle"] + stiffness["l_pinky"] == pytest.approx(
+        45.0
+    )
+    assert stiffness["l_thumb"] == stiffness["l_pinky"] and stiffness["l_middle"] == 0.0
+    assert gains.alpha == pytest.approx(0.6)
+    # The criteria hold with margin against the issue's 7 ± 2 N.
+    m = result.metrics
+    assert 6.0 <= m["grip_force_mean_N"] <= 8.0
+    assert m["grip_force_min_N"] > 3.0  # the palms never let go while holding
+
+
+def test_method_uniform_gains_twist_the_hands(robot):
+    """METHOD's uniform 15 N/m on all three hand points at r_o = 0.05 m: the stiffness centre sits
+    2 cm ahead of the palm contact, the hands twist and the ball slides between them (the measured
+    reason for :func:`grasp_hold_gains`)."""
+    targets = minimum_jerk_targets(robot, squeeze_radius=0.05)
+    uniform = run_task(robot, targets, paper_task_params()).metrics
+    centred = run_task(robot, targets, TaskParams(hold_gains=grasp_hold_gains())).metrics
+    assert 5.0 <= uniform["grip_force_mean_N"] <= 9.0  # the squeeze itself is right
+    assert uniform["ball_path_rms_m"] > 0.03 and not uniform["success"]
+    assert centred["success"] and centred["ball_path_rms_m"] < 0.5 * uniform["ball_path_rms_m"]
+
+
+def test_stiff_alternative_succeeds(robot):
+    targets = minimum_jerk_targets(robot, squeeze_radius=STIFF_SQUEEZE_RADIUS)
+    m = run_task(robot, targets, stiff_task_params()).metrics
+    assert m["success"], m
+    assert m["ball_path_rms_m"] < 0.02
 
 
 def test_task_log_is_consistent(robot, result):

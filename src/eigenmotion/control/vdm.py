@@ -80,9 +80,11 @@ class VDMGains:
     Defaults tuned in simulation (``sim.task``): k_p = 150 N/m, k_d = 3 N·s/m per point, α = 0.6;
     with them the hands track a 1.5 s reach within about 1 cm RMS on the stiff-servo plant and,
     with the hands commanded 17 mm inside the 0.15 m ball, squeeze it with about 7.5 N and keep it
-    through a lift. :meth:`paper` gives METHOD §12's values (k_p = 15 N/m, k_d = 2 N·s/m, α = 0.6:
-    about 7 N at the paper's r_o = 0.05 m, but too compliant to keep the ball on a lift, see
-    ``TaskParams``). Joint-limit defaults k_l = 50 N·m/rad, c_l = 1 N·m·s/rad, δ = 5° (METHOD §7).
+    through a lift. :meth:`paper` gives METHOD §12's uniform values (k_p = 15 N/m, k_d = 2 N·s/m,
+    α = 0.6): about 7 N at the paper's r_o = 0.05 m, but with the middle-finger springs the
+    hand's stiffness centre is 2 cm ahead of the palm contact and the hands twist on a lift; the
+    task's default hold gains (``sim.task.grasp_hold_gains``) put each hand's 45 N/m on its thumb
+    and pinky instead. Joint-limit defaults k_l = 50 N·m/rad, c_l = 1 N·m·s/rad, δ = 5° (METHOD §7).
     """
 
     k_p: float = 150.0

@@ -2,17 +2,24 @@
 
 from eigenmotion.sim.plant import Plant, PlantParams, ServoGains
 from eigenmotion.sim.task import (
+    SQUEEZE_RADIUS,
+    STIFF_SQUEEZE_RADIUS,
     GraspRamp,
     TaskCriteria,
     TaskParams,
     TaskResult,
     TaskTargets,
     evaluate_task,
+    grasp_hold_gains,
     minimum_jerk_targets,
+    paper_task_params,
     run_task,
+    stiff_task_params,
 )
 
 __all__ = [
+    "SQUEEZE_RADIUS",
+    "STIFF_SQUEEZE_RADIUS",
     "GraspRamp",
     "Plant",
     "PlantParams",
@@ -22,6 +29,9 @@ __all__ = [
     "TaskResult",
     "TaskTargets",
     "evaluate_task",
+    "grasp_hold_gains",
     "minimum_jerk_targets",
+    "paper_task_params",
     "run_task",
+    "stiff_task_params",
 ]

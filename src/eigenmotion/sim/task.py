@@ -15,9 +15,27 @@ Inputs are target point trajectories, however they were made (eigenmotion + EEA,
   frame and the move's first frame and the hands rebuilt from them; other points (elbows,
   shoulders) blend linearly with the same weight. Both ends are met exactly.
 
-The squeeze comes from commanding the hands inside the ball; the VDM's wrist-force feedback
-(α F_FT) and the ball's resistance set the force (METHOD §8). The gains switch from stiff reach
+The squeeze comes from commanding the hands inside the ball (the paper's r_o = 0.05 m on the
+0.15 m ball, :data:`SQUEEZE_RADIUS`); the VDM's wrist-force feedback (α F_FT, the full 6-D wrench
+of eq. 12) and the ball's resistance set the force (METHOD §8). The gains switch from stiff reach
 gains to the soft hold gains over ``gain_blend_time`` at grasp onset (METHOD §8 [A]).
+
+Hold gains (:func:`grasp_hold_gains`): METHOD's soft set (45 N/m per hand, k_d = 2 N·s/m,
+α = 0.6, so F ≈ 45 N/m · 0.10 m / 0.6 ≈ 7.5 N) with each hand's stiffness on its thumb and pinky
+springs and none on the middle-finger spring. Then the hand's stiffness centre is the hand centre
+(T + Pk)/2, which is where the palm touches the ball (the object frame puts the hand centres on
+the ball's sides), so neither the squeeze nor the carried weight puts a moment on the VDM hand.
+With METHOD's uniform 15 N/m the stiffness centre is (M − h)/3 = 2 cm ahead of the contact: the
+squeeze (α · 7 N · 2 cm ≈ 0.08 N·m) and the weight twist the hand, whose rotational stiffness is
+only k Σ L² ≈ 0.1 N·m/rad, until the palms tilt 35-60° and the ball slides down between them
+(ball path ≈ 5 cm RMS, see :func:`paper_task_params`).
+
+Limits of the paper's squeeze (measured): the VDM's static compliance is fixed by the squeeze,
+not by the gains: k_p/α = F/(n Δ) for a force F from a commanded penetration Δ = R − r_o. So the
+held ball sags by about W Δ / (2 F) = 2.75 N · 0.10 m / 14 N ≈ 2 cm whatever k_p and α are,
+the largest part of the ball-path error (1.5 cm of the 2.2 cm RMS on the default move; 3 cm
+allowed). :func:`stiff_task_params` with :data:`STIFF_SQUEEZE_RADIUS` (Δ = 17 mm, k_p = 150 N/m)
+has W Δ / (2 F) ≈ 3 mm (ball path 1.2 cm RMS on the default move).
 
 Success criteria (:class:`TaskCriteria`), computed from the log:
 * the ball never drops: from the end of the grasp ramp on, both palms touch it (gaps shorter than
@@ -95,15 +113,44 @@ def _default_reach_gains() -> VDMGains:
     return VDMGains(k_p=150.0, k_d=6.0, alpha=0.6)
 
 
+def grasp_hold_gains(
+    hand_stiffness: float = 45.0,
+    k_p: float = 15.0,
+    k_d: float = 2.0,
+    alpha: float = 0.6,
+    sides: Sequence[str] = ("l", "r"),
+) -> VDMGains:
+    """Hold gains with each hand's stiffness centred on its contact point (the default).
+
+    Args:
+        hand_stiffness: spring stiffness of one hand, N/m, split equally between its thumb and
+            pinky springs (METHOD §12: 3 × 15 N/m); the middle-finger spring gets 0.
+        k_p: stiffness of every other point (elbows, shoulders), N/m.
+        k_d: damper of every point, N·s/m.
+        alpha: force scaling α of eq. (12).
+        sides: hand prefixes.
+
+    The thumb and pinky springs pull on points symmetric about the hand centre (T + Pk)/2, the
+    point that touches the ball, so the squeeze and the carried weight put no moment on the VDM
+    hand (see the module docstring). Squeeze ≈ ``hand_stiffness`` · (R − r_o) / α.
+    """
+    half = 0.5 * hand_stiffness
+    point_k_p = {f"{s}_{p}": half for s in sides for p in ("thumb", "pinky")}
+    point_k_p.update({f"{s}_middle": 0.0 for s in sides})
+    return VDMGains(k_p=k_p, k_d=k_d, point_k_p=point_k_p, alpha=alpha)
+
+
 def _default_hold_gains() -> VDMGains:
-    return VDMGains(k_p=150.0, k_d=6.0, alpha=0.6)
+    return grasp_hold_gains()
 
 
-#: Squeeze radius tuned in simulation for the default gains: r_o = 0.133 m on the 0.15 m ball
-#: gives a mean left-wrist force of about 7.5 N (METHOD's k_p = 15 N/m with the paper's r_o =
-#: 0.05 m also gives about 7 N, but its hands are too compliant to keep the ball on a lift; see
-#: :func:`paper_task_params`).
-SQUEEZE_RADIUS = 0.133
+#: The paper's commanded object radius r_o = 0.05 m on the 0.15 m ball (METHOD §8): hands
+#: commanded 0.10 m inside the ball; with :func:`grasp_hold_gains` about 7 N of grip.
+SQUEEZE_RADIUS = 0.05
+
+#: Squeeze radius of :func:`stiff_task_params`: r_o = 0.133 m (17 mm inside the ball) with
+#: k_p = 150 N/m per point gives about 7.5 N.
+STIFF_SQUEEZE_RADIUS = 0.133
 
 
 @dataclass(frozen=True)
@@ -124,12 +171,11 @@ class TaskParams:
     Attributes:
         reach_gains: VDM gains during the reach (k_p = 150 N/m, k_d = 6 N·s/m per point with the
             relative damper, α = 0.6: hands track within about 2 mm RMS).
-        hold_gains: VDM gains from grasp onset on (default the same; with r_o =
-            :data:`SQUEEZE_RADIUS` they squeeze with about 7.5 N and hold the ball on the move).
-            METHOD §12's soft set (k_p = 15 N/m, k_d = 2 N·s/m, α = 0.6) squeezes with about 7 N
-            at the paper's r_o = 0.05 m but lets the hands tilt: the VDM hand's rotational
-            stiffness (springs 4-6 cm apart) is tiny next to the contact moments that the 6-D
-            wrench feedback of eq. (12) feeds back, so the ball slips when lifted.
+        hold_gains: VDM gains from grasp onset on (default :func:`grasp_hold_gains`: 22.5 N/m
+            on each thumb and pinky, 0 on the middle fingers, 15 N/m on elbows and shoulders,
+            k_d = 2 N·s/m, α = 0.6; at the paper's r_o = :data:`SQUEEZE_RADIUS` they squeeze
+            with about 7 N and carry the ball within about 2.2 cm RMS of its path). METHOD §12's
+            uniform set (:func:`paper_task_params`) twists the hands and lets the ball slide.
         gain_blend_time: blend from reach to hold gains at grasp onset, s.
         vdm_options: VDM options (default: relative damper, so moving targets are tracked
             without velocity lag).
@@ -566,9 +612,24 @@ def minimum_jerk_targets(
 
 
 def paper_task_params(**overrides) -> TaskParams:
-    """Task parameters with METHOD §12's soft hold gains (k_p = 15 N/m, k_d = 2 N·s/m, α = 0.6),
-    to use with move targets rebuilt at the paper's r_o = 0.05 m (about 7 N of grip)."""
+    """Task parameters with METHOD §12's uniform soft hold gains (k_p = 15 N/m on every point,
+    k_d = 2 N·s/m, α = 0.6), for move targets rebuilt at the paper's r_o = 0.05 m.
+
+    About 7 N of grip, but the middle-finger springs put the hand's stiffness centre 2 cm ahead of
+    the palm contact: the hands twist (palm tilt up to 60°, wrist roll at its limit) and the ball
+    slides down between them on the lift (ball path about 5 cm RMS on the default move), so the
+    success criteria fail. Kept for comparison with the default :func:`grasp_hold_gains`.
+    """
     return TaskParams(hold_gains=VDMGains.paper(), **overrides)
+
+
+def stiff_task_params(**overrides) -> TaskParams:
+    """The stiff alternative: k_p = 150 N/m, k_d = 6 N·s/m on every point in reach and hold,
+    α = 0.6, for move targets rebuilt at :data:`STIFF_SQUEEZE_RADIUS` (hands 17 mm inside the
+    ball): about 7.5 N of grip and 5x less sag than the paper's squeeze (ball path about 1.2 cm
+    RMS on the default move), but it lost palm contact on wider moves (12-14 cm sideways) where
+    the default kept the ball."""
+    return TaskParams(hold_gains=VDMGains(k_p=150.0, k_d=6.0, alpha=0.6), **overrides)
 
 
 def stand_height(params: PlantParams | None = None) -> float:
