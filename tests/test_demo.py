@@ -134,7 +134,7 @@ def test_video_renders_a_short_log(tmp_path: Path) -> None:
     robot = default_robot()
     times = np.linspace(0.0, 0.3, 10)
     q = np.tile(rest_pose(robot), (10, 1))
-    q[:, 3] += np.linspace(0, 1.0, 10)  # move one joint so the frames differ
+    q[:, 1] -= np.linspace(0, 1.2, 10)  # raise the left arm so the frames differ
     ball = np.tile(BallParams().position, (10, 1))
     quat = np.tile([1.0, 0, 0, 0], (10, 1))
     try:

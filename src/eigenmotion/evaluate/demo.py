@@ -184,7 +184,15 @@ def run_demo(
         metrics = build_metrics(reach.dataset, reaching, moving, task, timings)
         write_json(result.path / "metrics.json", metrics)
         write_report(
-            result.path / "report.md", metrics, reaching, moving, task, figures, options, video_note
+            result.path / "report.md",
+            metrics,
+            reaching,
+            moving,
+            task,
+            figures,
+            options,
+            video_note,
+            task_params,
         )
     return metrics
 
@@ -225,4 +233,4 @@ def _render(
     except RenderingUnavailable as exc:
         say(f"video skipped: {exc}")
         return f"skipped: {exc}"
-    return f"task.mp4 ({fps} fps, 640x480, camera three_quarter)"
+    return f"task.mp4 ({fps} fps, 640x480, front-left view from above)"

@@ -7,9 +7,17 @@ from typing import Any
 
 import numpy as np
 
+from eigenmotion.control.vdm import VDMGains
 from eigenmotion.evaluate import experiments as ex
 from eigenmotion.evaluate.report import fmt, table, write_text
-from eigenmotion.sim.task import PHASES, TaskCriteria, TaskResult, TaskTargets
+from eigenmotion.sim.task import (
+    PHASES,
+    SQUEEZE_RADIUS,
+    TaskCriteria,
+    TaskParams,
+    TaskResult,
+    TaskTargets,
+)
 from eigenmotion.viz import plots
 
 HAND_METHODS = ("EM", "EM-VDM", "VSDH", "MJ")
@@ -139,6 +147,38 @@ def _ev_rows(ev: dict[str, float], groups: list[tuple[str, list[str]]]) -> list[
     return rows
 
 
+def _gains(g: VDMGains) -> str:
+    text = f"k_p {g.k_p:g} N/m, k_d {g.k_d:g} N·s/m, α {g.alpha:g}"
+    if g.point_k_p:
+        per = ", ".join(f"{n} {v:g}" for n, v in sorted(g.point_k_p.items()))
+        text += f"; per-point k_p (N/m): {per}"
+    return text
+
+
+def _parameter_lines(params: TaskParams, squeeze_radius: float, vsdh_k: float) -> list[str]:
+    ball = params.plant.ball
+    servo = params.plant.servo
+    return [
+        "- PCA: 4 components per coordinate, 101 frames. Elbow elevation model: response surface "
+        "on the hand position and orientation (rotation vector) relative to the shoulder, order "
+        "chosen by cross-validation over the training trials.",
+        f"- VDM (METHOD §7): nominal model = robot inertia x {params.vdm_options.inertia_scale:g}, "
+        f"no gravity, RK4 at {1 / params.vdm_options.dt:g} Hz, ten translational springs, damper "
+        f"on {'the velocity error' if params.vdm_options.damper == 'relative' else 'the point velocity'}.",
+        f"- Reach gains: {_gains(params.reach_gains)}.",
+        f"- Hold gains (after a {params.gain_blend_time:g} s blend at grasp onset): "
+        f"{_gains(params.hold_gains)}.",
+        f"- Grasp: commanded radius r_o ramped to {squeeze_radius:g} m on the {ball.radius:g} m, "
+        f"{ball.mass:g} kg ball (friction {ball.friction:g}); hold {params.hold_time:g} s before "
+        "and after the move.",
+        f"- Plant: MuJoCo at {1 / params.plant.scene.timestep:g} Hz, independent PD joint servos "
+        f"(k_p {servo.k_p:g} N·m/rad, k_d {servo.k_d:g} N·m·s/rad, gravity feed-forward "
+        f"{'on' if servo.gravity_feedforward else 'off'}), wrist F/T with the hand's weight and "
+        f"motion removed ({params.plant.ft_compensation} compensation).",
+        f"- VSDH: ζ = 0.8, C = C₀, inertia x 0.1, k = {vsdh_k:.1f} N/m from the sweep.",
+    ]
+
+
 def _rel(path: Path, root: Path) -> str:
     return path.relative_to(root).as_posix()
 
@@ -152,6 +192,8 @@ def write_report(
     figures: dict[str, Path],
     options: Any,
     video_note: str,
+    task_params: TaskParams | None = None,
+    squeeze_radius: float = SQUEEZE_RADIUS,
 ) -> Path:
     """report.md: tables like the paper's Tables I-IV, the task, figures, parameters, wall times."""
     root = path.parent
@@ -305,16 +347,7 @@ def write_report(
         "",
         "## Parameters",
         "",
-        "- PCA: 4 components, 101 frames; elbow elevation model: response surface on hand position "
-        "and orientation (rotation vector) relative to the shoulder, order chosen by "
-        "cross-validation over the training trials.",
-        "- VDM (METHOD §7): nominal model = robot inertia x 0.1, no gravity, RK4 at 1 kHz, ten "
-        "translational springs; task gains: reach k_p 150 N/m, k_d 6 N·s/m (damper on the "
-        "velocity error), hold gains and squeeze radius as `eigenmotion.sim.task.TaskParams` "
-        "documents; wrist F/T fed back with α = 0.6.",
-        "- Plant: MuJoCo 1 kHz, stiff PD joint servos with gravity feed-forward, wrist F/T with the "
-        "hand's weight and motion removed.",
-        "- VSDH: ζ = 0.8, C = C₀, inertia x 0.1.",
+        *_parameter_lines(task_params or TaskParams(), squeeze_radius, reaching.vsdh_stiffness),
         "",
         "## Notes",
         "",

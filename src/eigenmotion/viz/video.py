@@ -11,11 +11,34 @@ from __future__ import annotations
 import ctypes.util
 import os
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from eigenmotion.errors import EigenmotionError
+
+
+@dataclass(frozen=True)
+class FreeCamera:
+    """A camera orbiting a point (MuJoCo's free camera): angles in degrees, distance in m."""
+
+    lookat: tuple[float, float, float] = (0.25, 0.0, 0.25)
+    azimuth: float = 145.0
+    elevation: float = -28.0
+    distance: float = 1.7
+
+    def mjv(self) -> object:
+        import mujoco
+
+        cam = mujoco.MjvCamera()
+        cam.lookat[:] = self.lookat
+        cam.azimuth, cam.elevation, cam.distance = self.azimuth, self.elevation, self.distance
+        return cam
+
+
+#: Front-left, above the ball: both palms on the ball and the arms are visible.
+DEFAULT_CAMERA = FreeCamera()
 
 
 class RenderingUnavailable(EigenmotionError):
@@ -58,7 +81,7 @@ def render_task(
     path: str | Path,
     fps: int = 30,
     size: tuple[int, int] = (640, 480),
-    camera: str = "three_quarter",
+    camera: str | FreeCamera = DEFAULT_CAMERA,
     shadows: bool = False,
     progress: Callable[[int, int], None] | None = None,
 ) -> Path:
@@ -72,7 +95,7 @@ def render_task(
         path: output ``.mp4`` (H.264) or ``.gif``; written to a temporary name, then renamed.
         fps: frames per second of the video (frames sample the log at the nearest time).
         size: ``(width, height)`` pixels.
-        camera: scene camera name.
+        camera: a scene camera name or a :class:`FreeCamera`.
         shadows: render shadows (about 5x slower in software rendering).
         progress: called as ``progress(frame, n_frames)``.
     Raises:
@@ -91,6 +114,7 @@ def render_task(
             f"no OpenGL for offscreen rendering (MUJOCO_GL={backend}: {exc})"
         ) from None
     data = mujoco.MjData(model)
+    view = camera.mjv() if isinstance(camera, FreeCamera) else camera
     qadr, ball_adr = _joint_addresses(model, joint_names)
     frame_times = np.arange(0.0, float(times[-1]) + 1e-9, 1.0 / fps)
     index = np.clip(np.searchsorted(times, frame_times), 0, len(times) - 1)
@@ -105,7 +129,7 @@ def render_task(
                 data.qpos[ball_adr : ball_adr + 3] = ball_position[i]
                 data.qpos[ball_adr + 3 : ball_adr + 7] = ball_quat[i]
                 mujoco.mj_forward(model, data)
-                renderer.update_scene(data, camera=camera)
+                renderer.update_scene(data, camera=view)
                 renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = shadows
                 writer.append_data(renderer.render())
                 if progress is not None:
