@@ -57,8 +57,9 @@ def test_version_and_help() -> None:
     assert out.returncode == 0 and __version__ in out.stdout
     out = _run("--help")
     assert out.returncode == 0 and "inspect" in out.stdout
-    out = _run("inspect", "--help")
-    assert out.returncode == 0 and "--format" in out.stdout
+    for verb in ("inspect", "demo", "benchmark"):
+        out = _run(verb, "--help")
+        assert out.returncode == 0 and "--" in out.stdout, verb
 
 
 def test_inspect_prints_per_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -85,6 +86,9 @@ def test_inspect_real_roag(roag_files: list[Path], capsys: pytest.CaptureFixture
         (["inspect", "--format", "csv", "x.csv"], "--format csv needs --columns and --frame-rate"),
         (["inspect", "--format", "bvh", "--frame-rate", "-3", "x"], "must be > 0"),
         (["inspect", "--format", "roag", "--point-map", "a=b", "x"], "fixed layout"),
+        (["benchmark", "--format", "roag", "--data", "/no/such/dir"], "/no/such/dir"),
+        (["benchmark", "--format", "roag", "--data", "x", "--jobs", "0"], "must be >= 1"),
+        (["demo", "--seed", "-1"], "must be >= 0"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(args: list[str], message: str) -> None:

@@ -48,7 +48,8 @@ def _point_map(value: str | None) -> dict[str, str] | None:
     return out
 
 
-def _reader_options(args: argparse.Namespace) -> dict[str, Any]:
+def reader_options(args: argparse.Namespace) -> dict[str, Any]:
+    """Reader keyword options from the common ``--format/--frame-rate/--units/--columns/--point-map``."""
     opts: dict[str, Any] = {}
     if args.format == "csv":
         from eigenmotion.io.csv import parse_column_map
@@ -77,7 +78,8 @@ def _reader_options(args: argparse.Namespace) -> dict[str, Any]:
     return opts
 
 
-def _positive(value: str) -> float:
+def positive_float(value: str) -> float:
+    """argparse type: a number > 0."""
     try:
         x = float(value)
     except ValueError:
@@ -87,12 +89,13 @@ def _positive(value: str) -> float:
     return x
 
 
-def _add_reader_arguments(p: argparse.ArgumentParser) -> None:
+def add_reader_arguments(p: argparse.ArgumentParser) -> None:
+    """The reader options shared by every verb that reads files (``--format`` and friends)."""
     from eigenmotion.io import FORMATS
 
     p.add_argument("--format", required=True, choices=FORMATS, help="file format")
     p.add_argument(
-        "--frame-rate", type=_positive, help="sampling rate, Hz (csv; roag/openpose override)"
+        "--frame-rate", type=positive_float, help="sampling rate, Hz (csv; roag/openpose override)"
     )
     p.add_argument(
         "--units",
@@ -109,7 +112,7 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
     from eigenmotion.io import read_recording
     from eigenmotion.summary import format_summary, summarise
 
-    opts = _reader_options(args)
+    opts = reader_options(args)
     for i, path in enumerate(args.paths):
         rec = read_recording(path, args.format, **opts)
         if i:
@@ -165,7 +168,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "inspect", help="summarise motion-capture files: trials, points, rate, statistics"
     )
-    _add_reader_arguments(p)
+    add_reader_arguments(p)
     p.add_argument(
         "--segment",
         choices=("auto", "labels", "speed", "none"),
@@ -196,8 +199,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _add_benchmark(subparsers: Any) -> None:
+    from eigenmotion.evaluate.benchmark_cli import add_benchmark_verb
+
+    add_benchmark_verb(subparsers)
+
+
 #: Functions adding further verbs (``register(subparsers)``); each sets ``func``.
-_EXTRA_VERBS: list[Callable[[Any], None]] = []
+_EXTRA_VERBS: list[Callable[[Any], None]] = [_add_benchmark]
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -133,21 +133,23 @@ class ElbowOptions:
         wrist: the arm's end point: ``"wrist"`` (the ``*_wrist`` point), ``"hand"`` (hand centre
             ``(T + Pk)/2``, METHOD §6 last resort) or ``"auto"`` (wrist if present, else hand).
         normalise: divide hand positions by the arm length ``l_u + l_f`` before the fit.
-        ridge: ridge term on the standardised regressors (0 = ordinary least squares).
+        ridge: ridge term on the standardised regressors (0 = ordinary least squares);
+            ``None`` (default) chooses it from :data:`RIDGE_CHOICES` together with the order.
         order: polynomial order of the response surface (2 = METHOD's quadratic); ``None``
-            (default) chooses 1, 2 or 3 by 5-fold cross-validation over the training trials.
+            (default) chooses 1, 2 or 3 (with the ridge) by 5-fold cross-validation over the
+            training trials.
     """
 
     orientation: bool | None = None
     wrist: str = "auto"
     normalise: bool = False
-    ridge: float = 0.0
+    ridge: float | None = None
     order: int | None = None
 
     def __post_init__(self) -> None:
         if self.wrist not in ("auto", "wrist", "hand"):
             raise InputError(f"wrist must be 'auto', 'wrist' or 'hand', got {self.wrist!r}")
-        if self.ridge < 0:
+        if self.ridge is not None and self.ridge < 0:
             raise InputError(f"ridge must be >= 0, got {self.ridge}")
         if self.order is not None and self.order not in (1, 2, 3, 4):
             raise InputError(f"order must be 1..4, got {self.order}")
@@ -223,7 +225,8 @@ class ElbowElevationModel:
         n_samples: number of training frames.
         orientation_reference: ``(3, 3)`` mean training hand rotation; the orientation regressors
             are rotation vectors relative to it (:func:`orientation_features`).
-        order_by_cv: whether the order was chosen by cross-validation on the training trials.
+        order_by_cv: whether the order (and ridge) were chosen by cross-validation on the training
+            trials.
     """
 
     sides: tuple[str, ...]
@@ -305,12 +308,12 @@ class ElbowElevationModel:
         group = np.concatenate(groups)
         offset = float(np.angle(np.exp(1j * y).mean()))
         y_rel = wrap(y - offset)
-        order_by_cv = opts.order is None
-        order = opts.order if opts.order is not None else _choose_order(x, y_rel, group, opts.ridge)
-        coef, mean, scale = _least_squares(x, y_rel, order, opts.ridge)
+        order_by_cv = opts.order is None or opts.ridge is None
+        order, ridge = _choose(x, y_rel, group, opts.order, opts.ridge)
+        coef, mean, scale = _least_squares(x, y_rel, order, ridge)
         resid = y_rel - _evaluate(x, coef, mean, scale, order)
         ss_tot = float(((y_rel - y_rel.mean()) ** 2).sum())
-        opts = replace(opts, order=order)
+        opts = replace(opts, order=order, ridge=ridge)
         return ElbowElevationModel(
             sides=sides,
             link_lengths=lengths,
@@ -471,26 +474,37 @@ def _evaluate(
     return coef[0] + feats @ coef[1:]
 
 
-def _choose_order(x: np.ndarray, y: np.ndarray, group: np.ndarray, ridge: float) -> int:
-    """Order 1, 2 or 3 with the smallest 5-fold cross-validated error, folds = whole trials."""
+#: Candidate orders and ridge terms of the cross-validated choice.
+ORDER_CHOICES = (1, 2, 3)
+RIDGE_CHOICES = (0.0, 1e-4, 1e-3, 1e-2)
+
+
+def _choose(
+    x: np.ndarray, y: np.ndarray, group: np.ndarray, order: int | None, ridge: float | None
+) -> tuple[int, float]:
+    """The (order, ridge) with the smallest 5-fold cross-validated error, folds = whole trials;
+    fixed values are kept. Chosen on the training trials only."""
+    orders = ORDER_CHOICES if order is None else (order,)
+    ridges = RIDGE_CHOICES if ridge is None else (ridge,)
     trials = np.unique(group)
     n_folds = min(5, trials.size)
-    if n_folds < 2:
-        return 2
+    if len(orders) * len(ridges) == 1 or n_folds < 2:
+        return orders[min(1, len(orders) - 1)], ridges[0]
     fold = np.searchsorted(trials, group) % n_folds
-    best, best_err = 2, np.inf
-    for order in (1, 2, 3):
-        n_feat = response_surface_features(x[:1], order).shape[1]
-        err = 0.0
-        for k in range(n_folds):
-            train = fold != k
-            if train.sum() <= n_feat:
-                err = np.inf
-                break
-            coef, mean, scale = _least_squares(x[train], y[train], order, ridge)
-            err += float(
-                (wrap(y[~train] - _evaluate(x[~train], coef, mean, scale, order)) ** 2).sum()
-            )
-        if err < best_err:
-            best, best_err = order, err
+    best, best_err = (orders[0], ridges[0]), np.inf
+    for o in orders:
+        n_feat = response_surface_features(x[:1], o).shape[1]
+        for r in ridges:
+            err = 0.0
+            for k in range(n_folds):
+                train = fold != k
+                if r == 0 and train.sum() <= n_feat:
+                    err = np.inf
+                    break
+                coef, mean, scale = _least_squares(x[train], y[train], o, r)
+                err += float(
+                    (wrap(y[~train] - _evaluate(x[~train], coef, mean, scale, o)) ** 2).sum()
+                )
+            if err < best_err:
+                best, best_err = (o, r), err
     return best

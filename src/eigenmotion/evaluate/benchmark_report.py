@@ -1,0 +1,586 @@
+"""Writing the human-likeness benchmark: ``benchmark.json``, ``benchmark.md`` and figures.
+
+:func:`run_benchmark` is the whole job (load, run, summarise, draw, write) behind the
+``eigenmotion benchmark`` verb; the output folder is written under a temporary name and renamed
+when complete (:class:`~eigenmotion.evaluate.report.ResultDir`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from eigenmotion.evaluate.benchmark import (
+    HEADLINE,
+    MEASURES,
+    BenchmarkOptions,
+    Progress,
+    SplitResult,
+    by_grid,
+    method_descriptions,
+    pick_figure_tests,
+    results_table,
+    run_split,
+    run_tests,
+    summarise,
+)
+from eigenmotion.evaluate.benchmark_data import ArmTrials, arm_lengths, load_arm_trials
+from eigenmotion.evaluate.methods import BASELINES, make_methods
+from eigenmotion.evaluate.protocols import PROTOCOL_DESCRIPTIONS, Split
+from eigenmotion.evaluate.report import ResultDir, fmt, table, write_json, write_text
+
+#: Methods drawn in the single-trial figures (the paper variants would crowd them).
+FIGURE_METHODS = ("EM", "EM-knn8", "MJ", "VSDH", "DMP", "ProMP")
+VSDH_NOTE = (
+    "VSDH on a person's arm: a fixed-base 4-DOF arm (3 shoulder joints and the elbow) with the "
+    "participant's median segment lengths and no joint limits, started in the held-out trial's "
+    "start posture (inverse kinematics of its start elbow and wrist) and pulled by springs to "
+    "the rigid arm's best fit of its final elbow and wrist (METHOD §9 gives VSDH the final "
+    "elbow; VSDH-no-elbow has the wrist spring only). The arm runs in the shoulder frame; its "
+    "base follows the minimum-jerk path between the known start and end shoulders (people lean "
+    "and squat, a fixed base cannot), and the human points' offsets from the rigid arm at start "
+    "and goal are blended in with the same profile. Stiffness: a 1-D sweep so the wrist covers "
+    "95 % of its distance at the held-out duration; ζ = 0.8, C = C₀, RK4 at 1 kHz."
+)
+MEASURE_LABELS = {
+    "wrist_position_rms_m": "wrist position",
+    "wrist_velocity_rms_mps": "wrist velocity",
+    "elbow_position_rms_m": "elbow position",
+    "elbow_eea_position_rms_m": "elbow (EEA on the method's wrist)",
+    "shoulder_position_rms_m": "shoulder position",
+    "wrist_end_error_m": "wrist end error",
+}
+
+
+def _slug(text: str) -> str:
+    return "".join(c if c.isalnum() or c in "-_" else "_" for c in text).strip("_")
+
+
+def draw_figures(
+    arms: Sequence[ArmTrials],
+    results: Sequence[SplitResult],
+    summary: Mapping[str, Any],
+    methods: Sequence[str],
+    folder: Path,
+) -> dict[str, dict[str, Any]]:
+    """Summary bars per protocol, and the median and worst held-out trial (by EM's wrist error,
+    or the first method's) re-run and drawn. Returns protocol -> figure entries (paths relative
+    to ``folder``'s parent)."""
+    from eigenmotion.viz.benchmark_plots import summary_bars, trial_curves, trial_paths
+
+    folder.mkdir(parents=True, exist_ok=True)
+    by_name = {a.name: a for a in arms}
+    rank_by = "EM" if "EM" in methods else methods[0]
+    shown = [m for m in FIGURE_METHODS if m in methods] or list(methods)
+    out: dict[str, dict[str, Any]] = {}
+    for protocol, block in summary["protocols"].items():
+        entry: dict[str, Any] = {}
+        meds = {
+            meas: {m: block["methods"][m][meas]["median"] for m in methods} for meas in HEADLINE
+        }
+        means = {meas: {m: block["methods"][m][meas]["mean"] for m in methods} for meas in HEADLINE}
+        p = summary_bars(
+            meds,
+            means,
+            folder / f"{_slug(protocol)}_summary.png",
+            f"{protocol}: {block['n_tests']} tests (real human data)",
+            MEASURE_LABELS,
+        )
+        entry["summary"] = f"{folder.name}/{p.name}"
+        picks = pick_figure_tests(results, protocol, rank_by)
+        for kind, res in picks.items():
+            arm = by_name[res.arm]
+            split = Split(protocol, np.asarray(res.train), res.test)
+            _, curves = run_split(arm, split, make_methods(shown), arm_lengths(arm), True)
+            assert curves is not None
+            err = res.measures[rank_by]["wrist_position_rms_m"]
+            title = (
+                f"{protocol}, {kind} test by {rank_by} wrist error ({100 * err:.1f} cm): "
+                f"{res.arm}, target {res.label}"
+            )
+            stem = f"{_slug(protocol)}_{kind}"
+            c = trial_curves(
+                curves.truth,
+                curves.methods,
+                curves.duration,
+                folder / f"{stem}_curves.png",
+                title,
+                shown,
+            )
+            q = trial_paths(
+                curves.truth, curves.methods, folder / f"{stem}_paths.png", title, shown
+            )
+            entry[kind] = {
+                "arm": res.arm,
+                "label": res.label,
+                "wrist_position_rms_m": err,
+                "curves": f"{folder.name}/{c.name}",
+                "paths": f"{folder.name}/{q.name}",
+            }
+        out[protocol] = entry
+    return out
+
+
+# --- Markdown ----------------------------------------------------------------------------------
+
+
+def _cm(x: float | None) -> str:
+    return fmt(None if x is None else 100.0 * x, 1)
+
+
+def _cell(block: Mapping[str, Any], scale: float = 100.0, digits: int = 1) -> str:
+    med, mean = block.get("median"), block.get("mean")
+    if med is None or mean is None:
+        return "-"
+    return f"{fmt(scale * med, digits)} ({fmt(scale * mean, digits)})"
+
+
+def _protocol_table(block: Mapping[str, Any], methods: Sequence[str]) -> str:
+    header = [
+        "method",
+        "wrist pos. cm",
+        "wrist vel. m/s",
+        "elbow pos. cm",
+        "elbow via EEA cm",
+        "shoulder cm",
+        "wrist end cm",
+        "failed",
+    ]
+    rows = []
+    for m in methods:
+        b = block["methods"][m]
+        rows.append(
+            [
+                f"**{m}**" if m == "EM" else m,
+                _cell(b["wrist_position_rms_m"]),
+                _cell(b["wrist_velocity_rms_mps"], 1.0, 3),
+                _cell(b["elbow_position_rms_m"]),
+                _cell(b["elbow_eea_position_rms_m"]),
+                _cell(b["shoulder_position_rms_m"]),
+                _cell(b["wrist_end_error_m"]),
+                block["failures"].get(m, 0),
+            ]
+        )
+    return table(header, rows)
+
+
+def _verdicts(summary: Mapping[str, Any]) -> list[str]:
+    """One line per protocol where EM does not beat every baseline, naming who beats it."""
+    lines = []
+    for protocol, block in summary["protocols"].items():
+        comp = block.get("em_vs_baselines")
+        if not comp:
+            continue
+        for meas in HEADLINE:
+            for b, c in comp[meas].items():
+                if not c["wins_median"]:
+                    lines.append(
+                        f"- **{protocol}**, {MEASURE_LABELS[meas]}: {b} "
+                        f"{_cm(c['baseline_median'])} cm against EM's "
+                        f"{_cm(c['method_median'])} cm (EM better in "
+                        f"{100 * c['win_rate']:.0f} % of the tests, paired)."
+                    )
+    return lines
+
+
+def _vsdh_elbow_note(summary: Mapping[str, Any]) -> list[str]:
+    """Where VSDH's elbow beats EM's: how much of it comes from the final elbow it is given."""
+    out = []
+    for protocol, block in summary["protocols"].items():
+        comp = block.get("em_vs_baselines", {}).get("elbow_position_rms_m", {})
+        if "VSDH" not in comp or comp["VSDH"]["wins_median"]:
+            continue
+        line = (
+            f"- {protocol}: VSDH is given the held-out trial's final elbow as a spring target "
+            "(METHOD §9), the other methods are not"
+        )
+        free = block["methods"].get("VSDH-no-elbow", {}).get("elbow_position_rms_m")
+        if free is not None:
+            line += f"; without it (VSDH-no-elbow) its elbow error is {_cm(free['median'])} cm"
+        out.append(line + ".")
+    return ["About VSDH's elbow:", "", *out, ""] if out else []
+
+
+def _headline_table(summary: Mapping[str, Any], methods: Sequence[str]) -> str:
+    rows = []
+    baselines = [b for b in BASELINES if b in methods]
+    for protocol, block in summary["protocols"].items():
+        row: list[Any] = [protocol, block["n_tests"]]
+        for meas in HEADLINE:
+            em = block["methods"].get("EM", {}).get(meas, {}).get("median")
+            best = min(
+                baselines,
+                key=lambda b: block["methods"][b][meas]["median"] or float("inf"),
+                default=None,
+            )
+            row.append(_cm(em))
+            row.append(
+                "-" if best is None else f"{_cm(block['methods'][best][meas]['median'])} ({best})"
+            )
+        comp = block.get("em_vs_baselines")
+        row.append("-" if comp is None else ("yes" if comp["beats_every_baseline"] else "**no**"))
+        rows.append(row)
+    return table(
+        [
+            "protocol",
+            "tests",
+            "EM wrist cm",
+            "best baseline wrist cm",
+            "EM elbow cm",
+            "best baseline elbow cm",
+            "EM below every baseline",
+        ],
+        rows,
+    )
+
+
+def _p_value(p: float | None) -> str:
+    return "-" if p is None or not np.isfinite(p) else f"{p:.2g}"
+
+
+def _margin_table(summary: Mapping[str, Any]) -> str:
+    """Per protocol and headline measure: EM against its closest baseline, paired."""
+    rows = []
+    for protocol, block in summary["protocols"].items():
+        comp = block.get("em_vs_baselines")
+        if not comp:
+            continue
+        for meas in HEADLINE:
+            if not comp[meas]:
+                continue
+            b, c = min(comp[meas].items(), key=lambda kv: kv[1]["baseline_median"])
+            rows.append(
+                [
+                    protocol,
+                    MEASURE_LABELS[meas],
+                    b,
+                    _cm(c["method_median"]),
+                    _cm(c["baseline_median"]),
+                    _cm(c["median_difference"]),
+                    f"{100 * c['win_rate']:.0f} %",
+                    _p_value(c["wilcoxon_p"]),
+                ]
+            )
+    return table(
+        [
+            "protocol",
+            "measure",
+            "closest baseline",
+            "EM cm",
+            "baseline cm",
+            "paired median diff. cm",
+            "EM better in",
+            "Wilcoxon p",
+        ],
+        rows,
+    )
+
+
+def _participant_losses(summary: Mapping[str, Any]) -> list[str]:
+    """Participant x protocol cells where EM is not below every baseline (medians)."""
+    lines = []
+    for arm, block in summary["participants"].items():
+        for protocol, p in block["protocols"].items():
+            comp = p.get("em_vs_baselines")
+            if not comp or comp["beats_every_baseline"]:
+                continue
+            losses = [
+                f"{b} on {MEASURE_LABELS[meas]} ({_cm(c['baseline_median'])} vs "
+                f"{_cm(c['method_median'])} cm)"
+                for meas in HEADLINE
+                for b, c in comp[meas].items()
+                if not c["wins_median"]
+            ]
+            lines.append(f"- {arm}, {protocol} ({p['n_tests']} tests): " + "; ".join(losses))
+    return lines
+
+
+def _participant_table(
+    summary: Mapping[str, Any], protocol: str, methods: Sequence[str], meas: str
+) -> str:
+    rows = []
+    for arm, block in summary["participants"].items():
+        p = block["protocols"].get(protocol)
+        if p is None:
+            continue
+        rows.append([arm, p["n_tests"], *(_cm(p["methods"][m][meas]["median"]) for m in methods)])
+    return table(["participant", "tests", *methods], rows)
+
+
+def markdown(doc: Mapping[str, Any]) -> str:
+    """``benchmark.md`` from the ``benchmark.json`` document."""
+    methods = list(doc["methods"])
+    summary = doc
+    real = doc["real_human_data"]
+    lines = [
+        "# Human-likeness benchmark on real recordings",
+        "",
+        (
+            "**This is real human motion** (recorded people, not the synthetic demonstrator): "
+            if real
+            else "**WARNING: synthetic data, not a recording**: "
+        )
+        + ", ".join(doc["datasets"])
+        + f" (format `{doc['format']}`, {len(doc['arms'])} arm(s) of "
+        f"{len({a['participant'] for a in doc['arms'].values()})} participant(s), "
+        f"{len(doc['sources'])} file(s)).",
+        "",
+        f"Wall time {doc['wall_time_s']:.0f} s; {doc['n_frames']} frames per trial on "
+        "normalised time. Every method gets the same training trials and the held-out trial's "
+        "start, goal and duration; nothing is tuned on the held-out trials.",
+        "",
+    ]
+    notes = sorted({n for a in doc["arms"].values() for n in a["notes"]})
+    if notes:
+        lines += ["Caveats of the data:", "", *(f"- {n}" for n in notes), ""]
+    lines += [
+        "Errors are RMS over normalised time of the Euclidean distance to the held-out human "
+        "trial, per test; tables give the **median (mean)** over tests. Elbows: the elbow "
+        "elevation model (fitted on the training trials) applied to each method's wrist and "
+        "shoulder paths; VSDH's elbow column is its own simulated elbow, and 'elbow via EEA' is "
+        "the elbow model on its wrist path.",
+        "",
+        "## EM against the baselines",
+        "",
+        _headline_table(summary, methods),
+        "",
+    ]
+    verdicts = _verdicts(summary)
+    if verdicts:
+        lines += [
+            "Where EM (the library default) is not below a baseline (medians):",
+            "",
+            *verdicts,
+            "",
+            *_vsdh_elbow_note(summary),
+        ]
+    elif "EM" in methods:
+        lines += [
+            "EM is below every baseline on the median wrist and elbow error in every protocol.",
+            "",
+        ]
+    if any(b.get("em_vs_baselines") for b in summary["protocols"].values()):
+        lines += [
+            "EM against its closest baseline, paired over the same tests (difference = EM - "
+            "baseline; 'EM better in' = share of tests where EM's error is lower):",
+            "",
+            _margin_table(summary),
+            "",
+        ]
+    if len(summary["participants"]) > 1:
+        losses = _participant_losses(summary)
+        n_cells = sum(len(b["protocols"]) for b in summary["participants"].values())
+        lines += [
+            f"Per participant: EM is below every baseline in {n_cells - len(losses)} of "
+            f"{n_cells} participant x protocol cells" + (", not in:" if losses else "."),
+            "",
+            *losses,
+            "",
+        ]
+    for protocol, block in summary["protocols"].items():
+        lines += [
+            f"## {protocol}",
+            "",
+            f"{PROTOCOL_DESCRIPTIONS.get(protocol, protocol)}. **{block['n_tests']} tests** over "
+            f"{block['n_participants']} participant(s); the held-out wrists move "
+            f"{_cm(block['held_out']['wrist_distance_m']['median'])} cm from start to goal in "
+            f"{fmt(block['held_out']['duration_s']['median'], 2)} s (medians).",
+            "",
+            _protocol_table(block, methods),
+            "",
+            f"Elbow elevation angle error with the true shoulder and wrist: median "
+            f"{fmt(block['eea_angle_error_deg']['median'], 1)}°, mean "
+            f"{fmt(block['eea_angle_error_deg']['mean'], 1)}° (the elbow this gives is "
+            f"{_cm(block['eea_elbow_position_rms_m']['median'])} cm off, median: the floor of "
+            "every EEA elbow error).",
+            "",
+        ]
+        if block.get("conditioning_warnings"):
+            w = ", ".join(f"{m} {n}" for m, n in block["conditioning_warnings"].items() if n)
+            lines += [f"Ill-conditioned boundary systems (regularised + blended): {w}.", ""]
+        figs = doc.get("figures", {}).get(protocol, {})
+        if "summary" in figs:
+            lines += [f"![{protocol} summary]({figs['summary']})", ""]
+        for kind in ("median", "worst"):
+            if kind in figs:
+                f = figs[kind]
+                lines += [
+                    f"{kind.capitalize()} test by EM's wrist error: {f['arm']}, target "
+                    f"{f['label']} ({_cm(f['wrist_position_rms_m'])} cm).",
+                    "",
+                    f"![{protocol} {kind} curves]({f['curves']})",
+                    f"![{protocol} {kind} paths]({f['paths']})",
+                    "",
+                ]
+    grid = doc.get("by_grid", {}).get("leave-one-target-out")
+    if grid:
+        shown = [m for m in ("EM", *BASELINES[:4]) if m in methods]
+        lines += [
+            "## Where on the grid (leave-one-target-out, median wrist position error, cm)",
+            "",
+            "Row 0 is the top row, column 0 the far right of the subject (ROAG layout); edge "
+            "targets lie outside the other targets' span, so every learned method extrapolates "
+            "there.",
+            "",
+        ]
+        for key, title in (("rows", "row"), ("cols", "column")):
+            n = len(next(iter(grid[key].values())))
+            rows = [[m, *(_cm(v) for v in grid[key][m])] for m in shown]
+            lines += [table(["method", *(f"{title} {i}" for i in range(n))], rows), ""]
+    if len(summary["participants"]) > 1:
+        lines += ["## Per participant (median wrist position error, cm)", ""]
+        for protocol in summary["protocols"]:
+            lines += [
+                f"### {protocol}",
+                "",
+                _participant_table(summary, protocol, methods, "wrist_position_rms_m"),
+                "",
+            ]
+        lines += ["## Per participant (median elbow position error, cm)", ""]
+        for protocol in summary["protocols"]:
+            lines += [
+                f"### {protocol}",
+                "",
+                _participant_table(summary, protocol, methods, "elbow_position_rms_m"),
+                "",
+            ]
+    lines += ["## Methods", "", *(f"- **{m}**: {d}" for m, d in doc["methods"].items()), ""]
+    lines += [
+        "Every method gets the training trials and the held-out trial's wrist and shoulder at its "
+        "start and goal, and its duration. Nothing is tuned on held-out trials: npc = 4 and 8 "
+        "neighbours are the paper's values, kernel hyper-parameters come from leave-one-out on "
+        "the training trials, the elbow model's polynomial order from cross-validation on them.",
+        "",
+    ]
+    if any(m.startswith("VSDH") for m in doc["methods"]):
+        lines += [VSDH_NOTE, ""]
+    lines += ["## Data", "", *(f"- `{s}`" for s in doc["sources"]), ""]
+    if doc.get("command"):
+        lines += ["Command:", "", "```sh", doc["command"], "```", ""]
+    return "\n".join(lines)
+
+
+# --- the whole job ---------------------------------------------------------------------------
+
+
+def benchmark_document(
+    arms: Sequence[ArmTrials],
+    results: Sequence[SplitResult],
+    options: BenchmarkOptions,
+    fmt_name: str,
+    wall_time_s: float,
+) -> dict[str, Any]:
+    """The ``benchmark.json`` document (contract keys ``protocols`` and per protocol
+    ``n_tests``, ``methods`` and ``eea_angle_error_deg``; extras: per participant, arms, ...)."""
+    from eigenmotion import __version__
+
+    methods = list(options.methods)
+    summary = summarise(results, methods)
+    return {
+        "benchmark": "eigenmotion human-likeness benchmark",
+        "eigenmotion_version": __version__,
+        "real_human_data": not any(a.trials.synthetic for a in arms),
+        "format": fmt_name,
+        "datasets": sorted({a.trials.dataset for a in arms}),
+        "sources": sorted({s for a in arms for s in a.sources}),
+        "arms": {
+            a.name: {
+                "participant": a.participant,
+                "side": a.side,
+                "n_trials": len(a.trials),
+                "segmentation": a.segmentation,
+                "end_point": a.end_point,
+                "arm_lengths_m": list(arm_lengths(a)),
+                "sources": list(a.sources),
+                "notes": list(a.notes),
+            }
+            for a in arms
+        },
+        "n_frames": arms[0].trials.n_frames,
+        "methods": method_descriptions(methods),
+        "measures": list(MEASURES),
+        "protocol_descriptions": {p: PROTOCOL_DESCRIPTIONS.get(p, p) for p in summary["protocols"]},
+        "options": {k: v for k, v in asdict(options).items() if k != "methods"},
+        **summary,
+        "by_grid": {
+            p: grid
+            for p in summary["protocols"]
+            if p.startswith("leave-one-target-out")
+            and (grid := by_grid([r for r in results if r.protocol == p], arms, methods))
+        },
+        "wall_time_s": wall_time_s,
+    }
+
+
+def run_benchmark(
+    paths: Sequence[str | Path],
+    fmt_name: str,
+    out: str | Path,
+    options: BenchmarkOptions | None = None,
+    *,
+    load: Mapping[str, Any] | None = None,
+    participants: Sequence[str] | None = None,
+    force: bool = False,
+    figures: bool = True,
+    progress: Progress | None = None,
+    command: str = "",
+) -> dict[str, Any]:
+    """Load the recordings, run the benchmark and write ``out/benchmark.json``, ``benchmark.md``,
+    ``tests.csv`` (every test's measures) and ``out/figures/*.png``.
+
+    Args:
+        paths: files or folders of the format.
+        fmt_name: ``roag``, ``openpose``, ``bvh``, ``c3d`` or ``csv``.
+        out: output folder (must not exist unless ``force``).
+        options: :class:`BenchmarkOptions`.
+        load: keyword arguments of :func:`~.benchmark_data.load_arm_trials` (reader options,
+            segmentation, participant grouping ...).
+        participants: run only these participants (ids such as ``p01``).
+        force: replace an existing ``out``.
+        figures: draw figures.
+        progress: callback for progress lines.
+        command: the command line, recorded in the report.
+    Returns:
+        The ``benchmark.json`` document.
+    Raises:
+        InputError: bad files, options, or an existing ``out`` without ``force``.
+    """
+    from eigenmotion.errors import InputError
+
+    options = options or BenchmarkOptions()
+    say = progress or (lambda _m: None)
+    with ResultDir(out, force=force) as result_dir:
+        t0 = time.perf_counter()
+        arms = load_arm_trials(paths, fmt_name, **dict(load or {}))
+        if participants:
+            wanted = set(participants)
+            known = sorted({a.participant for a in arms})
+            missing = sorted(wanted - set(known))
+            if missing:
+                raise InputError(
+                    f"--participants: {', '.join(missing)} not in the data (have {', '.join(known)})"
+                )
+            arms = [a for a in arms if a.participant in wanted]
+        say(
+            f"loaded {len(arms)} arm(s): "
+            + ", ".join(f"{a.name} ({len(a.trials)} trials)" for a in arms)
+        )
+        results = run_tests(arms, options, say)
+        doc = benchmark_document(arms, results, options, fmt_name, 0.0)
+        if figures:
+            say("drawing figures")
+            doc["figures"] = draw_figures(
+                arms, results, doc, list(options.methods), result_dir.path / "figures"
+            )
+        doc["wall_time_s"] = time.perf_counter() - t0
+        if command:
+            doc["command"] = command
+        write_text(result_dir.path / "tests.csv", results_table(results))
+        write_json(result_dir.path / "benchmark.json", doc)
+        write_text(result_dir.path / "benchmark.md", markdown(doc))
+    return doc
