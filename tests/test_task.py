@@ -226,3 +226,18 @@ def test_task_with_generated_targets(robot):
     targets = TaskTargets(reach.select(POINTS_OF_INTEREST), move.select(POINTS_OF_INTEREST))
     metrics = run_task(robot, targets).metrics
     assert metrics["success"], metrics
+
+
+def test_payload_compensation_removes_the_sag(robot):
+    """Without removing the held ball's weight from the fed-back wrenches the soft hold springs
+    let it sag (METHOD §7 feeds the whole F/T reading back); with it the ball sits higher and
+    follows its path closer."""
+    targets = minimum_jerk_targets(robot)
+    off = run_task(robot, targets, TaskParams(payload_compensation=False))
+    on = run_task(robot, targets, TaskParams(payload_compensation=True))
+    move_off, move_on = off.log.mask("move"), on.log.mask("move")
+    sag_off = np.mean(off.log.object_target[move_off, 2] - off.log.ball_position[move_off, 2])
+    sag_on = np.mean(on.log.object_target[move_on, 2] - on.log.ball_position[move_on, 2])
+    assert sag_off > 0.005 and abs(sag_on) < 0.7 * sag_off
+    assert on.metrics["ball_path_rms_m"] < off.metrics["ball_path_rms_m"]
+    assert on.metrics["success"]

@@ -76,6 +76,7 @@ from eigenmotion.types import POINTS_OF_INTEREST, Trajectory
 
 PHASES = ("reach", "grasp", "hold", "move", "final_hold")
 _HAND = ("thumb", "middle", "pinky")
+GRAVITY = 9.81
 
 
 @dataclass(frozen=True)
@@ -184,6 +185,10 @@ class TaskParams:
         tare_steps: control steps at rest for the F/T bias estimate before the reach.
         log_every: keep every n-th control step in the log.
         criteria: success thresholds.
+        payload_compensation: once the grasp ramp ends, remove the held ball's known weight
+            (its share per hand, acting at the palm centre) from the fed-back wrist wrenches,
+            ramped in over ``payload_ramp_time`` s — as the hand's own weight is removed. Without
+            it the soft hold springs let the ball sag by about α W / (2 k_hand) ≈ 2 cm.
     """
 
     reach_gains: VDMGains = field(default_factory=_default_reach_gains)
@@ -196,6 +201,8 @@ class TaskParams:
     tare_steps: int = 50
     log_every: int = 5
     criteria: TaskCriteria = field(default_factory=TaskCriteria)
+    payload_compensation: bool = True
+    payload_ramp_time: float = 0.5
 
 
 @dataclass(frozen=True, eq=False)
@@ -383,7 +390,9 @@ def run_task(
     reach_kp, reach_kd = params.reach_gains.spring_gains(names)
     set_gains(vdm, data, reach_kp, reach_kd)
     n_steps = len(schedule.phase)
-    grasp_start = schedule.bounds["grasp"][0]
+    grasp_start, grasp_end = schedule.bounds["grasp"]
+    payload = params.plant.ball.mass * GRAVITY / max(len(plant.sides), 1)
+    rd = robot.create_data()
     keep = np.arange(params.log_every - 1, n_steps, params.log_every)
     log = _LogBuffer(len(keep), len(names), robot.nv, len(plant.sides))
     wall = time.perf_counter()
@@ -397,6 +406,9 @@ def run_task(
             set_gains(vdm, data, *blend_gains(params.reach_gains, params.hold_gains, names, s))
             blending = s < 1.0
         wrench = plant.wrist_wrenches()
+        if params.payload_compensation and t > grasp_end:
+            share = min((t - grasp_end) / max(params.payload_ramp_time, dt), 1.0) * payload
+            wrench = wrench + _payload_wrench(robot, rd, plant.encoders()[0], plant.sides, share)
         if encoder:
             q_enc, v_enc = plant.encoders()
             vdm_step(vdm, data, schedule.targets[k], schedule.velocities[k], wrench, q_enc, v_enc)
@@ -411,6 +423,23 @@ def run_task(
     sim_time = n_steps * dt
     metrics.update(sim_time_s=sim_time, wall_time_s=wall, realtime_factor=sim_time / wall)
     return TaskResult(task_log, metrics, schedule.bounds)
+
+
+def _payload_wrench(
+    robot: RobotModel, data, q: np.ndarray, sides: Sequence[str], share: float
+) -> np.ndarray:
+    """Wrench ``(K, 6)`` (world, moment about each wrist point) cancelling a downward force of
+    ``share`` N at each palm centre: what the held object's weight adds to the readings."""
+    force = np.array([0.0, 0.0, share])
+    out = np.zeros((len(sides), 6))
+    for k, side in enumerate(sides):
+        thumb, pinky, wrist = point_positions(
+            robot, data, q, (f"{side}_thumb", f"{side}_pinky", f"{side}_wrist")
+        )
+        lever = 0.5 * (thumb + pinky) - wrist
+        out[k, :3] = force
+        out[k, 3:] = (lever[1] * share, -lever[0] * share, 0.0)  # lever × (0, 0, share)
+    return out
 
 
 class _LogBuffer:
