@@ -27,51 +27,15 @@ from eigenmotion.robot.tree import (
 
 
 @njit(cache=True)
-def _rhs(
-    parent,
-    rot0,
-    pos0,
-    axis,
-    mass,
-    com,
-    inertia,
-    armature,
-    point_joint,
-    point_offset,
-    q,
-    v,
-    p_d,
-    v_d,
-    k_p,
-    k_d,
-    relative,
-    fixed,
-    f_fixed,
-    wrench,
-    alpha,
-    moments,
-    c0,
-    q_min,
-    q_max,
-    k_l,
-    c_l,
-    delta,
-    rot,
-    pos,
-    motion,
-    velocity,
-    h,
-    ibar,
-    pp,
-    pv,
-    fext,
-    mm,
-    rhs,
-    qdd,
-    zeros,
-    gravity,
-):
-    """Joint accelerations ``qdd`` at (q, v); returns the kinetic energy ½ vᵀ M v (J)."""
+def _rhs(tree, q, v, inputs, work, qdd):
+    """Joint accelerations ``qdd`` at (q, v); returns the kinetic energy ½ vᵀ M v (J).
+
+    ``tree``, ``inputs`` and ``work`` are the tuples built by :func:`vdm_rk4` / :func:`vdm_rhs`.
+    """
+    parent, rot0, pos0, axis, mass, com, inertia, armature, point_joint, point_offset = tree
+    (p_d, v_d, k_p, k_d, relative, fixed, f_fixed, wrench, alpha, moments,
+     c0, q_min, q_max, k_l, c_l, delta) = inputs  # fmt: skip
+    rot, pos, motion, velocity, h, ibar, pp, pv, fext, mm, rhs, zeros, gravity = work
     n = parent.shape[0]
     forward_kinematics(parent, rot0, pos0, axis, q, v, rot, pos, motion, velocity)
     point_kinematics(point_joint, point_offset, rot, pos, velocity, pp, pv)
@@ -183,213 +147,25 @@ def vdm_rk4(
     ``wrench (K, 6)`` (force, moment), scaled by ``alpha`` (the moments by ``alpha * moments``).
     """
     n = parent.shape[0]
-    npt = point_joint.shape[0]
-    rot = np.empty((n, 3, 3))
-    pos = np.empty((n, 3))
-    motion = np.empty((n, 6))
-    velocity = np.empty((n, 6))
-    h = np.empty((n, 3))
-    ibar = np.empty((n, 3, 3))
-    pp = np.empty((npt, 3))
-    pv = np.empty((npt, 3))
-    fext = np.empty((n, 6))
-    mm = np.empty((n, n))
-    rhs = np.empty(n)
-    zeros = np.zeros(n)
-    gravity = np.zeros(3)
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    v2 = np.empty(n)
-    v3 = np.empty(n)
-    v4 = np.empty(n)
-    qs = np.empty(n)
-    energy = _rhs(
-        parent,
-        rot0,
-        pos0,
-        axis,
-        mass,
-        com,
-        inertia,
-        armature,
-        point_joint,
-        point_offset,
-        q,
-        v,
-        p_d,
-        v_d,
-        k_p,
-        k_d,
-        relative,
-        fixed,
-        f_fixed,
-        wrench,
-        alpha,
-        moments,
-        c0,
-        q_min,
-        q_max,
-        k_l,
-        c_l,
-        delta,
-        rot,
-        pos,
-        motion,
-        velocity,
-        h,
-        ibar,
-        pp,
-        pv,
-        fext,
-        mm,
-        rhs,
-        k1,
-        zeros,
-        gravity,
-    )
+    tree = (parent, rot0, pos0, axis, mass, com, inertia, armature, point_joint, point_offset)
+    inputs = (p_d, v_d, k_p, k_d, relative, fixed, f_fixed, wrench, alpha, moments,
+              c0, q_min, q_max, k_l, c_l, delta)  # fmt: skip
+    work = _work(n, point_joint.shape[0])
+    k1, k2, k3, k4 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    v2, v3, v4, qs = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    energy = _rhs(tree, q, v, inputs, work, k1)
     for i in range(n):
         qs[i] = q[i] + 0.5 * dt * v[i]
         v2[i] = v[i] + 0.5 * dt * k1[i]
-    _rhs(
-        parent,
-        rot0,
-        pos0,
-        axis,
-        mass,
-        com,
-        inertia,
-        armature,
-        point_joint,
-        point_offset,
-        qs,
-        v2,
-        p_d,
-        v_d,
-        k_p,
-        k_d,
-        relative,
-        fixed,
-        f_fixed,
-        wrench,
-        alpha,
-        moments,
-        c0,
-        q_min,
-        q_max,
-        k_l,
-        c_l,
-        delta,
-        rot,
-        pos,
-        motion,
-        velocity,
-        h,
-        ibar,
-        pp,
-        pv,
-        fext,
-        mm,
-        rhs,
-        k2,
-        zeros,
-        gravity,
-    )
+    _rhs(tree, qs, v2, inputs, work, k2)
     for i in range(n):
         qs[i] = q[i] + 0.5 * dt * v2[i]
         v3[i] = v[i] + 0.5 * dt * k2[i]
-    _rhs(
-        parent,
-        rot0,
-        pos0,
-        axis,
-        mass,
-        com,
-        inertia,
-        armature,
-        point_joint,
-        point_offset,
-        qs,
-        v3,
-        p_d,
-        v_d,
-        k_p,
-        k_d,
-        relative,
-        fixed,
-        f_fixed,
-        wrench,
-        alpha,
-        moments,
-        c0,
-        q_min,
-        q_max,
-        k_l,
-        c_l,
-        delta,
-        rot,
-        pos,
-        motion,
-        velocity,
-        h,
-        ibar,
-        pp,
-        pv,
-        fext,
-        mm,
-        rhs,
-        k3,
-        zeros,
-        gravity,
-    )
+    _rhs(tree, qs, v3, inputs, work, k3)
     for i in range(n):
         qs[i] = q[i] + dt * v3[i]
         v4[i] = v[i] + dt * k3[i]
-    _rhs(
-        parent,
-        rot0,
-        pos0,
-        axis,
-        mass,
-        com,
-        inertia,
-        armature,
-        point_joint,
-        point_offset,
-        qs,
-        v4,
-        p_d,
-        v_d,
-        k_p,
-        k_d,
-        relative,
-        fixed,
-        f_fixed,
-        wrench,
-        alpha,
-        moments,
-        c0,
-        q_min,
-        q_max,
-        k_l,
-        c_l,
-        delta,
-        rot,
-        pos,
-        motion,
-        velocity,
-        h,
-        ibar,
-        pp,
-        pv,
-        fext,
-        mm,
-        rhs,
-        k4,
-        zeros,
-        gravity,
-    )
+    _rhs(tree, qs, v4, inputs, work, k4)
     for i in range(n):
         a_mean = (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) / 6.0
         q_out[i] = q[i] + dt * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]) / 6.0
@@ -435,51 +211,29 @@ def vdm_rhs(
 ):
     """One evaluation of the VDM dynamics (for tests and reference solvers); returns the
     kinetic energy, J, and writes ``qdd``."""
-    n = parent.shape[0]
-    npt = point_joint.shape[0]
-    return _rhs(
-        parent,
-        rot0,
-        pos0,
-        axis,
-        mass,
-        com,
-        inertia,
-        armature,
-        point_joint,
-        point_offset,
-        q,
-        v,
-        p_d,
-        v_d,
-        k_p,
-        k_d,
-        relative,
-        fixed,
-        f_fixed,
-        wrench,
-        alpha,
-        moments,
-        c0,
-        q_min,
-        q_max,
-        k_l,
-        c_l,
-        delta,
-        np.empty((n, 3, 3)),
-        np.empty((n, 3)),
-        np.empty((n, 6)),
-        np.empty((n, 6)),
-        np.empty((n, 3)),
-        np.empty((n, 3, 3)),
-        np.empty((npt, 3)),
-        np.empty((npt, 3)),
-        np.empty((n, 6)),
-        np.empty((n, n)),
-        np.empty(n),
-        qdd,
-        np.zeros(n),
-        np.zeros(3),
+    tree = (parent, rot0, pos0, axis, mass, com, inertia, armature, point_joint, point_offset)
+    inputs = (p_d, v_d, k_p, k_d, relative, fixed, f_fixed, wrench, alpha, moments,
+              c0, q_min, q_max, k_l, c_l, delta)  # fmt: skip
+    return _rhs(tree, q, v, inputs, _work(parent.shape[0], point_joint.shape[0]), qdd)
+
+
+@njit(cache=True)
+def _work(n, n_points):
+    """Work buffers of :func:`_rhs` for ``n`` joints and ``n_points`` points."""
+    return (
+        np.empty((n, 3, 3)),  # rot
+        np.empty((n, 3)),  # pos
+        np.empty((n, 6)),  # motion
+        np.empty((n, 6)),  # velocity
+        np.empty((n, 3)),  # h
+        np.empty((n, 3, 3)),  # ibar
+        np.empty((n_points, 3)),  # pp
+        np.empty((n_points, 3)),  # pv
+        np.empty((n, 6)),  # fext
+        np.empty((n, n)),  # mm
+        np.empty(n),  # rhs
+        np.zeros(n),  # zeros
+        np.zeros(3),  # gravity
     )
 
 
