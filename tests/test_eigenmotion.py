@@ -5,7 +5,6 @@ from __future__ import annotations
 import functools
 import json
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -37,7 +36,6 @@ POINTS = (
     "r_pinky",
     "r_shoulder",
 )
-ROAG = Path(__file__).resolve().parents[2] / "shared/data/mocap/roag-imperial-mtl"
 
 
 def random_trials(
@@ -387,18 +385,11 @@ def test_correction_basis_meets_every_row():
 
 
 # ------------------------------------------------------------------------------ real data (ROAG)
-def _roag_files() -> list[Path]:
-    files = sorted(ROAG.glob("p0*_h_complete_data.csv"))
-    if not files:
-        pytest.skip(f"ROAG data not found in {ROAG}")
-    return files
-
-
-def test_roag_explained_variance_of_wrist_trajectories(record_property):
+def test_roag_explained_variance_of_wrist_trajectories(roag_files, record_property):
     from eigenmotion.io.roag import load_roag_trials
 
     means = []
-    for path in _roag_files():
+    for path in roag_files:
         table = explained_variance_table(load_roag_trials(path), npc=4, points=["r_wrist"])
         means.append(table["mean"])
         print(
@@ -410,10 +401,10 @@ def test_roag_explained_variance_of_wrist_trajectories(record_property):
     assert np.mean(means) > 0.99  # the paper's claim holds on these reaches
 
 
-def test_roag_default_beats_minimum_jerk_and_paper_leave_one_target_out():
+def test_roag_default_beats_minimum_jerk_and_paper_leave_one_target_out(roag_files):
     from eigenmotion.io.roag import load_roag_trials
 
-    trials = load_roag_trials(_roag_files()[0])
+    trials = load_roag_trials(roag_files[0])
     w = trials.point_names.index("r_wrist")
     err = {"default": [], "paper": [], "MJ": []}
     for t in range(0, 49, 4):

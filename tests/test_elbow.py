@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -18,7 +16,6 @@ from eigenmotion.generate import (
 from eigenmotion.generate.elbow import MIRROR, circle_frame, response_surface_features
 from eigenmotion.types import Trajectory, TrialSet
 
-ROAG = Path(__file__).resolve().parents[2] / "shared/data/mocap/roag-imperial-mtl"
 LU, LF = 0.28, 0.25
 
 vec = st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3).map(np.array)
@@ -152,10 +149,8 @@ def test_hand_triangle_data_uses_orientation():
         ElbowElevationModel.fit(trials.select(["l_shoulder", "l_wrist"]))
 
 
-def test_roag_held_out_elbow_elevation_error(record_property):
-    files = sorted(ROAG.glob("p0*_h_complete_data.csv"))
-    if not files:
-        pytest.skip(f"ROAG data not found in {ROAG}")
+def test_roag_held_out_elbow_elevation_error(roag_files, record_property):
+    files = roag_files
     from eigenmotion.io.roag import load_roag_trials
 
     deg, elbow_cm, fit_deg = [], [], []
