@@ -100,8 +100,38 @@ def _check_boundary(x: Any, p: int, what: str) -> np.ndarray:
     return a.reshape(-1)
 
 
+class _PrimitiveBaseline:
+    """Shared generation of the movement-primitive baselines (subclasses define
+    ``generate_positions(start (D,), goal (D,)) -> (f, D)``, ``point_names``, ``n_frames``,
+    ``mean_duration`` and ``name``)."""
+
+    name = ""
+
+    def generate(
+        self, start: np.ndarray, goal: np.ndarray, duration: float | None = None
+    ) -> Trajectory:
+        """Motion ``(f, P, 3)`` from ``start`` to (or, for a DMP, towards) ``goal`` (``(P, 3)`` m)."""
+        p = len(self.point_names)
+        s = _check_boundary(start, p, "start")
+        g = _check_boundary(goal, p, "goal")
+        pos = self.generate_positions(s, g).reshape(self.n_frames, p, 3)
+        return Trajectory(pos, self.point_names, duration or self.mean_duration, self.name)
+
+    def generate_batch(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
+        """Motions ``(B, f, P, 3)`` for ``(B, P, 3)`` starts and goals (one at a time)."""
+        s = np.asarray(starts, dtype=float)
+        g = np.asarray(goals, dtype=float)
+        p = len(self.point_names)
+        if s.shape != g.shape or s.ndim != 3 or s.shape[1:] != (p, 3):
+            raise InputError(f"starts and goals must be (B, {p}, 3), got {s.shape}, {g.shape}")
+        out = [
+            self.generate_positions(a.reshape(-1), b.reshape(-1)) for a, b in zip(s, g, strict=True)
+        ]
+        return np.array(out).reshape(s.shape[0], self.n_frames, p, 3)
+
+
 @dataclass(frozen=True, eq=False)
-class ProMPBaseline:
+class ProMPBaseline(_PrimitiveBaseline):
     """A ProMP (``movement_primitives.promp.ProMP``) of the trials, conditioned on start and goal.
 
     Training: per-trial ridge-regression weights (``ProMP.weights``), then their mean and
@@ -120,6 +150,7 @@ class ProMPBaseline:
     point_names: tuple[str, ...]
     n_frames: int
     mean_duration: float
+    name = "ProMP"
 
     @staticmethod
     def fit(
@@ -149,31 +180,9 @@ class ProMPBaseline:
         cond = cond.condition_position(goal, t=1.0, t_max=1.0)
         return cond.mean_trajectory(normalised_time(self.n_frames))
 
-    def generate(
-        self, start: np.ndarray, goal: np.ndarray, duration: float | None = None
-    ) -> Trajectory:
-        """Motion ``(f, P, 3)`` from ``start`` to ``goal`` (``(P, 3)`` m) as a :class:`Trajectory`."""
-        p = len(self.point_names)
-        s = _check_boundary(start, p, "start")
-        g = _check_boundary(goal, p, "goal")
-        pos = self.generate_positions(s, g).reshape(self.n_frames, p, 3)
-        return Trajectory(pos, self.point_names, duration or self.mean_duration, "ProMP")
-
-    def generate_batch(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
-        """Motions ``(B, f, P, 3)`` for ``(B, P, 3)`` starts and goals (one conditioning each)."""
-        s = np.asarray(starts, dtype=float)
-        g = np.asarray(goals, dtype=float)
-        p = len(self.point_names)
-        if s.shape != g.shape or s.ndim != 3 or s.shape[1:] != (p, 3):
-            raise InputError(f"starts and goals must be (B, {p}, 3), got {s.shape}, {g.shape}")
-        out = [
-            self.generate_positions(a.reshape(-1), b.reshape(-1)) for a, b in zip(s, g, strict=True)
-        ]
-        return np.array(out).reshape(s.shape[0], self.n_frames, p, 3)
-
 
 @dataclass(frozen=True, eq=False)
-class DMPBaseline:
+class DMPBaseline(_PrimitiveBaseline):
     """A DMP (``movement_primitives.dmp.DMP``) imitating the mean trial, re-targeted per motion.
 
     The DMP runs on normalised time (execution time 1, step ``1/(f-1)``), imitates the mean of
@@ -191,6 +200,7 @@ class DMPBaseline:
     point_names: tuple[str, ...]
     n_frames: int
     mean_duration: float
+    name = "DMP"
 
     @staticmethod
     def fit(
@@ -217,25 +227,3 @@ class DMPBaseline:
         if len(t) == self.n_frames:
             return np.asarray(y)
         return np.stack([np.interp(tau, t / t[-1], y[:, i]) for i in range(y.shape[1])], axis=1)
-
-    def generate(
-        self, start: np.ndarray, goal: np.ndarray, duration: float | None = None
-    ) -> Trajectory:
-        """Motion ``(f, P, 3)`` from ``start`` towards ``goal`` (``(P, 3)`` m)."""
-        p = len(self.point_names)
-        s = _check_boundary(start, p, "start")
-        g = _check_boundary(goal, p, "goal")
-        pos = self.generate_positions(s, g).reshape(self.n_frames, p, 3)
-        return Trajectory(pos, self.point_names, duration or self.mean_duration, "DMP")
-
-    def generate_batch(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
-        """Motions ``(B, f, P, 3)`` for ``(B, P, 3)`` starts and goals (one rollout each)."""
-        s = np.asarray(starts, dtype=float)
-        g = np.asarray(goals, dtype=float)
-        p = len(self.point_names)
-        if s.shape != g.shape or s.ndim != 3 or s.shape[1:] != (p, 3):
-            raise InputError(f"starts and goals must be (B, {p}, 3), got {s.shape}, {g.shape}")
-        out = [
-            self.generate_positions(a.reshape(-1), b.reshape(-1)) for a, b in zip(s, g, strict=True)
-        ]
-        return np.array(out).reshape(s.shape[0], self.n_frames, p, 3)

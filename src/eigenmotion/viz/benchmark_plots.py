@@ -13,7 +13,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from eigenmotion.types import time_derivative
-from eigenmotion.viz.plots import AXES, save, style
+from eigenmotion.viz.plots import AXES, equal_axes_3d, save, style
 
 #: Styles of the method variants that :data:`eigenmotion.viz.plots.STYLES` does not know.
 VARIANT_STYLES: dict[str, dict[str, object]] = {
@@ -133,13 +133,7 @@ def trial_paths(
     sh = truth["shoulder"][[0, -1]]
     ax.scatter(sh[:, 0], sh[:, 1], sh[:, 2], s=30, color="black", marker="s", label="shoulder")
     pts.append(sh)
-    allpts = np.concatenate(pts)
-    centre, half = allpts.mean(axis=0), max(np.ptp(allpts, axis=0).max() / 2, 0.05)
-    for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, strict=True):
-        setter(c - half, c + half)
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_zlabel("z (m)")
+    equal_axes_3d(ax, np.concatenate(pts))
     ax.legend(fontsize=7, loc="upper left")
     ax.set_title(title)
     return save(fig, path)

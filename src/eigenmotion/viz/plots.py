@@ -88,6 +88,16 @@ def axis_curves(
     return save(fig, path)
 
 
+def equal_axes_3d(ax: object, points: np.ndarray) -> None:
+    """Equal scales on a 3-D axes around ``points`` ``(n, 3)`` m, with labelled axes."""
+    centre, half = points.mean(axis=0), max(np.ptp(points, axis=0).max() / 2, 0.05)
+    for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, strict=True):
+        setter(c - half, c + half)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+
+
 def paths_3d(
     paths: Mapping[str, Sequence[np.ndarray]],
     path: str | Path,
@@ -113,13 +123,7 @@ def paths_3d(
         pts = np.atleast_2d(pts)
         ax.scatter(pts[:, 0], pts[:, 1], pts[:, 2], s=25, label=label)
         every.append(pts)
-    allpts = np.concatenate(every)
-    centre, half = allpts.mean(axis=0), max(np.ptp(allpts, axis=0).max() / 2, 0.05)
-    for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, strict=True):
-        setter(c - half, c + half)
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_zlabel("z (m)")
+    equal_axes_3d(ax, np.concatenate(every))
     ax.legend(fontsize=8, loc="upper left")
     ax.set_title(title)
     return save(fig, path)
