@@ -134,6 +134,28 @@ def _rod_inertia(mass: float, length: float, radius: float) -> tuple[float, floa
     return (transverse, transverse, mass * radius**2 / 2.0)
 
 
+def _rod(body: ET.Element, geom: str, length: float, radius: float, mass: float) -> None:
+    """A uniform rod link hanging along -z from the body origin: inertial and capsule geom."""
+    _sub(
+        body,
+        "inertial",
+        pos=(0, 0, -length / 2),
+        mass=mass,
+        diaginertia=_rod_inertia(mass, length, radius),
+    )
+    _sub(
+        body,
+        "geom",
+        name=geom,
+        type="capsule",
+        fromto=(0, 0, 0, 0, 0, -length),
+        size=(radius,),
+        contype="0",
+        conaffinity="0",
+        rgba=(0.55, 0.6, 0.7, 1),
+    )
+
+
 def _joint(
     body: ET.Element,
     name: str,
@@ -235,24 +257,7 @@ def _arm(
         damping,
         armature,
     )
-    _sub(
-        upper,
-        "inertial",
-        pos=(0, 0, -p.upper_arm / 2),
-        mass=p.upper_arm_mass,
-        diaginertia=_rod_inertia(p.upper_arm_mass, p.upper_arm, p.upper_arm_radius),
-    )
-    _sub(
-        upper,
-        "geom",
-        name=f"{prefix}upper_arm_geom",
-        type="capsule",
-        fromto=(0, 0, 0, 0, 0, -p.upper_arm),
-        size=(p.upper_arm_radius,),
-        contype="0",
-        conaffinity="0",
-        rgba=(0.55, 0.6, 0.7, 1),
-    )
+    _rod(upper, f"{prefix}upper_arm_geom", p.upper_arm, p.upper_arm_radius, p.upper_arm_mass)
     _sub(
         upper,
         "site",
@@ -272,23 +277,12 @@ def _arm(
         armature,
     )
     if n_dof == 4:
-        _sub(
+        _rod(
             elbow,
-            "inertial",
-            pos=(0, 0, -p.forearm / 2),
-            mass=p.forearm_mass + p.hand_mass,
-            diaginertia=_rod_inertia(p.forearm_mass + p.hand_mass, p.forearm, p.forearm_radius),
-        )
-        _sub(
-            elbow,
-            "geom",
-            name=f"{prefix}forearm_geom",
-            type="capsule",
-            fromto=(0, 0, 0, 0, 0, -p.forearm),
-            size=(p.forearm_radius,),
-            contype="0",
-            conaffinity="0",
-            rgba=(0.55, 0.6, 0.7, 1),
+            f"{prefix}forearm_geom",
+            p.forearm,
+            p.forearm_radius,
+            p.forearm_mass + p.hand_mass,
         )
         _sub(
             elbow,
@@ -309,24 +303,7 @@ def _arm(
         damping,
         armature,
     )
-    _sub(
-        fore,
-        "inertial",
-        pos=(0, 0, -p.forearm / 2),
-        mass=p.forearm_mass,
-        diaginertia=_rod_inertia(p.forearm_mass, p.forearm, p.forearm_radius),
-    )
-    _sub(
-        fore,
-        "geom",
-        name=f"{prefix}forearm_geom",
-        type="capsule",
-        fromto=(0, 0, 0, 0, 0, -p.forearm),
-        size=(p.forearm_radius,),
-        contype="0",
-        conaffinity="0",
-        rgba=(0.55, 0.6, 0.7, 1),
-    )
+    _rod(fore, f"{prefix}forearm_geom", p.forearm, p.forearm_radius, p.forearm_mass)
 
     wrist = _sub(fore, "body", name=f"{prefix}wrist_link", pos=(0, 0, -p.forearm))
     _joint(
