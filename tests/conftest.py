@@ -15,6 +15,14 @@ MOCAP = Path(os.environ.get("EIGENMOTION_MOCAP", REPO.parent / "shared" / "data"
 
 
 @pytest.fixture(scope="session")
+def robot():
+    """The default 15-DOF upper body (immutable, shared by every test)."""
+    from eigenmotion.robot.model import default_robot
+
+    return default_robot()
+
+
+@pytest.fixture(scope="session")
 def mocap_dir() -> Path:
     """The shared real-data folder; skips the test when it is absent."""
     if not MOCAP.is_dir():

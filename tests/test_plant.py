@@ -8,14 +8,9 @@ import pytest
 from eigenmotion.control.vdm import VDMGains, make_data, make_vdm, point_states, vdm_step
 from eigenmotion.errors import InputError
 from eigenmotion.robot.ik import palms_on_ball
-from eigenmotion.robot.model import default_robot, rest_pose
+from eigenmotion.robot.model import rest_pose
 from eigenmotion.robot.scene import BallParams
 from eigenmotion.sim.plant import Plant, PlantParams, ServoGains
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return default_robot()
 
 
 def test_servo_tracks_a_set_point(robot):

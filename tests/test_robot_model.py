@@ -18,7 +18,6 @@ from eigenmotion.robot.mjcf import upper_body_mjcf
 from eigenmotion.robot.model import (
     ASSETS,
     DEFAULT_POINT_MAP,
-    default_robot,
     hand_pose,
     load_robot,
     point_jacobians,
@@ -33,11 +32,6 @@ from eigenmotion.robot.tree import (
     tree_mass_matrix,
 )
 from eigenmotion.types import POINTS_OF_INTEREST
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return default_robot()
 
 
 @pytest.fixture(scope="module")

@@ -8,13 +8,8 @@ import pytest
 from eigenmotion.control.rollout import settle, track
 from eigenmotion.errors import InputError
 from eigenmotion.generate import minimum_jerk_trajectory
-from eigenmotion.robot.model import default_robot, point_positions, rest_pose
+from eigenmotion.robot.model import point_positions, rest_pose
 from eigenmotion.types import POINTS_OF_INTEREST
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return default_robot()
 
 
 def test_settle_reaches_a_reachable_posture(robot) -> None:

@@ -7,7 +7,7 @@ import pytest
 
 from eigenmotion.errors import InputError
 from eigenmotion.generate.hand import wrists_from_hands
-from eigenmotion.robot.model import default_robot, point_positions, rest_pose
+from eigenmotion.robot.model import point_positions, rest_pose
 from eigenmotion.robot.scene import BallParams
 from eigenmotion.sim.task import (
     PHASES,
@@ -27,11 +27,6 @@ from eigenmotion.sim.task import (
     stiff_task_params,
 )
 from eigenmotion.types import Trajectory
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return default_robot()
 
 
 @pytest.fixture(scope="module")

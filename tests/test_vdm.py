@@ -26,11 +26,6 @@ from eigenmotion.robot.arm import build_arm_model
 from eigenmotion.robot.model import default_robot, point_positions, rest_pose
 
 
-@pytest.fixture(scope="module")
-def robot():
-    return default_robot()
-
-
 def _current(model, q):
     pos, _ = point_states(model, q, np.zeros(model.nv))
     return pos[: model.n_points]

@@ -13,13 +13,8 @@ from eigenmotion.control.vsdh import (
 )
 from eigenmotion.errors import InputError
 from eigenmotion.robot.arm import build_arm_model
-from eigenmotion.robot.model import default_robot, point_positions, rest_pose
+from eigenmotion.robot.model import point_positions, rest_pose
 from eigenmotion.types import POINTS_OF_INTEREST
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return default_robot()
 
 
 @pytest.fixture(scope="module")

@@ -145,14 +145,19 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
-def _seed(value: str) -> int:
-    try:
-        seed = int(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {value!r}") from None
-    if seed < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
-    return seed
+def whole_number(minimum: int) -> Callable[[str], int]:
+    """argparse type: a whole number >= ``minimum``."""
+
+    def parse(value: str) -> int:
+        try:
+            n = int(value)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {value!r}") from None
+        if n < minimum:
+            raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {value}")
+        return n
+
+    return parse
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -189,7 +194,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="result folder (default: a new ./eigenmotion-demo[-N])")
     p.add_argument("--no-video", action="store_true", help="skip rendering task.mp4")
     p.add_argument(
-        "--seed", type=_seed, default=0, help="seed of the synthetic data set (default 0)"
+        "--seed", type=whole_number(0), default=0, help="seed of the synthetic data set (default 0)"
     )
     p.add_argument("--force", action="store_true", help="replace an existing --out folder")
     p.set_defaults(func=_cmd_demo)

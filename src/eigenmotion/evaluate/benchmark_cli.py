@@ -34,19 +34,9 @@ def _csv_list(value: str) -> tuple[str, ...]:
     return items
 
 
-def _positive_int(value: str) -> int:
-    try:
-        n = int(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {value!r}") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
-    return n
-
-
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The benchmark's options on ``p``."""
-    from eigenmotion.cli import add_reader_arguments
+    from eigenmotion.cli import add_reader_arguments, whole_number
 
     add_reader_arguments(p)
     p.add_argument(
@@ -84,7 +74,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "leave-one-target-out-front, paper-3x3; without a grid leave-one-segment-out, nearest-8)",
     )
     p.add_argument("--methods", type=_csv_list, metavar="NAME,...", help="methods (default all)")
-    p.add_argument("--jobs", type=_positive_int, default=1, help="worker processes (default 1)")
+    p.add_argument("--jobs", type=whole_number(1), default=1, help="worker processes (default 1)")
     p.add_argument(
         "--segment",
         choices=("auto", "labels", "speed", "none"),

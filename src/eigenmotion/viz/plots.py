@@ -129,6 +129,24 @@ def paths_3d(
     return save(fig, path)
 
 
+def shade_phases(
+    ax: object, spans: Mapping[str, tuple[float, float]] | None, fontsize: int = 8
+) -> None:
+    """Shade each phase ``name -> (start, end)`` s on a time axis and label it at the top."""
+    colours = mpl.rcParams["axes.prop_cycle"].by_key()["color"]
+    for i, (name, (start, end)) in enumerate((spans or {}).items()):
+        ax.axvspan(start, end, color=colours[i % len(colours)], alpha=0.08)
+        ax.text(
+            (start + end) / 2,
+            1.0,
+            name,
+            transform=ax.get_xaxis_transform(),
+            ha="center",
+            va="bottom",
+            fontsize=fontsize,
+        )
+
+
 def time_series(
     series: Mapping[str, tuple[np.ndarray, np.ndarray]],
     path: str | Path,
@@ -146,18 +164,7 @@ def time_series(
     """
     fig = Figure(figsize=(10, 3.5))
     ax = fig.subplots()
-    colours = mpl.rcParams["axes.prop_cycle"].by_key()["color"]
-    for i, (name, (start, end)) in enumerate((spans or {}).items()):
-        ax.axvspan(start, end, color=colours[i % len(colours)], alpha=0.08)
-        ax.text(
-            (start + end) / 2,
-            1.0,
-            name,
-            transform=ax.get_xaxis_transform(),
-            ha="center",
-            va="bottom",
-            fontsize=8,
-        )
+    shade_phases(ax, spans, fontsize=8)
     if band is not None:
         ax.axhspan(*band, color="green", alpha=0.1, label=f"{band[0]:g}-{band[1]:g}")
     for name, (t, v) in series.items():
@@ -187,19 +194,8 @@ def target_vs_current(
     labels = list(target)
     fig = Figure(figsize=(10, 2.2 * len(labels)))
     axes = fig.subplots(len(labels), 1, sharex=True, squeeze=False)
-    colours = mpl.rcParams["axes.prop_cycle"].by_key()["color"]
     for ax, label in zip(axes[:, 0], labels, strict=True):
-        for i, (name, (start, end)) in enumerate((spans or {}).items()):
-            ax.axvspan(start, end, color=colours[i % len(colours)], alpha=0.08)
-            ax.text(
-                (start + end) / 2,
-                1.0,
-                name,
-                transform=ax.get_xaxis_transform(),
-                ha="center",
-                va="bottom",
-                fontsize=7,
-            )
+        shade_phases(ax, spans, fontsize=7)
         ax.plot(times, target[label], "--", color="red", label="target")
         ax.plot(times, current[label], "-", color="black", label="current")
         ax.set_ylabel(f"{label} (m)")
