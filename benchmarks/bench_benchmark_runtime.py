@@ -13,9 +13,9 @@ import argparse
 import time
 from pathlib import Path
 
-from eigenmotion.evaluate.benchmark_data import arm_lengths, load_arm_trials
-from eigenmotion.evaluate.methods import ReachTask, make_methods
-from eigenmotion.evaluate.protocols import leave_one_target_out
+from eigenmotion.benchmark.data import arm_lengths, load_arm_trials
+from eigenmotion.benchmark.methods import ReachTask, make_methods
+from eigenmotion.benchmark.protocols import leave_one_target_out
 from eigenmotion.generate import ElbowElevationModel
 
 DEFAULT = (

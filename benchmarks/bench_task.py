@@ -13,7 +13,8 @@ import argparse
 import numpy as np
 
 from eigenmotion.robot.model import default_robot
-from eigenmotion.sim.task import SQUEEZE_RADIUS, minimum_jerk_targets, run_task
+from eigenmotion.sim.targets import minimum_jerk_targets
+from eigenmotion.sim.task import SQUEEZE_RADIUS, run_task
 
 
 def main() -> None:

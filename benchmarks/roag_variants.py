@@ -1,6 +1,6 @@
 """Compare eigenmotion variants and baselines on the real ROAG reaches (participants p01-p05).
 
-A thin wrapper over the library benchmark (:mod:`eigenmotion.evaluate.benchmark`: the same
+A thin wrapper over the library benchmark (:mod:`eigenmotion.benchmark`: the same
 protocols, methods and measures as ``eigenmotion benchmark``), printing ``name: value`` lines
 instead of writing a report, plus what the benchmark does not run: ablations of the library
 default (no kernel prior; goal-only regression inputs) and the elbow elevation model's fitting
@@ -18,10 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
-from eigenmotion.evaluate.benchmark import BenchmarkOptions, run_tests, summarise
-from eigenmotion.evaluate.benchmark_data import ArmTrials, load_arm_trials
-from eigenmotion.evaluate.methods import DEFAULT_METHODS, EigenMotionMethod
-from eigenmotion.evaluate.protocols import leave_one_target_out
+from eigenmotion.benchmark.data import ArmTrials, load_arm_trials
+from eigenmotion.benchmark.methods import DEFAULT_METHODS, EigenMotionMethod
+from eigenmotion.benchmark.options import BenchmarkOptions
+from eigenmotion.benchmark.protocols import leave_one_target_out
+from eigenmotion.benchmark.runner import run_tests
+from eigenmotion.benchmark.summary import summarise
 from eigenmotion.generate import EigenMotionOptions, ElbowElevationModel, ElbowOptions
 
 DEFAULT_DATA = Path(__file__).resolve().parents[2] / "shared/data/mocap/roag-imperial-mtl"

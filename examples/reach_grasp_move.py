@@ -10,9 +10,10 @@ simulated robot and prints the success criteria.
 from __future__ import annotations
 
 from eigenmotion import synthetic
-from eigenmotion.evaluate.experiments import robot_scaled, task_targets
+from eigenmotion.prepare import robot_scaled
 from eigenmotion.robot import default_robot
 from eigenmotion.sim import run_task
+from eigenmotion.sim.targets import task_targets
 
 
 def main() -> None:

@@ -15,7 +15,8 @@ import numpy as np
 
 from eigenmotion.control.vdm import make_data, make_vdm, point_states, vdm_step
 from eigenmotion.robot.model import default_robot, rest_pose
-from eigenmotion.sim.task import minimum_jerk_targets, run_task
+from eigenmotion.sim.targets import minimum_jerk_targets
+from eigenmotion.sim.task import run_task
 
 
 def main() -> None:

@@ -7,8 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from eigenmotion.errors import InputError
-from eigenmotion.evaluate.protocols import (
+from eigenmotion.benchmark.protocols import (
     PROTOCOL_DESCRIPTIONS,
     front_targets,
     grid_protocols,
@@ -19,6 +18,7 @@ from eigenmotion.evaluate.protocols import (
     roag_grid,
     segment_protocols,
 )
+from eigenmotion.errors import InputError
 from eigenmotion.types import TrialSet
 
 

@@ -14,20 +14,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from eigenmotion.errors import InputError
-from eigenmotion.evaluate.benchmark import (
-    MEASURES,
-    BenchmarkOptions,
-    SplitResult,
-    compare,
-    run_split,
-    run_tests,
-    splits_for,
-    summarise,
-)
-from eigenmotion.evaluate.benchmark_cli import add_benchmark_verb
-from eigenmotion.evaluate.benchmark_data import ArmTrials, arm_lengths, load_arm_trials
-from eigenmotion.evaluate.methods import (
+from eigenmotion.benchmark.cli import add_benchmark_verb
+from eigenmotion.benchmark.data import ArmTrials, arm_lengths, load_arm_trials
+from eigenmotion.benchmark.measure import MEASURES, SplitResult, run_split
+from eigenmotion.benchmark.methods import (
     BASELINES,
     METHODS,
     Prediction,
@@ -36,7 +26,11 @@ from eigenmotion.evaluate.methods import (
     arm_inverse_kinematics,
     make_methods,
 )
-from eigenmotion.evaluate.protocols import Split
+from eigenmotion.benchmark.options import BenchmarkOptions
+from eigenmotion.benchmark.protocols import Split
+from eigenmotion.benchmark.runner import run_tests, splits_for
+from eigenmotion.benchmark.summary import compare, summarise
+from eigenmotion.errors import InputError
 from eigenmotion.generate.baselines import minimum_jerk_profile
 from eigenmotion.robot.arm import build_arm_model
 from eigenmotion.robot.model import point_positions

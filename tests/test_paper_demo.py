@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 from eigenmotion.errors import InputError
-from eigenmotion.evaluate.demo import DemoOptions, run_demo
 from eigenmotion.evaluate.report import ResultDir
+from eigenmotion.paper.demo import DemoOptions, run_demo
 
 CONTRACT = {
     "reach": {

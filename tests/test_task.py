@@ -9,6 +9,7 @@ from eigenmotion.errors import InputError
 from eigenmotion.generate.hand import wrists_from_hands
 from eigenmotion.robot.model import point_positions, rest_pose
 from eigenmotion.robot.scene import BallParams
+from eigenmotion.sim.targets import minimum_jerk_targets
 from eigenmotion.sim.task import (
     PHASES,
     SQUEEZE_RADIUS,
@@ -20,7 +21,6 @@ from eigenmotion.sim.task import (
     evaluate_task,
     grasp_hold_gains,
     grasp_targets,
-    minimum_jerk_targets,
     object_centre,
     paper_task_params,
     run_task,

@@ -7,105 +7,20 @@ status 2, without a traceback.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, NoReturn
 
 from eigenmotion import __version__
+from eigenmotion.cli_args import (
+    EXIT_USAGE,
+    Parser,
+    add_reader_arguments,
+    error_message,
+    reader_options,
+    whole_number,
+)
 from eigenmotion.errors import InputError
-
-EXIT_USAGE = 2
-
-
-class _Parser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line."""
-
-    def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see --help)\n")
-
-
-def _point_map(value: str | None) -> dict[str, str] | None:
-    """``--point-map``: a JSON file ``{"l_elbow": "LeftForeArm", ...}`` or ``name=source,...``."""
-    if value is None:
-        return None
-    path = Path(value)
-    if path.suffix == ".json" or path.is_file():
-        try:
-            data = json.loads(path.read_text())
-        except (OSError, json.JSONDecodeError) as exc:
-            raise InputError(f"--point-map {value}: cannot read JSON ({exc})") from None
-        if not isinstance(data, dict) or not all(isinstance(v, str) for v in data.values()):
-            raise InputError(f"--point-map {value}: expected an object of point name -> name")
-        return data
-    out = {}
-    for item in value.split(","):
-        name, sep, source = item.partition("=")
-        if not sep or not name.strip() or not source.strip():
-            raise InputError(f"--point-map: expected name=source[,name=source...], got {item!r}")
-        out[name.strip()] = source.strip()
-    return out
-
-
-def reader_options(args: argparse.Namespace) -> dict[str, Any]:
-    """Reader keyword options from the common ``--format/--frame-rate/--units/--columns/--point-map``."""
-    opts: dict[str, Any] = {}
-    if args.format == "csv":
-        from eigenmotion.io.csv import parse_column_map
-
-        if not args.columns or args.frame_rate is None:
-            raise InputError("--format csv needs --columns and --frame-rate")
-        opts.update(columns=parse_column_map(args.columns), frame_rate=args.frame_rate)
-        if args.units:
-            opts["units"] = args.units
-    else:
-        if args.columns:
-            raise InputError("--columns is only for --format csv")
-        if args.frame_rate is not None:
-            if args.format in ("bvh", "c3d"):
-                raise InputError(f"--frame-rate: {args.format} files state their own frame rate")
-            opts["frame_rate"] = args.frame_rate
-        if args.units:
-            if args.format not in ("bvh", "c3d"):
-                raise InputError("--units is only for --format bvh, c3d or csv")
-            opts["units"] = args.units
-    point_map = _point_map(args.point_map)
-    if point_map is not None:
-        if args.format in ("roag", "openpose"):
-            raise InputError(f"--point-map: {args.format} files have a fixed layout")
-        opts["point_map"] = point_map
-    return opts
-
-
-def positive_float(value: str) -> float:
-    """argparse type: a number > 0."""
-    try:
-        x = float(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {value!r}") from None
-    if not x > 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {value}")
-    return x
-
-
-def add_reader_arguments(p: argparse.ArgumentParser) -> None:
-    """The reader options shared by every verb that reads files (``--format`` and friends)."""
-    from eigenmotion.io import FORMATS
-
-    p.add_argument("--format", required=True, choices=FORMATS, help="file format")
-    p.add_argument(
-        "--frame-rate", type=positive_float, help="sampling rate, Hz (csv; roag/openpose override)"
-    )
-    p.add_argument(
-        "--units",
-        choices=("m", "cm", "mm", "inch", "cmu", "auto"),
-        help="length unit (bvh, c3d, csv)",
-    )
-    p.add_argument("--columns", help='csv column map: "r_wrist=wx,wy,wz;r_elbow=ex,ey,ez"')
-    p.add_argument(
-        "--point-map", help="our point name -> joint/marker: a JSON file or name=src,..."
-    )
 
 
 def _cmd_inspect(args: argparse.Namespace) -> int:
@@ -122,8 +37,8 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    from eigenmotion.evaluate.demo import DemoOptions, run_demo
     from eigenmotion.evaluate.report import default_out_dir
+    from eigenmotion.paper.demo import DemoOptions, run_demo
 
     out = Path(args.out) if args.out else default_out_dir("eigenmotion-demo")
     metrics = run_demo(out, DemoOptions(seed=args.seed, video=not args.no_video, force=args.force))
@@ -145,30 +60,15 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
-def whole_number(minimum: int) -> Callable[[str], int]:
-    """argparse type: a whole number >= ``minimum``."""
-
-    def parse(value: str) -> int:
-        try:
-            n = int(value)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a whole number, got {value!r}") from None
-        if n < minimum:
-            raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {value}")
-        return n
-
-    return parse
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every verb."""
-    parser = _Parser(
+    parser = Parser(
         prog="eigenmotion",
         description="Human-like dual-arm motion for humanoids: learn from motion capture, generate, "
         "control and evaluate (Shin & Kim, IEEE TIE 2015, and beyond).",
     )
     parser.add_argument("--version", action="version", version=f"eigenmotion {__version__}")
-    sub = parser.add_subparsers(dest="verb", metavar="VERB", parser_class=_Parser)
+    sub = parser.add_subparsers(dest="verb", metavar="VERB", parser_class=Parser)
 
     p = sub.add_parser(
         "inspect", help="summarise motion-capture files: trials, points, rate, statistics"
@@ -199,19 +99,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="replace an existing --out folder")
     p.set_defaults(func=_cmd_demo)
 
-    for register in _EXTRA_VERBS:
-        register(sub)
+    from eigenmotion.benchmark.cli import add_benchmark_verb
+
+    add_benchmark_verb(sub)
     return parser
-
-
-def _add_benchmark(subparsers: Any) -> None:
-    from eigenmotion.evaluate.benchmark_cli import add_benchmark_verb
-
-    add_benchmark_verb(subparsers)
-
-
-#: Functions adding further verbs (``register(subparsers)``); each sets ``func``.
-_EXTRA_VERBS: list[Callable[[Any], None]] = [_add_benchmark]
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -227,7 +118,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except InputError as exc:
-        print(f"eigenmotion: error: {exc}", file=sys.stderr)
+        print(f"eigenmotion: error: {error_message(exc)}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("eigenmotion: interrupted", file=sys.stderr)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -17,6 +18,9 @@ from scipy.signal import savgol_filter
 
 from eigenmotion.errors import InputError
 from eigenmotion.types import DEFAULT_FRAMES, SIDES, Recording, TrialSet
+
+if TYPE_CHECKING:
+    from eigenmotion.robot.model import RobotModel
 
 
 @dataclass(frozen=True)
@@ -458,3 +462,21 @@ def scale_to_robot(
     return replace(
         trials, positions=pos, targets=targets, dataset=f"{trials.dataset} (robot-scaled)"
     )
+
+
+def robot_dimensions(robot: RobotModel) -> ArmDimensions:
+    """The robot's arm lengths, shoulder width and mid-shoulder point at its rest pose."""
+    from eigenmotion.robot.model import point_positions, rest_pose
+
+    sh = point_positions(robot, robot.create_data(), rest_pose(robot), ["l_shoulder", "r_shoulder"])
+    return ArmDimensions(
+        upper_arm=robot.link_lengths["upper_arm"],
+        forearm=robot.link_lengths["forearm"],
+        shoulder_width=float(np.linalg.norm(sh[0] - sh[1])),
+        shoulder_centre=sh.mean(axis=0),
+    )
+
+
+def robot_scaled(robot: RobotModel, trials: TrialSet) -> TrialSet:
+    """``trials`` scaled from the demonstrator's to the robot's size (METHOD §3.4)."""
+    return scale_to_robot(trials, robot_dimensions(robot))

@@ -1,7 +1,7 @@
 """The ``eigenmotion benchmark`` verb: the human-likeness benchmark on real recordings.
 
 Register it on the command line's sub-parsers with :func:`add_benchmark_verb`; it can also run
-on its own: ``python -m eigenmotion.evaluate.benchmark_cli --format roag --data DIR``.
+on its own: ``python -m eigenmotion.benchmark.cli --format roag --data DIR``.
 """
 
 from __future__ import annotations
@@ -13,11 +13,19 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from eigenmotion.benchmark.methods import METHODS
+from eigenmotion.benchmark.options import BenchmarkOptions, DataOptions, Progress
+from eigenmotion.benchmark.runner import run_benchmark
+from eigenmotion.cli_args import (
+    EXIT_USAGE,
+    add_reader_arguments,
+    error_message,
+    reader_options,
+    whole_number,
+)
 from eigenmotion.errors import InputError
-from eigenmotion.evaluate.methods import METHODS
+from eigenmotion.evaluate.report import default_out_dir
 
-#: Test targets of ``--quick`` on a grid: the 3x3 block at the centre of the ROAG grid.
-QUICK_TARGETS = ("17", "18", "19", "24", "25", "26", "31", "32", "33")
 EPILOG = (
     "examples:\n"
     "  eigenmotion benchmark --format roag --data ../shared/data/mocap/roag-imperial-mtl\n"
@@ -36,8 +44,6 @@ def _csv_list(value: str) -> tuple[str, ...]:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The benchmark's options on ``p``."""
-    from eigenmotion.cli import add_reader_arguments, whole_number
-
     add_reader_arguments(p)
     p.add_argument(
         "--data",
@@ -91,28 +97,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
 
 
-def _reader_options(args: argparse.Namespace) -> dict[str, Any]:
-    """Reader keyword arguments from the options (same rules as ``eigenmotion inspect``)."""
-    from eigenmotion.cli import reader_options
-
-    return reader_options(args)
-
-
-def _quick_targets(args: argparse.Namespace, load: dict[str, Any]) -> tuple[str, ...] | None:
-    if args.targets:
-        return args.targets
-    if not args.quick:
-        return None
-    if args.format == "roag":
-        return QUICK_TARGETS
-    from eigenmotion.evaluate.benchmark_data import load_arm_trials
-
-    labels = [
-        lab for a in load_arm_trials(args.data, args.format, **load) for lab in a.trials.labels
-    ]
-    return tuple(labels[::5])
-
-
 def command_line(args: argparse.Namespace, out: Path) -> str:
     """The ``eigenmotion benchmark`` command that reproduces ``args`` (for the report)."""
     words = ["eigenmotion", "benchmark", "--format", args.format, "--data", *map(str, args.data)]
@@ -135,52 +119,33 @@ def command_line(args: argparse.Namespace, out: Path) -> str:
     return shlex.join(words)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run the verb for parsed ``args``; returns the exit status (0)."""
-    from eigenmotion.evaluate.benchmark import BenchmarkOptions
-    from eigenmotion.evaluate.benchmark_report import run_benchmark
-    from eigenmotion.evaluate.report import default_out_dir
-
-    if args.quick and args.targets:
-        raise InputError("--quick and --targets: give one of them")
-    load: dict[str, Any] = {
-        "reader_options": _reader_options(args),
-        "participant_from": args.participant_from,
-        "segmentation": args.segment,
-    }
-    options = BenchmarkOptions(
+def options_from(args: argparse.Namespace) -> BenchmarkOptions:
+    """The library's options from the parsed flags."""
+    data = DataOptions(
+        reader_options=reader_options(args),
+        participant_from=args.participant_from,
+        segmentation=args.segment,
+        participants=args.participants,
+    )
+    return BenchmarkOptions(
         methods=tuple(args.methods) if args.methods else BenchmarkOptions().methods,
         protocols=args.protocols,
-        targets=_quick_targets(args, load),
+        targets=args.targets,
+        quick=args.quick,
         jobs=args.jobs,
+        data=data,
     )
-    if args.protocols:
-        from eigenmotion.evaluate.protocols import PROTOCOL_DESCRIPTIONS
 
-        unknown = [p for p in args.protocols if p not in PROTOCOL_DESCRIPTIONS]
-        if unknown:
-            raise InputError(
-                f"--protocols: unknown {', '.join(unknown)}; choose from "
-                f"{', '.join(PROTOCOL_DESCRIPTIONS)}"
-            )
-    out = args.out if args.out is not None else default_out_dir("benchmark")
 
-    def progress(message: str) -> None:
-        if not args.quiet:
+def _progress(quiet: bool) -> Progress:
+    def say(message: str) -> None:
+        if not quiet:
             print(message, file=sys.stderr, flush=True)
 
-    doc = run_benchmark(
-        args.data,
-        args.format,
-        out,
-        options,
-        load=load,
-        participants=args.participants,
-        force=args.force,
-        figures=not args.no_figures,
-        progress=progress,
-        command=command_line(args, out),
-    )
+    return say
+
+
+def _print_summary(doc: dict[str, Any], out: Path) -> None:
     for protocol, block in doc["protocols"].items():
         em = block["methods"].get("EM", {}).get("wrist_position_rms_m", {}).get("median")
         verdict = block.get("em_vs_baselines", {}).get("beats_every_baseline")
@@ -190,7 +155,24 @@ def run(args: argparse.Namespace) -> int:
         if verdict is not None:
             line += f", EM below every baseline: {'yes' if verdict else 'no'}"
         print(line)
-    print(f"wrote {Path(out) / 'benchmark.json'} and benchmark.md ({doc['wall_time_s']:.0f} s)")
+    print(f"wrote {out / 'benchmark.json'} and benchmark.md ({doc['wall_time_s']:.0f} s)")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the verb for parsed ``args``; returns the exit status (0)."""
+    options = options_from(args)
+    out = args.out if args.out is not None else default_out_dir("benchmark")
+    doc = run_benchmark(
+        args.data,
+        args.format,
+        out,
+        options,
+        force=args.force,
+        figures=not args.no_figures,
+        progress=_progress(args.quiet),
+        command=command_line(args, out),
+    )
+    _print_summary(doc, Path(out))
     return 0
 
 
@@ -223,8 +205,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return run(args)
     except InputError as exc:
-        print(f"eigenmotion: error: {exc}", file=sys.stderr)
-        return 2
+        print(f"eigenmotion: error: {error_message(exc)}", file=sys.stderr)
+        return EXIT_USAGE
 
 
 if __name__ == "__main__":  # pragma: no cover

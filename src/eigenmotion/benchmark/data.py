@@ -26,8 +26,8 @@ from typing import Any
 
 import numpy as np
 
+from eigenmotion.benchmark.protocols import GridFunction, roag_grid
 from eigenmotion.errors import InputError
-from eigenmotion.evaluate.protocols import GridFunction, roag_grid
 from eigenmotion.io import FORMATS, read_recording
 from eigenmotion.prepare import (
     PrepareOptions,
@@ -97,7 +97,7 @@ def expand_paths(paths: Sequence[str | Path], fmt: str) -> list[Path]:
         InputError: a path does not exist, or a folder holds no file of the format.
     """
     if fmt not in FORMATS:
-        raise InputError(f"--format {fmt!r}: choose one of {', '.join(FORMATS)}")
+        raise InputError(f"`fmt` {fmt!r}: choose one of {', '.join(FORMATS)}")
     out: list[Path] = []
     for raw in paths:
         p = Path(raw)
@@ -108,14 +108,16 @@ def expand_paths(paths: Sequence[str | Path], fmt: str) -> list[Path]:
                 if found:
                     break
             if not found:
-                raise InputError(f"--data {raw}: no {fmt} files ({', '.join(PATTERNS[fmt])}) in it")
+                raise InputError(
+                    f"`paths` {raw}: no {fmt} files ({', '.join(PATTERNS[fmt])}) in it"
+                )
             out.extend(found)
         elif p.exists():
             out.append(p)
         else:
-            raise InputError(f"--data {raw}: no such file or folder")
+            raise InputError(f"`paths` {raw}: no such file or folder")
     if not out:
-        raise InputError("--data: no files given")
+        raise InputError("`paths`: no files given")
     return list(dict.fromkeys(out))
 
 
@@ -219,10 +221,12 @@ def load_arm_trials(
         InputError: bad options, unreadable files, or no arm with enough trials.
     """
     if segmentation not in SEGMENTATIONS:
-        raise InputError(f"--segment {segmentation!r}: choose one of {', '.join(SEGMENTATIONS)}")
+        raise InputError(
+            f"`segmentation` {segmentation!r}: choose one of {', '.join(SEGMENTATIONS)}"
+        )
     if participant_from not in PARTICIPANT_FROM:
         raise InputError(
-            f"--participant-from {participant_from!r}: choose one of {', '.join(PARTICIPANT_FROM)}"
+            f"`participant_from` {participant_from!r}: choose one of {', '.join(PARTICIPANT_FROM)}"
         )
     files = expand_paths(paths, fmt)
     speed = speed or (OPENPOSE_SEGMENTATION if fmt == "openpose" else SpeedSegmentation())
@@ -235,7 +239,7 @@ def load_arm_trials(
         if how == "auto":
             how = "labels" if rec.labels is not None else "speed"
         if how == "labels" and rec.labels is None:
-            raise InputError(f"{path}: --segment labels, but the file has no segment labels")
+            raise InputError(f"{path}: `segmentation` labels, but the file has no segment labels")
         for side in SIDES:
             arm = _arm_recording(rec, side)
             if arm is None:
@@ -290,9 +294,29 @@ def load_arm_trials(
         )
         raise InputError(
             f"no arm has at least {MIN_TRIALS} trials ({counts}); give more recordings or "
-            "change --segment"
+            "change `segmentation`"
         )
     return out
+
+
+def select_participants(
+    arms: Sequence[ArmTrials], participants: Sequence[str] | None
+) -> list[ArmTrials]:
+    """The arms of ``participants`` (all arms when ``None``).
+
+    Raises:
+        InputError: a participant is not in the data.
+    """
+    if not participants:
+        return list(arms)
+    wanted = set(participants)
+    known = sorted({a.participant for a in arms})
+    missing = sorted(wanted - set(known))
+    if missing:
+        raise InputError(
+            f"`participants`: {', '.join(missing)} not in the data (have {', '.join(known)})"
+        )
+    return [a for a in arms if a.participant in wanted]
 
 
 def arm_lengths(arm: ArmTrials) -> tuple[float, float]:

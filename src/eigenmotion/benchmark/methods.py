@@ -419,12 +419,12 @@ def make_methods(names: Sequence[str] | None = None) -> list[Method]:
     unknown = [n for n in names if n not in METHODS]
     if unknown:
         raise InputError(
-            f"--methods: unknown method(s) {', '.join(unknown)}; choose from {', '.join(METHODS)}"
+            f"`methods`: unknown method(s) {', '.join(unknown)}; choose from {', '.join(METHODS)}"
         )
     primitives = [n for n in names if n.startswith(("DMP", "ProMP"))]
     if primitives and importlib.util.find_spec("movement_primitives") is None:
         raise InputError(
-            f"--methods: {', '.join(primitives)} need the package movement-primitives (pip install "
-            "'eigenmotion[bench]'); or leave them out with --methods"
+            f"`methods`: {', '.join(primitives)} need the package movement-primitives (pip install "
+            "'eigenmotion[bench]'); or leave them out of `methods`"
         )
     return [METHODS[n][0]() for n in dict.fromkeys(names)]

@@ -1,8 +1,8 @@
 """Writing the human-likeness benchmark: ``benchmark.json``, ``benchmark.md`` and figures.
 
-:func:`run_benchmark` is the whole job (load, run, summarise, draw, write) behind the
-``eigenmotion benchmark`` verb; the output folder is written under a temporary name and renamed
-when complete (:class:`~eigenmotion.evaluate.report.ResultDir`).
+:func:`write_report` is the last step of :func:`~.runner.run_benchmark`, which writes into a
+folder under a temporary name and renames it when complete
+(:class:`~eigenmotion.evaluate.report.ResultDir`).
 """
 
 from __future__ import annotations
@@ -15,24 +15,20 @@ from typing import Any
 
 import numpy as np
 
-from eigenmotion.evaluate.benchmark import (
+from eigenmotion.benchmark.data import ArmTrials, arm_lengths
+from eigenmotion.benchmark.measure import MEASURES, SplitResult, run_split
+from eigenmotion.benchmark.methods import BASELINES, make_methods
+from eigenmotion.benchmark.options import BenchmarkOptions, Progress
+from eigenmotion.benchmark.protocols import PROTOCOL_DESCRIPTIONS, Split
+from eigenmotion.benchmark.summary import (
     HEADLINE,
-    MEASURES,
-    BenchmarkOptions,
-    Progress,
-    SplitResult,
     by_grid,
     method_descriptions,
     pick_figure_tests,
     results_table,
-    run_split,
-    run_tests,
     summarise,
 )
-from eigenmotion.evaluate.benchmark_data import ArmTrials, arm_lengths, load_arm_trials
-from eigenmotion.evaluate.methods import BASELINES, make_methods
-from eigenmotion.evaluate.protocols import PROTOCOL_DESCRIPTIONS, Split
-from eigenmotion.evaluate.report import ResultDir, fmt, table, write_json, write_text
+from eigenmotion.evaluate.report import fmt, table, write_json, write_text
 
 #: Methods drawn in the single-trial figures (the paper variants would crowd them).
 FIGURE_METHODS = ("EM", "EM-knn8", "MJ", "VSDH", "DMP", "ProMP")
@@ -505,7 +501,9 @@ def benchmark_document(
         "methods": method_descriptions(methods),
         "measures": list(MEASURES),
         "protocol_descriptions": {p: PROTOCOL_DESCRIPTIONS.get(p, p) for p in summary["protocols"]},
-        "options": {k: v for k, v in asdict(options).items() if k != "methods"},
+        "options": {
+            k: v for k, v in asdict(options).items() if k not in ("methods", "quick", "data")
+        },
         **summary,
         "by_grid": {
             p: grid
@@ -517,70 +515,39 @@ def benchmark_document(
     }
 
 
-def run_benchmark(
-    paths: Sequence[str | Path],
+def write_report(
+    folder: Path,
+    arms: Sequence[ArmTrials],
+    results: Sequence[SplitResult],
+    options: BenchmarkOptions,
     fmt_name: str,
-    out: str | Path,
-    options: BenchmarkOptions | None = None,
-    *,
-    load: Mapping[str, Any] | None = None,
-    participants: Sequence[str] | None = None,
-    force: bool = False,
+    started: float,
     figures: bool = True,
     progress: Progress | None = None,
     command: str = "",
 ) -> dict[str, Any]:
-    """Load the recordings, run the benchmark and write ``out/benchmark.json``, ``benchmark.md``,
-    ``tests.csv`` (every test's measures) and ``out/figures/*.png``.
+    """Write ``benchmark.json``, ``benchmark.md``, ``tests.csv`` and ``figures/*.png`` into
+    ``folder``; returns the ``benchmark.json`` document.
 
     Args:
-        paths: files or folders of the format.
-        fmt_name: ``roag``, ``openpose``, ``bvh``, ``c3d`` or ``csv``.
-        out: output folder (must not exist unless ``force``).
-        options: :class:`BenchmarkOptions`.
-        load: keyword arguments of :func:`~.benchmark_data.load_arm_trials` (reader options,
-            segmentation, participant grouping ...).
-        participants: run only these participants (ids such as ``p01``).
-        force: replace an existing ``out``.
+        folder: the (temporary) result folder.
+        arms, results: the arms' trials and every test's measures (:func:`~.runner.run_tests`).
+        options: what was run.
+        fmt_name: the data's format.
+        started: :func:`time.perf_counter` at the start of the job (for ``wall_time_s``).
         figures: draw figures.
         progress: callback for progress lines.
         command: the command line, recorded in the report.
-    Returns:
-        The ``benchmark.json`` document.
-    Raises:
-        InputError: bad files, options, or an existing ``out`` without ``force``.
     """
-    from eigenmotion.errors import InputError
-
-    options = options or BenchmarkOptions()
     say = progress or (lambda _m: None)
-    with ResultDir(out, force=force) as result_dir:
-        t0 = time.perf_counter()
-        arms = load_arm_trials(paths, fmt_name, **dict(load or {}))
-        if participants:
-            wanted = set(participants)
-            known = sorted({a.participant for a in arms})
-            missing = sorted(wanted - set(known))
-            if missing:
-                raise InputError(
-                    f"--participants: {', '.join(missing)} not in the data (have {', '.join(known)})"
-                )
-            arms = [a for a in arms if a.participant in wanted]
-        say(
-            f"loaded {len(arms)} arm(s): "
-            + ", ".join(f"{a.name} ({len(a.trials)} trials)" for a in arms)
-        )
-        results = run_tests(arms, options, say)
-        doc = benchmark_document(arms, results, options, fmt_name, 0.0)
-        if figures:
-            say("drawing figures")
-            doc["figures"] = draw_figures(
-                arms, results, doc, list(options.methods), result_dir.path / "figures"
-            )
-        doc["wall_time_s"] = time.perf_counter() - t0
-        if command:
-            doc["command"] = command
-        write_text(result_dir.path / "tests.csv", results_table(results))
-        write_json(result_dir.path / "benchmark.json", doc)
-        write_text(result_dir.path / "benchmark.md", markdown(doc))
+    doc = benchmark_document(arms, results, options, fmt_name, 0.0)
+    if figures:
+        say("drawing figures")
+        doc["figures"] = draw_figures(arms, results, doc, list(options.methods), folder / "figures")
+    doc["wall_time_s"] = time.perf_counter() - started
+    if command:
+        doc["command"] = command
+    write_text(folder / "tests.csv", results_table(results))
+    write_json(folder / "benchmark.json", doc)
+    write_text(folder / "benchmark.md", markdown(doc))
     return doc

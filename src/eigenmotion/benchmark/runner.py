@@ -1,24 +1,10 @@
-"""The human-likeness benchmark on real recordings: protocols x methods x measures.
+"""The human-likeness benchmark on real recordings: data x protocols x methods, then the report.
 
-For every arm of every participant (:mod:`.benchmark_data`), every protocol
-(:mod:`.protocols`) gives splits (train trials, held-out trial). For each split every method
-(:mod:`.methods`) gets the same :class:`~.methods.ReachTask` and predicts the wrist and shoulder
-paths; the elbow elevation model (:class:`~eigenmotion.generate.ElbowElevationModel`) fitted on the
-same training trials rebuilds each method's elbow from its wrist and shoulder paths. Measures
-against the held-out human trial, on normalised time (f frames), per test:
+:func:`run_benchmark` is the whole job behind the ``eigenmotion benchmark`` verb, top-down:
+load the arms' trials (:mod:`.data`), cut every arm into splits (train trials, held-out trial) by
+every protocol (:mod:`.protocols`), run every method (:mod:`.methods`) on every split and measure
+it (:mod:`.measure`), then write the report (:mod:`.report`).
 
-* ``wrist_position_rms_m`` / ``wrist_velocity_rms_mps``: RMS of the wrist position / velocity
-  error (Euclidean, over normalised time; velocities with the test duration);
-* ``elbow_position_rms_m``: the elbow from the elbow model on the method's wrist and shoulder
-  (VSDH: its own simulated elbow); ``elbow_eea_position_rms_m``: the elbow model's elbow for
-  every method (VSDH included);
-* ``shoulder_position_rms_m``, ``wrist_end_error_m`` (distance of the last wrist sample from the
-  goal; DMP and VSDH do not meet the goal exactly);
-* per test, independent of the methods: ``eea_angle_error_deg``, the RMS over frames of the elbow
-  elevation angle predicted from the true shoulder and wrist minus the true angle, and
-  ``eea_elbow_position_rms_m``, the elbow error it gives (the floor of every elbow error).
-
-Summaries are median and mean over tests, pooled over participants and per participant.
 Nothing is tuned on the test trials: every model is fitted on the training trials only, with the
 library's defaults (npc = 4, 8 neighbours, kernel hyper-parameters by leave-one-out on the
 training trials); VSDH uses the test duration and its final elbow, as METHOD §9 prescribes.
@@ -35,125 +21,29 @@ import copy
 import multiprocessing
 import os
 import time
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
 
-import numpy as np
-
-from eigenmotion.errors import InputError
-from eigenmotion.evaluate.benchmark_data import ArmTrials, arm_lengths
-from eigenmotion.evaluate.methods import (
-    BASELINES,
-    DEFAULT_METHODS,
-    ELBOW,
-    METHODS,
-    SHOULDER,
-    WRIST,
-    Method,
-    Prediction,
-    ReachTask,
-    make_methods,
-)
-from eigenmotion.evaluate.metrics import Summary, curve_error, rms
-from eigenmotion.evaluate.protocols import (
+from eigenmotion.benchmark.data import ArmTrials, arm_lengths, load_arm_trials, select_participants
+from eigenmotion.benchmark.measure import SplitResult, run_split
+from eigenmotion.benchmark.methods import Method, make_methods
+from eigenmotion.benchmark.options import BenchmarkOptions, Progress
+from eigenmotion.benchmark.protocols import (
     Split,
     grid_protocols,
     restrict_tests,
     segment_protocols,
 )
-from eigenmotion.generate import ElbowElevationModel
+from eigenmotion.benchmark.report import write_report
+from eigenmotion.errors import InputError
+from eigenmotion.evaluate.report import ResultDir
 
-#: Per-method measures, in report order.
-MEASURES = (
-    "wrist_position_rms_m",
-    "wrist_velocity_rms_mps",
-    "elbow_position_rms_m",
-    "elbow_eea_position_rms_m",
-    "shoulder_position_rms_m",
-    "wrist_end_error_m",
-)
-#: Measures EM must win on.
-HEADLINE = ("wrist_position_rms_m", "elbow_position_rms_m")
+#: Test targets of ``quick`` on a grid: the 3x3 block at the centre of the ROAG grid.
+QUICK_TARGETS = ("17", "18", "19", "24", "25", "26", "31", "32", "33")
 TESTS_PER_UNIT = 8
-
-Progress = Callable[[str], None]
-
-
-@dataclass(frozen=True)
-class BenchmarkOptions:
-    """What the benchmark runs.
-
-    Attributes:
-        methods: method names (:data:`~.methods.METHODS`); default all.
-        protocols: protocol names to run; ``None`` = every protocol the data allows.
-        targets: test only the trials with these labels (training sets are unchanged).
-        neighbours: k of the nearest-goal protocol (data without a grid).
-        jobs: worker processes (1 = run here).
-    """
-
-    methods: tuple[str, ...] = DEFAULT_METHODS
-    protocols: tuple[str, ...] | None = None
-    targets: tuple[str, ...] | None = None
-    neighbours: int = 8
-    jobs: int = 1
-
-    def __post_init__(self) -> None:
-        make_methods(self.methods)  # validates the names
-        if self.jobs < 1:
-            raise InputError(f"--jobs must be >= 1, got {self.jobs}")
-
-
-@dataclass(frozen=True)
-class SplitResult:
-    """The measures of one split.
-
-    Attributes:
-        arm: arm name (``participant/side``).
-        participant: participant id.
-        protocol: protocol name.
-        label: the held-out trial's label.
-        test: its index in the arm's trials.
-        n_train: number of training trials.
-        train: the training trial indices.
-        distance_m: the held-out wrist's start-goal distance, m.
-        duration_s: the held-out trial's duration, s.
-        errors: why methods failed on this test (``"<method>: <message>"``).
-        measures: method -> measure -> value (NaN where the method failed).
-        eea_angle_error_deg: RMS elbow elevation angle error on the true shoulder and wrist, deg.
-        eea_elbow_position_rms_m: elbow error of the elbow model on the true shoulder and wrist, m.
-        info: method -> method-specific numbers (warnings, VSDH stiffness, failure flag).
-    """
-
-    arm: str
-    participant: str
-    protocol: str
-    label: str
-    test: int
-    n_train: int
-    measures: dict[str, dict[str, float]]
-    eea_angle_error_deg: float
-    eea_elbow_position_rms_m: float
-    info: dict[str, dict[str, float]] = field(default_factory=dict)
-    train: tuple[int, ...] = ()
-    distance_m: float = float("nan")
-    duration_s: float = float("nan")
-    errors: tuple[str, ...] = ()
-
-
-@dataclass(frozen=True, eq=False)
-class SplitCurves:
-    """Curves of one split for figures: ``(f, 3)`` arrays, m.
-
-    Attributes:
-        truth: point (``"shoulder"``, ``"elbow"``, ``"wrist"``) -> the human curve.
-        methods: method -> point -> curve (elbow from the method itself for VSDH, else EEA).
-        duration: the test duration, s.
-    """
-
-    truth: dict[str, np.ndarray]
-    methods: dict[str, dict[str, np.ndarray]]
-    duration: float
 
 
 def splits_for(arm: ArmTrials, options: BenchmarkOptions) -> dict[str, list[Split]]:
@@ -170,118 +60,11 @@ def splits_for(arm: ArmTrials, options: BenchmarkOptions) -> dict[str, list[Spli
         wanted = [t for t in options.targets if t in known]
         if not wanted:
             raise InputError(
-                f"--targets: none of {', '.join(options.targets[:5])} is a trial label of "
+                f"`targets`: none of {', '.join(options.targets[:5])} is a trial label of "
                 f"{arm.name} (labels {trials.labels[0]} ... {trials.labels[-1]})"
             )
         splits = restrict_tests(splits, trials, wanted)
     return {k: v for k, v in splits.items() if v}
-
-
-def _task(arm: ArmTrials, split: Split, lengths: tuple[float, float]) -> ReachTask:
-    trials = arm.trials
-    return ReachTask(
-        train=trials.subset(split.train),
-        start=trials.positions[split.test, 0],
-        goal=trials.positions[split.test, -1],
-        duration=float(trials.durations[split.test]),
-        side=arm.side,
-        arm_lengths=lengths,
-        key=(arm.name, split.test),
-    )
-
-
-def _rms(a: np.ndarray, b: np.ndarray) -> float:
-    return rms(np.asarray(a) - np.asarray(b))
-
-
-def _measure(
-    pred: Prediction, eea_elbow: np.ndarray, truth: np.ndarray, duration: float
-) -> dict[str, float]:
-    wrist = curve_error(pred.wrist, duration, truth[:, WRIST], duration)
-    own = pred.elbow if pred.elbow is not None else eea_elbow
-    return {
-        "wrist_position_rms_m": wrist.position,
-        "wrist_velocity_rms_mps": wrist.velocity,
-        "elbow_position_rms_m": _rms(own, truth[:, ELBOW]),
-        "elbow_eea_position_rms_m": _rms(eea_elbow, truth[:, ELBOW]),
-        "shoulder_position_rms_m": _rms(pred.shoulder, truth[:, SHOULDER]),
-        "wrist_end_error_m": float(np.linalg.norm(pred.wrist[-1] - truth[-1, WRIST])),
-    }
-
-
-def run_split(
-    arm: ArmTrials,
-    split: Split,
-    methods: Sequence[Method],
-    lengths: tuple[float, float] | None = None,
-    keep_curves: bool = False,
-) -> tuple[SplitResult, SplitCurves | None]:
-    """Run every method on one split and measure it.
-
-    Args:
-        arm: the arm's trials.
-        split: training indices and held-out trial.
-        methods: method objects (:func:`~.methods.make_methods`).
-        lengths: the participant's arm lengths (default: :func:`arm_lengths`).
-        keep_curves: also return the curves (for figures).
-    """
-    lengths = lengths or arm_lengths(arm)
-    task = _task(arm, split, lengths)
-    truth = arm.trials.positions[split.test]
-    names = arm.points
-    eea = ElbowElevationModel.fit(task.train)
-    test_set = arm.trials.subset([split.test])
-    angle_err = float(np.degrees(np.sqrt(np.mean(eea.angle_errors(test_set) ** 2))))
-    eea_true = eea.elbows(truth, names, arm.side)
-    measures: dict[str, dict[str, float]] = {}
-    info: dict[str, dict[str, float]] = {}
-    curves: dict[str, dict[str, np.ndarray]] = {}
-    errors: list[str] = []
-    for method in methods:
-        try:
-            pred = method.predict(task)
-        except InputError as exc:  # a method that cannot do this test counts as failed
-            measures[method.name] = dict.fromkeys(MEASURES, float("nan"))
-            info[method.name] = {"failed": 1.0}
-            errors.append(f"{method.name}: {exc}"[:300])
-            continue
-        eea_elbow = eea.elbows(
-            np.stack([pred.shoulder, pred.wrist], axis=1),
-            (names[SHOULDER], names[WRIST]),
-            arm.side,
-        )
-        measures[method.name] = _measure(pred, eea_elbow, truth, task.duration)
-        info[method.name] = dict(pred.info)
-        if keep_curves:
-            curves[method.name] = {
-                "shoulder": pred.shoulder,
-                "elbow": pred.elbow if pred.elbow is not None else eea_elbow,
-                "wrist": pred.wrist,
-            }
-    result = SplitResult(
-        arm=arm.name,
-        participant=arm.participant,
-        protocol=split.protocol,
-        label=arm.trials.labels[split.test],
-        test=split.test,
-        n_train=len(split.train),
-        measures=measures,
-        eea_angle_error_deg=angle_err,
-        eea_elbow_position_rms_m=_rms(eea_true, truth[:, ELBOW]),
-        info=info,
-        train=tuple(int(i) for i in split.train),
-        distance_m=float(np.linalg.norm(truth[-1, WRIST] - truth[0, WRIST])),
-        duration_s=task.duration,
-        errors=tuple(errors),
-    )
-    if not keep_curves:
-        return result, None
-    truth_curves = {
-        "shoulder": truth[:, SHOULDER],
-        "elbow": truth[:, ELBOW],
-        "wrist": truth[:, WRIST],
-    }
-    return result, SplitCurves(truth_curves, curves, task.duration)
 
 
 @dataclass(frozen=True, eq=False)
@@ -413,194 +196,64 @@ def run_tests(
     return results
 
 
-# --- aggregation -----------------------------------------------------------------------------
+def quick_targets(arms: Sequence[ArmTrials]) -> tuple[str, ...]:
+    """The test targets of ``quick``: :data:`QUICK_TARGETS` when the arms' targets lie on a grid
+    (ROAG), else every 5th segment label of the arms."""
+    if all(a.grid is not None for a in arms):
+        return QUICK_TARGETS
+    labels = [lab for a in arms for lab in a.trials.labels]
+    return tuple(labels[::5])
 
 
-def _summary(values: Iterable[float]) -> dict[str, float]:
-    return Summary.of(list(values)).as_dict()
+def run_benchmark(
+    paths: Sequence[str | Path],
+    fmt_name: str,
+    out_dir: str | Path,
+    options: BenchmarkOptions | None = None,
+    *,
+    force: bool = False,
+    figures: bool = True,
+    progress: Progress | None = None,
+    command: str = "",
+) -> dict[str, Any]:
+    """Load the recordings, run the benchmark and write ``out_dir/benchmark.json``,
+    ``benchmark.md``, ``tests.csv`` (every test's measures) and ``out_dir/figures/*.png``.
 
-
-def summarise_protocol(results: Sequence[SplitResult], methods: Sequence[str]) -> dict[str, object]:
-    """Contract block of one protocol: n_tests, per-method measure summaries, EEA error, and EM
-    against each baseline (medians and the share of tests EM wins, paired)."""
-    out: dict[str, object] = {
-        "n_tests": len(results),
-        "n_participants": len({r.participant for r in results}),
-        "methods": {
-            m: {
-                meas: _summary(r.measures[m][meas] for r in results if m in r.measures)
-                for meas in MEASURES
-            }
-            for m in methods
-        },
-        "eea_angle_error_deg": _summary(r.eea_angle_error_deg for r in results),
-        "eea_elbow_position_rms_m": _summary(r.eea_elbow_position_rms_m for r in results),
-        "held_out": {
-            "wrist_distance_m": _summary(r.distance_m for r in results),
-            "duration_s": _summary(r.duration_s for r in results),
-        },
-        "failures": {
-            m: sum(1 for r in results if r.info.get(m, {}).get("failed")) for m in methods
-        },
-    }
-    examples = [f"{r.arm} {r.label}: {e}" for r in results for e in r.errors]
-    if examples:
-        out["failure_examples"] = examples[:10]
-    warnings_count = {
-        m: int(sum(r.info.get(m, {}).get("conditioning_warnings", 0.0) for r in results))
-        for m in methods
-        if m.startswith("EM")
-    }
-    if any(warnings_count.values()):
-        out["conditioning_warnings"] = warnings_count
-    if "EM" in methods:
-        out["em_vs_baselines"] = compare(results, "EM", [b for b in BASELINES if b in methods])
-    return out
-
-
-def compare(
-    results: Sequence[SplitResult], method: str, baselines: Sequence[str]
-) -> dict[str, object]:
-    """``method`` against each baseline on the headline measures.
-
+    Args:
+        paths: files or folders of the format.
+        fmt_name: ``roag``, ``openpose``, ``bvh``, ``c3d`` or ``csv``.
+        out_dir: output folder (must not exist unless ``force``).
+        options: :class:`~.options.BenchmarkOptions` (methods, protocols, data options ...).
+        force: replace an existing ``out_dir``.
+        figures: draw figures.
+        progress: callback for progress lines.
+        command: the command line, recorded in the report.
     Returns:
-        ``{measure: {baseline: {"method_median", "baseline_median", "wins_median", "win_rate",
-        "median_difference", "wilcoxon_p", "n"}}, "beats_every_baseline": bool}``; ``win_rate``
-        is the share of tests where ``method``'s error is lower, ``median_difference`` the median
-        of the paired differences (method - baseline), ``wilcoxon_p`` the two-sided p-value of
-        the Wilcoxon signed-rank test (paired, tests where both ran).
+        The ``benchmark.json`` document.
+    Raises:
+        InputError: bad files, options, or an existing ``out_dir`` without ``force``.
     """
-    out: dict[str, object] = {}
-    every = True
-    for meas in HEADLINE:
-        block = {}
-        for b in baselines:
-            pairs = np.array(
-                [
-                    (r.measures[method][meas], r.measures[b][meas])
-                    for r in results
-                    if method in r.measures and b in r.measures
-                ]
-            ).reshape(-1, 2)
-            pairs = pairs[np.isfinite(pairs).all(axis=1)]
-            if not len(pairs):
-                continue
-            med_m, med_b = float(np.median(pairs[:, 0])), float(np.median(pairs[:, 1]))
-            wins = med_m < med_b
-            every &= wins
-            block[b] = {
-                "method_median": med_m,
-                "baseline_median": med_b,
-                "wins_median": bool(wins),
-                "win_rate": float(np.mean(pairs[:, 0] < pairs[:, 1])),
-                "median_difference": float(np.median(pairs[:, 0] - pairs[:, 1])),
-                "wilcoxon_p": _wilcoxon(pairs[:, 0] - pairs[:, 1]),
-                "n": len(pairs),
-            }
-        out[meas] = block
-    out["beats_every_baseline"] = bool(every)
-    return out
-
-
-def results_table(results: Sequence[SplitResult]) -> str:
-    """Every test's measures as CSV text: one row per test and method."""
-    cols = ["arm", "protocol", "label", "n_train", "method", *MEASURES, "eea_angle_error_deg"]
-    lines = [",".join(cols)]
-    for r in results:
-        for m, values in r.measures.items():
-            row = [r.arm, r.protocol, r.label, str(r.n_train), m]
-            row += [f"{values[k]:.6g}" for k in MEASURES]
-            row.append(f"{r.eea_angle_error_deg:.6g}")
-            lines.append(",".join(_csv_field(x) for x in row))
-    return "\n".join(lines) + "\n"
-
-
-def _csv_field(text: str) -> str:
-    return f'"{text}"' if any(c in text for c in ',"\n') else text
-
-
-def _wilcoxon(differences: np.ndarray) -> float:
-    """Two-sided p-value of the Wilcoxon signed-rank test of paired differences (NaN if < 6
-    non-zero pairs)."""
-    from scipy.stats import wilcoxon
-
-    d = differences[differences != 0]
-    if d.size < 6:
-        return float("nan")
-    return float(wilcoxon(d).pvalue)
-
-
-def summarise(results: Sequence[SplitResult], methods: Sequence[str]) -> dict[str, object]:
-    """``{"protocols": {...pooled...}, "participants": {arm: {"protocols": {...}}}}``."""
-    protocols = list(dict.fromkeys(r.protocol for r in results))
-    arms = list(dict.fromkeys(r.arm for r in results))
-    return {
-        "protocols": {
-            p: summarise_protocol([r for r in results if r.protocol == p], methods)
-            for p in protocols
-        },
-        "participants": {
-            a: {
-                "protocols": {
-                    p: summarise_protocol(
-                        [r for r in results if r.arm == a and r.protocol == p], methods
-                    )
-                    for p in protocols
-                    if any(r.arm == a and r.protocol == p for r in results)
-                }
-            }
-            for a in arms
-        },
-    }
-
-
-def by_grid(
-    results: Sequence[SplitResult],
-    arms: Sequence[ArmTrials],
-    methods: Sequence[str],
-    measure: str = "wrist_position_rms_m",
-) -> dict[str, dict[str, list[float]]] | None:
-    """Median ``measure`` per grid row and per grid column of the held-out target.
-
-    Returns:
-        ``{"rows": {method: [median of row 0, 1, ...]}, "cols": {...}}`` (NaN where a row has no
-        test), or ``None`` when an arm has no grid.
-    """
-    grids = {a.name: a.grid for a in arms}
-    if not results or any(grids.get(r.arm) is None for r in results):
-        return None
-    cells = [grids[r.arm](r.label) for r in results]  # type: ignore[misc]
-    out: dict[str, dict[str, list[float]]] = {}
-    for axis, key in ((0, "rows"), (1, "cols")):
-        n = max(c[axis] for c in cells) + 1
-        out[key] = {}
-        for m in methods:
-            vals: list[list[float]] = [[] for _ in range(n)]
-            for r, c in zip(results, cells, strict=True):
-                if m in r.measures:
-                    vals[c[axis]].append(r.measures[m][measure])
-            out[key][m] = [Summary.of(v).median for v in vals]
-    return out
-
-
-def pick_figure_tests(
-    results: Sequence[SplitResult], protocol: str, method: str = "EM"
-) -> dict[str, SplitResult]:
-    """The representative (median) and the worst test of ``protocol`` by ``method``'s wrist
-    position error: ``{"median": ..., "worst": ...}`` (empty if the method never ran)."""
-    rows = [
-        r
-        for r in results
-        if r.protocol == protocol
-        and np.isfinite(r.measures.get(method, {}).get("wrist_position_rms_m", np.nan))
-    ]
-    if not rows:
-        return {}
-    errs = np.array([r.measures[method]["wrist_position_rms_m"] for r in rows])
-    order = np.argsort(errs, kind="stable")
-    return {"median": rows[order[len(order) // 2]], "worst": rows[order[-1]]}
-
-
-def method_descriptions(methods: Sequence[str]) -> dict[str, str]:
-    """One-line description of each method (``""`` for methods outside the registry)."""
-    return {m: METHODS[m][1] if m in METHODS else "" for m in methods}
+    options = options or BenchmarkOptions()
+    say = progress or (lambda _m: None)
+    with ResultDir(out_dir, force=force) as result_dir:
+        t0 = time.perf_counter()
+        data = options.data
+        arms = load_arm_trials(
+            paths,
+            fmt_name,
+            reader_options=data.reader_options,
+            participant_from=data.participant_from,
+            segmentation=data.segmentation,
+        )
+        arms = select_participants(arms, data.participants)
+        say(
+            f"loaded {len(arms)} arm(s): "
+            + ", ".join(f"{a.name} ({len(a.trials)} trials)" for a in arms)
+        )
+        if options.quick:
+            options = replace(options, targets=quick_targets(arms), quick=False)
+        results = run_tests(arms, options, say)
+        doc = write_report(
+            result_dir.path, arms, results, options, fmt_name, t0, figures, say, command
+        )
+    return doc

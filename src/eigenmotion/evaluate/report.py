@@ -93,9 +93,9 @@ class ResultDir:
         self.final = Path(final).resolve()
         self.force = force
         if self.final.exists() and not force:
-            raise InputError(f"--out {final}: already exists (use --force to replace it)")
+            raise InputError(f"`out_dir` {final}: already exists (use `force` to replace it)")
         if self.final.exists() and not self.final.is_dir():
-            raise InputError(f"--out {final}: exists and is not a folder")
+            raise InputError(f"`out_dir` {final}: exists and is not a folder")
         self.final.parent.mkdir(parents=True, exist_ok=True)
         self.path = Path(tempfile.mkdtemp(prefix=f".{self.final.name}.", dir=self.final.parent))
 

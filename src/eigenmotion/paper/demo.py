@@ -1,6 +1,6 @@
 """``eigenmotion demo``: the paper's experiments end to end on the embedded (synthetic) data set.
 
-Writes ``metrics.json`` (the contract keys of ARCHITECTURE.md plus extras), ``report.md``,
+Writes ``metrics.json`` (the contract keys plus extras), ``report.md``,
 ``figures/*.png`` and ``task.mp4`` into a result folder that appears only when complete.
 """
 
@@ -9,17 +9,19 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from eigenmotion import __version__, synthetic
-from eigenmotion.evaluate import experiments as ex
-from eigenmotion.evaluate.demo_report import write_figures, write_report
 from eigenmotion.evaluate.report import ResultDir, write_json
+from eigenmotion.paper import experiments as ex
+from eigenmotion.paper.report import write_figures, write_report
+from eigenmotion.prepare import robot_scaled
 from eigenmotion.robot.model import RobotModel, default_robot
+from eigenmotion.sim.targets import task_targets
 from eigenmotion.sim.task import TaskParams, TaskResult, run_task
 
 
@@ -32,12 +34,14 @@ class DemoOptions:
         video: render ``task.mp4``.
         force: replace an existing result folder.
         video_fps: frames per second of the video.
+        experiments: settings of the experiments and of the task's targets (``npc`` ...).
     """
 
     seed: int = 0
     video: bool = True
     force: bool = False
     video_fps: int = 30
+    experiments: ex.ExperimentConfig = field(default_factory=ex.ExperimentConfig)
 
 
 class _Progress:
@@ -72,6 +76,7 @@ def build_metrics(
     moving: ex.MovingResult,
     task: TaskResult,
     timings: dict[str, float],
+    npc: int,
 ) -> dict[str, Any]:
     """metrics.json: the contract keys, then extras (per-axis values, extra method variants)."""
     hand_methods = ("EM", "EM-VDM", "VSDH", "MJ")
@@ -81,7 +86,7 @@ def build_metrics(
         "dataset": dataset,
         "synthetic": True,
         "explained_variance": {
-            "npc": 4,
+            "npc": npc,
             "mean": ev["mean"],
             "min": ev["min"],
             "moving_mean": moving.explained_variance["mean"],
@@ -128,10 +133,16 @@ def run_demo(
 ) -> dict[str, Any]:
     """Run every experiment and write the result folder ``out``; returns the metrics.
 
+    The task's targets are built around the ball of ``task_params`` (default :class:`TaskParams`),
+    the ball the plant simulates.
+
     Raises:
         InputError: ``out`` exists (without ``force``).
     """
     options = options or DemoOptions()
+    config = options.experiments
+    params = task_params or TaskParams()
+    ball = params.plant.ball
     steps = 6 if options.video else 5
     prog = _Progress(steps) if progress is None else None
     say = prog if prog is not None else progress
@@ -142,24 +153,27 @@ def run_demo(
         step(f"synthetic data set (seed {options.seed}): 27 reaches, 20 ball moves, robot-scaled")
         t = time.perf_counter()
         robot = robot or default_robot()
-        reach = ex.robot_scaled(robot, synthetic.reaching_trials(options.seed))
-        move = ex.robot_scaled(robot, synthetic.moving_trials(options.seed))
+        reach = robot_scaled(robot, synthetic.reaching_trials(options.seed))
+        move = robot_scaled(robot, synthetic.moving_trials(options.seed))
         timings["data"] = time.perf_counter() - t
 
         step("reaching: EM, EM-VDM, VSDH, MJ against the held-out centre target")
         t = time.perf_counter()
-        reaching = ex.reaching_experiment(robot, reach, progress=say)
+        reaching = ex.reaching_experiment(robot, reach, config, progress=say)
         timings["reaching"] = time.perf_counter() - t
 
         step("moving: EEA, EEA-VDM, VSDH against the mean moving trial")
         t = time.perf_counter()
-        moving = ex.moving_experiment(robot, move, reaching.vsdh_stiffness, progress=say)
+        moving = ex.moving_experiment(robot, move, reaching.vsdh_stiffness, config, say)
         timings["moving"] = time.perf_counter() - t
 
-        step("task: reach -> grasp -> hold -> move -> hold in MuJoCo (ball 0.30 m, 0.28 kg)")
+        step(
+            "task: reach -> grasp -> hold -> move -> hold in MuJoCo "
+            f"(ball {2 * ball.radius:.2f} m, {ball.mass:.2f} kg)"
+        )
         t = time.perf_counter()
-        targets = ex.task_targets(robot, reach, move)
-        task = run_task(robot, targets, task_params)
+        targets = task_targets(robot, reach, move, ball=ball, npc=config.npc)
+        task = run_task(robot, targets, params)
         timings["task"] = time.perf_counter() - t
         say(
             f"task: {'succeeded' if task.metrics['success'] else 'FAILED'}; "
@@ -177,11 +191,11 @@ def run_demo(
             step("video: rendering task.mp4 offscreen")
             t = time.perf_counter()
             video_note = _render(
-                robot, task, task_params, result.path / "task.mp4", options.video_fps, say
+                robot, task, params, result.path / "task.mp4", options.video_fps, say
             )
             timings["video"] = time.perf_counter() - t
         timings["total"] = time.perf_counter() - t_all
-        metrics = build_metrics(reach.dataset, reaching, moving, task, timings)
+        metrics = build_metrics(reach.dataset, reaching, moving, task, timings, config.npc)
         write_json(result.path / "metrics.json", metrics)
         write_report(
             result.path / "report.md",
@@ -192,7 +206,7 @@ def run_demo(
             figures,
             options,
             video_note,
-            task_params,
+            params,
         )
     return metrics
 
@@ -200,7 +214,7 @@ def run_demo(
 def _render(
     robot: RobotModel,
     task: TaskResult,
-    params: TaskParams | None,
+    params: TaskParams,
     path: Path,
     fps: int,
     say: Callable[[str], None],
@@ -208,8 +222,7 @@ def _render(
     from eigenmotion.robot.scene import build_scene
     from eigenmotion.viz.video import RenderingUnavailable, render_task
 
-    p = (params or TaskParams()).plant
-    model = build_scene(robot, p.ball, p.scene)
+    model = build_scene(robot, params.plant.ball, params.plant.scene)
     log = task.log
     last = [0]
 

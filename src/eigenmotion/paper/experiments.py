@@ -28,28 +28,21 @@ from eigenmotion.control.vsdh import VSDHParams, simulate_vsdh, tune_vsdh_stiffn
 from eigenmotion.errors import ConditioningWarning
 from eigenmotion.evaluate.metrics import PointError, curve_error
 from eigenmotion.generate import (
-    HAND_POINT_NAMES,
     EigenMotion,
     EigenMotionOptions,
     ElbowElevationModel,
-    HandOffsets,
     ObjectMotionModel,
     explained_variance,
     explained_variance_table,
-    hands_from_object,
     minimum_jerk_trajectory,
 )
 from eigenmotion.generate.hand import measure_wrist_offsets, wrists_from_hands
-from eigenmotion.prepare import ArmDimensions, scale_to_robot
-from eigenmotion.robot.model import RobotModel, point_positions, rest_pose
-from eigenmotion.robot.scene import BallParams
-from eigenmotion.sim.task import SQUEEZE_RADIUS, TaskTargets
+from eigenmotion.robot.model import RobotModel, rest_pose
+from eigenmotion.sim.targets import EM_POINTS
 from eigenmotion.synthetic import CENTRE_LABEL, CORNER_LABELS
 from eigenmotion.types import POINTS_OF_INTEREST, Trajectory, TrialSet
 
 Progress = Callable[[str], None]
-#: The eight generated points of the paper (NOP = 24): hand triangles and shoulders.
-EM_POINTS = tuple(n for n in POINTS_OF_INTEREST if not n.endswith("_elbow"))
 HAND = "left hand"
 ELBOW = "left elbow"
 
@@ -78,22 +71,6 @@ class ExperimentConfig:
     vsdh: VSDHParams = field(default_factory=VSDHParams)
 
 
-def robot_dimensions(robot: RobotModel) -> ArmDimensions:
-    """The robot's arm lengths, shoulder width and mid-shoulder point at its rest pose."""
-    sh = point_positions(robot, robot.create_data(), rest_pose(robot), ["l_shoulder", "r_shoulder"])
-    return ArmDimensions(
-        upper_arm=robot.link_lengths["upper_arm"],
-        forearm=robot.link_lengths["forearm"],
-        shoulder_width=float(np.linalg.norm(sh[0] - sh[1])),
-        shoulder_centre=sh.mean(axis=0),
-    )
-
-
-def robot_scaled(robot: RobotModel, trials: TrialSet) -> TrialSet:
-    """``trials`` scaled from the demonstrator's to the robot's size (METHOD §3.4)."""
-    return scale_to_robot(trials, robot_dimensions(robot))
-
-
 def hand_centre(traj: Trajectory, side: str = "l") -> np.ndarray:
     """Hand centre ``(T + Pk) / 2`` of one side, ``(f, 3)`` m."""
     return 0.5 * (traj.point(f"{side}_thumb") + traj.point(f"{side}_pinky"))
@@ -120,11 +97,6 @@ def compare(
     """Errors of each method's ``(curve, duration)`` against ``reference``."""
     errors = {name: curve_error(c, d, *reference) for name, (c, d) in methods.items()}
     return Comparison(point, {"HM": reference, **methods}, errors)
-
-
-def _lengths(robot: RobotModel) -> dict[str, tuple[float, float]]:
-    lengths = (robot.link_lengths["upper_arm"], robot.link_lengths["forearm"])
-    return {"l": lengths, "r": lengths}
 
 
 def _with_elbows(
@@ -327,66 +299,3 @@ def moving_experiment(
     ev = dict(zip(fitted.parameter_names, map(float, ev_values), strict=True))
     ev |= {"mean": float(ev_values.mean()), "min": float(ev_values.min())}
     return MovingResult(elbows, hands, trajectories, ev, len(trials))
-
-
-# --- the reach -> grasp -> move task ------------------------------------------------------------
-
-
-def robot_hand_offsets(robot: RobotModel) -> HandOffsets:
-    """The robot's hand points as object-frame offsets (at the grasp the hand frames are the
-    object frame: fingers forward, thumbs up)."""
-    rows = np.stack([robot.hand_points[p] for p in ("thumb", "middle", "pinky")])
-    return HandOffsets(rows.copy(), rows.copy())
-
-
-def grasp_pose(
-    robot: RobotModel, centre: np.ndarray, radius: float
-) -> tuple[np.ndarray, tuple[str, ...]]:
-    """Hand points around an object at ``centre`` with hand centres ``radius`` from it, plus the
-    robot's rest shoulders: ``((8, 3) m, names)``."""
-    hands = hands_from_object(
-        np.asarray(centre, float), np.zeros(3), radius, robot_hand_offsets(robot)
-    )
-    shoulders = point_positions(
-        robot, robot.create_data(), rest_pose(robot), ["l_shoulder", "r_shoulder"]
-    )
-    return np.concatenate([hands, shoulders]), (*HAND_POINT_NAMES, "l_shoulder", "r_shoulder")
-
-
-def task_targets(
-    robot: RobotModel,
-    reach_trials: TrialSet,
-    move_trials: TrialSet,
-    ball: BallParams | None = None,
-    clearance: float = 0.05,
-    squeeze_radius: float = SQUEEZE_RADIUS,
-    npc: int = 4,
-) -> TaskTargets:
-    """Reach and move targets for the task from robot-scaled demonstrations (library defaults).
-
-    Reach: eigenmotion fitted on every reaching trial, from the robot's rest points to the hands
-    ``clearance`` off the ball's sides (fingers forward, thumbs up), duration from the learned
-    duration model; move: the object-frame eigenmotion of the moving trials from and back to the
-    hold pose with the hands rebuilt at ``squeeze_radius``. Elbows by the elbow elevation model
-    with the robot's link lengths and wrists.
-    """
-    ball = ball or BallParams()
-    rest_q = rest_pose(robot)
-    rest = point_positions(robot, robot.create_data(), rest_q, EM_POINTS)
-    pre, pre_names = grasp_pose(robot, ball.position, ball.radius + clearance)
-    pre = np.array([pre[pre_names.index(n)] for n in EM_POINTS])
-    reach = EigenMotion.fit(reach_trials, points=EM_POINTS, npc=npc).generate(rest, pre)
-    lengths = _lengths(robot)
-    reach = ElbowElevationModel.fit(reach_trials).add_elbows(
-        wrists_from_hands(reach, robot.wrist_offset), lengths
-    )
-    hold, hold_names = grasp_pose(robot, ball.position, squeeze_radius)
-    move_model = ObjectMotionModel.fit(move_trials, npc=npc)
-    move = move_model.generate(
-        hold, hold, hold_names, radius=squeeze_radius, offsets=robot_hand_offsets(robot)
-    )
-    move = ElbowElevationModel.fit(move_trials).add_elbows(
-        wrists_from_hands(move, robot.wrist_offset), lengths
-    )
-    names = tuple(n for n in POINTS_OF_INTEREST if n in robot.point_names)
-    return TaskTargets(reach.select(names), move.select(names))

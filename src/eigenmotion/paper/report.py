@@ -8,8 +8,8 @@ from typing import Any
 import numpy as np
 
 from eigenmotion.control.vdm import VDMGains
-from eigenmotion.evaluate import experiments as ex
 from eigenmotion.evaluate.report import fmt, table, write_text
+from eigenmotion.paper import experiments as ex
 from eigenmotion.sim.task import (
     PHASES,
     SQUEEZE_RADIUS,
@@ -155,11 +155,13 @@ def _gains(g: VDMGains) -> str:
     return text
 
 
-def _parameter_lines(params: TaskParams, squeeze_radius: float, vsdh_k: float) -> list[str]:
+def _parameter_lines(
+    params: TaskParams, squeeze_radius: float, vsdh_k: float, npc: int
+) -> list[str]:
     ball = params.plant.ball
     servo = params.plant.servo
     return [
-        "- PCA: 4 components per coordinate, 101 frames. Elbow elevation model: response surface "
+        f"- PCA: {npc} components per coordinate, 101 frames. Elbow elevation model: response surface "
         "on the hand position and orientation (rotation vector) relative to the shoulder, order "
         "chosen by cross-validation over the training trials.",
         f"- VDM (METHOD §7): nominal model = robot inertia x {params.vdm_options.inertia_scale:g}, "
@@ -230,7 +232,8 @@ def write_report(
         "(thumb + pinky) / 2 or the left elbow against the held-out human-like trial (HM). All "
         "data are scaled to the robot (METHOD §3.4).",
         "",
-        "## Table I - variance explained by 4 principal components (%)",
+        f"## Table I - variance explained by {m['explained_variance']['npc']} principal "
+        "components (%)",
         "",
         table(
             ["trajectory", "mean over x, y, z", "min"],
@@ -347,7 +350,12 @@ def write_report(
         "",
         "## Parameters",
         "",
-        *_parameter_lines(task_params or TaskParams(), squeeze_radius, reaching.vsdh_stiffness),
+        *_parameter_lines(
+            task_params or TaskParams(),
+            squeeze_radius,
+            reaching.vsdh_stiffness,
+            m["explained_variance"]["npc"],
+        ),
         "",
         "## Notes",
         "",

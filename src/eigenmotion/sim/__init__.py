@@ -1,6 +1,8 @@
-"""Simulation: the MuJoCo plant (stiff joint servos, gravity, contacts, wrist F/T) and the task."""
+"""Simulation: the MuJoCo plant (stiff joint servos, gravity, contacts, wrist F/T), the task and
+its targets."""
 
 from eigenmotion.sim.plant import Plant, PlantParams, ServoGains
+from eigenmotion.sim.targets import grasp_pose, minimum_jerk_targets, task_targets
 from eigenmotion.sim.task import (
     SQUEEZE_RADIUS,
     STIFF_SQUEEZE_RADIUS,
@@ -11,7 +13,6 @@ from eigenmotion.sim.task import (
     TaskTargets,
     evaluate_task,
     grasp_hold_gains,
-    minimum_jerk_targets,
     paper_task_params,
     run_task,
     stiff_task_params,
@@ -30,8 +31,10 @@ __all__ = [
     "TaskTargets",
     "evaluate_task",
     "grasp_hold_gains",
+    "grasp_pose",
     "minimum_jerk_targets",
     "paper_task_params",
     "run_task",
     "stiff_task_params",
+    "task_targets",
 ]

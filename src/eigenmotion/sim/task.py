@@ -1,7 +1,7 @@
 """The dual-arm task of the paper: reach → grasp → hold → move → hold (METHOD §8, Fig. 11).
 
 Inputs are target point trajectories, however they were made (eigenmotion + EEA, a data set, or
-:func:`minimum_jerk_targets`):
+:func:`~eigenmotion.sim.targets.minimum_jerk_targets`):
 
 * ``reach``: a :class:`~eigenmotion.types.Trajectory` of the spring points (usually the ten
   points of interest) from the robot's rest-pose points to the pre-grasp pose, hands on the
@@ -68,11 +68,10 @@ from eigenmotion.control.vdm import (
 )
 from eigenmotion.errors import InputError
 from eigenmotion.generate.baselines import minimum_jerk_profile
-from eigenmotion.generate.elbow import elbow_elevation_angle, elbow_position
-from eigenmotion.robot.model import RobotModel, hand_pose, point_positions, rest_pose
+from eigenmotion.robot.model import RobotModel, point_positions, rest_pose
 from eigenmotion.robot.scene import BallParams, support_height
 from eigenmotion.sim.plant import Plant, PlantParams
-from eigenmotion.types import POINTS_OF_INTEREST, Trajectory
+from eigenmotion.types import Trajectory
 
 PHASES = ("reach", "grasp", "hold", "move", "final_hold")
 _HAND = ("thumb", "middle", "pinky")
@@ -548,96 +547,6 @@ def evaluate_task(
         and hand_rms <= criteria.hand_tracking_rms
     )
     return metrics
-
-
-# -- minimum-jerk targets -------------------------------------------------------------------------
-def minimum_jerk_targets(
-    robot: RobotModel,
-    ball: BallParams | None = None,
-    reach_duration: float = 1.5,
-    move_duration: float = 3.0,
-    clearance: float = 0.05,
-    squeeze_radius: float = SQUEEZE_RADIUS,
-    move_amplitude: tuple[float, float, float] = (0.0, 0.08, 0.10),
-    grasp_eea: float = np.deg2rad(25.0),
-    bulge: float = 0.04,
-    n_frames: int = 101,
-    ramp: GraspRamp | None = None,
-) -> TaskTargets:
-    """Task targets from minimum-jerk hand paths (a stand-in for eigenmotion + EEA).
-
-    Reach: each hand centre moves from its rest position to the ball's side at
-    ``radius + clearance`` along a minimum-jerk path bulging ``bulge`` m outward, its orientation
-    slerps from the rest orientation to fingers forward / thumb up with the same profile, and the
-    hand points follow rigidly; elbows from the link lengths with the elbow elevation angle going
-    from its rest value to ``grasp_eea``; shoulders fixed. Move: the ball centre traces the closed
-    loop ``(a_x sin 2πs, a_y sin 2πs, a_z (1 − cos 2πs) / 2)`` (s minimum jerk in time, up first)
-    with hands rebuilt at ``squeeze_radius`` and the same elbow angle.
-    """
-    ball = ball or BallParams()
-    names = tuple(n for n in POINTS_OF_INTEREST if n in robot.point_names)
-    if len(names) != 10 or not robot.hand_points or set(robot.hands) != {"l", "r"}:
-        raise InputError("minimum_jerk_targets needs a two-handed robot with the ten points")
-    data = robot.create_data()
-    q0 = rest_pose(robot)
-    rest = dict(zip(robot.point_names, point_positions(robot, data, q0), strict=True))
-    l_u, l_f = robot.link_lengths["upper_arm"], robot.link_lengths["forearm"]
-    centre = np.asarray(ball.position, dtype=float)
-    tau = np.linspace(0.0, 1.0, n_frames)
-    b = minimum_jerk_profile(tau)
-
-    def arm_points(side, hand_c, hand_r, eea):
-        shoulder = np.broadcast_to(rest[f"{side}_shoulder"], hand_c.shape)
-        pts = {
-            f"{side}_{p}": hand_c + np.einsum("tij,j->ti", hand_r, robot.hand_points[p])
-            for p in _HAND
-        }
-        wrist = hand_c + np.einsum("tij,j->ti", hand_r, robot.wrist_offset)
-        pts[f"{side}_elbow"] = elbow_position(shoulder, wrist, eea, l_u, l_f, side)
-        pts[f"{side}_shoulder"] = shoulder.copy()
-        return pts
-
-    reach_pts, move_pts = {}, {}
-    s_move = minimum_jerk_profile(tau)
-    loop = np.stack(
-        [
-            move_amplitude[0] * np.sin(2 * np.pi * s_move),
-            move_amplitude[1] * np.sin(2 * np.pi * s_move),
-            move_amplitude[2] * (1 - np.cos(2 * np.pi * s_move)) / 2,
-        ],
-        axis=-1,
-    )
-    for side, sign in (("l", 1.0), ("r", -1.0)):
-        rot0, h0 = hand_pose(robot, data, q0, side)
-        h1 = centre + [0.0, sign * (ball.radius + clearance), 0.0]
-        out = np.array([0.0, sign, 0.0])
-        hand_c = h0 + np.outer(b, h1 - h0) + np.outer(4 * b * (1 - b) * bulge, out)
-        slerp = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([rot0, np.eye(3)])))
-        hand_r = slerp(b).as_matrix()
-        wrist0 = h0 + rot0 @ robot.wrist_offset
-        eea0 = float(
-            elbow_elevation_angle(rest[f"{side}_shoulder"], rest[f"{side}_elbow"], wrist0, side)
-        )
-        reach_pts.update(arm_points(side, hand_c, hand_r, eea0 + (grasp_eea - eea0) * b))
-        held_c = centre + loop + [0.0, sign * squeeze_radius, 0.0]
-        eye = np.broadcast_to(np.eye(3), (n_frames, 3, 3))
-        move_pts.update(arm_points(side, held_c, eye, np.full(n_frames, grasp_eea)))
-    # Start the reach exactly at the robot's rest points.
-    for n in names:
-        reach_pts[n] = reach_pts[n] + (rest[n] - reach_pts[n][0]) * (1 - b)[:, None]
-    reach = Trajectory(
-        np.stack([reach_pts[n] for n in names], axis=1),
-        names,
-        reach_duration,
-        dataset="minimum-jerk reach",
-    )
-    move = Trajectory(
-        np.stack([move_pts[n] for n in names], axis=1),
-        names,
-        move_duration,
-        dataset="minimum-jerk move",
-    )
-    return TaskTargets(reach, move, ramp or GraspRamp())
 
 
 def paper_task_params(**overrides) -> TaskParams:

@@ -1,0 +1,208 @@
+"""One split of the benchmark: every method on one held-out trial, and its measures.
+
+Every method (:mod:`.methods`) gets the same :class:`~.methods.ReachTask` and predicts the wrist
+and shoulder paths; the elbow elevation model (:class:`~eigenmotion.generate.ElbowElevationModel`)
+fitted on the same training trials rebuilds each method's elbow from its wrist and shoulder
+paths. Measures against the held-out human trial, on normalised time (f frames), per test:
+
+* ``wrist_position_rms_m`` / ``wrist_velocity_rms_mps``: RMS of the wrist position / velocity
+  error (Euclidean, over normalised time; velocities with the test duration);
+* ``elbow_position_rms_m``: the elbow from the elbow model on the method's wrist and shoulder
+  (VSDH: its own simulated elbow); ``elbow_eea_position_rms_m``: the elbow model's elbow for
+  every method (VSDH included);
+* ``shoulder_position_rms_m``, ``wrist_end_error_m`` (distance of the last wrist sample from the
+  goal; DMP and VSDH do not meet the goal exactly);
+* per test, independent of the methods: ``eea_angle_error_deg``, the RMS over frames of the elbow
+  elevation angle predicted from the true shoulder and wrist minus the true angle, and
+  ``eea_elbow_position_rms_m``, the elbow error it gives (the floor of every elbow error).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from eigenmotion.benchmark.data import ArmTrials, arm_lengths
+from eigenmotion.benchmark.methods import (
+    ELBOW,
+    SHOULDER,
+    WRIST,
+    Method,
+    Prediction,
+    ReachTask,
+)
+from eigenmotion.benchmark.protocols import Split
+from eigenmotion.errors import InputError
+from eigenmotion.evaluate.metrics import curve_error, rms
+from eigenmotion.generate import ElbowElevationModel
+
+MEASURES = (
+    "wrist_position_rms_m",
+    "wrist_velocity_rms_mps",
+    "elbow_position_rms_m",
+    "elbow_eea_position_rms_m",
+    "shoulder_position_rms_m",
+    "wrist_end_error_m",
+)
+#: Measures EM must win on.
+
+
+@dataclass(frozen=True)
+class SplitResult:
+    """The measures of one split.
+
+    Attributes:
+        arm: arm name (``participant/side``).
+        participant: participant id.
+        protocol: protocol name.
+        label: the held-out trial's label.
+        test: its index in the arm's trials.
+        n_train: number of training trials.
+        train: the training trial indices.
+        distance_m: the held-out wrist's start-goal distance, m.
+        duration_s: the held-out trial's duration, s.
+        errors: why methods failed on this test (``"<method>: <message>"``).
+        measures: method -> measure -> value (NaN where the method failed).
+        eea_angle_error_deg: RMS elbow elevation angle error on the true shoulder and wrist, deg.
+        eea_elbow_position_rms_m: elbow error of the elbow model on the true shoulder and wrist, m.
+        info: method -> method-specific numbers (warnings, VSDH stiffness, failure flag).
+    """
+
+    arm: str
+    participant: str
+    protocol: str
+    label: str
+    test: int
+    n_train: int
+    measures: dict[str, dict[str, float]]
+    eea_angle_error_deg: float
+    eea_elbow_position_rms_m: float
+    info: dict[str, dict[str, float]] = field(default_factory=dict)
+    train: tuple[int, ...] = ()
+    distance_m: float = float("nan")
+    duration_s: float = float("nan")
+    errors: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True, eq=False)
+class SplitCurves:
+    """Curves of one split for figures: ``(f, 3)`` arrays, m.
+
+    Attributes:
+        truth: point (``"shoulder"``, ``"elbow"``, ``"wrist"``) -> the human curve.
+        methods: method -> point -> curve (elbow from the method itself for VSDH, else EEA).
+        duration: the test duration, s.
+    """
+
+    truth: dict[str, np.ndarray]
+    methods: dict[str, dict[str, np.ndarray]]
+    duration: float
+
+
+def _task(arm: ArmTrials, split: Split, lengths: tuple[float, float]) -> ReachTask:
+    trials = arm.trials
+    return ReachTask(
+        train=trials.subset(split.train),
+        start=trials.positions[split.test, 0],
+        goal=trials.positions[split.test, -1],
+        duration=float(trials.durations[split.test]),
+        side=arm.side,
+        arm_lengths=lengths,
+        key=(arm.name, split.test),
+    )
+
+
+def _rms(a: np.ndarray, b: np.ndarray) -> float:
+    return rms(np.asarray(a) - np.asarray(b))
+
+
+def _measure(
+    pred: Prediction, eea_elbow: np.ndarray, truth: np.ndarray, duration: float
+) -> dict[str, float]:
+    wrist = curve_error(pred.wrist, duration, truth[:, WRIST], duration)
+    own = pred.elbow if pred.elbow is not None else eea_elbow
+    return {
+        "wrist_position_rms_m": wrist.position,
+        "wrist_velocity_rms_mps": wrist.velocity,
+        "elbow_position_rms_m": _rms(own, truth[:, ELBOW]),
+        "elbow_eea_position_rms_m": _rms(eea_elbow, truth[:, ELBOW]),
+        "shoulder_position_rms_m": _rms(pred.shoulder, truth[:, SHOULDER]),
+        "wrist_end_error_m": float(np.linalg.norm(pred.wrist[-1] - truth[-1, WRIST])),
+    }
+
+
+def run_split(
+    arm: ArmTrials,
+    split: Split,
+    methods: Sequence[Method],
+    lengths: tuple[float, float] | None = None,
+    keep_curves: bool = False,
+) -> tuple[SplitResult, SplitCurves | None]:
+    """Run every method on one split and measure it.
+
+    Args:
+        arm: the arm's trials.
+        split: training indices and held-out trial.
+        methods: method objects (:func:`~.methods.make_methods`).
+        lengths: the participant's arm lengths (default: :func:`arm_lengths`).
+        keep_curves: also return the curves (for figures).
+    """
+    lengths = lengths or arm_lengths(arm)
+    task = _task(arm, split, lengths)
+    truth = arm.trials.positions[split.test]
+    names = arm.points
+    eea = ElbowElevationModel.fit(task.train)
+    test_set = arm.trials.subset([split.test])
+    angle_err = float(np.degrees(np.sqrt(np.mean(eea.angle_errors(test_set) ** 2))))
+    eea_true = eea.elbows(truth, names, arm.side)
+    measures: dict[str, dict[str, float]] = {}
+    info: dict[str, dict[str, float]] = {}
+    curves: dict[str, dict[str, np.ndarray]] = {}
+    errors: list[str] = []
+    for method in methods:
+        try:
+            pred = method.predict(task)
+        except InputError as exc:  # a method that cannot do this test counts as failed
+            measures[method.name] = dict.fromkeys(MEASURES, float("nan"))
+            info[method.name] = {"failed": 1.0}
+            errors.append(f"{method.name}: {exc}"[:300])
+            continue
+        eea_elbow = eea.elbows(
+            np.stack([pred.shoulder, pred.wrist], axis=1),
+            (names[SHOULDER], names[WRIST]),
+            arm.side,
+        )
+        measures[method.name] = _measure(pred, eea_elbow, truth, task.duration)
+        info[method.name] = dict(pred.info)
+        if keep_curves:
+            curves[method.name] = {
+                "shoulder": pred.shoulder,
+                "elbow": pred.elbow if pred.elbow is not None else eea_elbow,
+                "wrist": pred.wrist,
+            }
+    result = SplitResult(
+        arm=arm.name,
+        participant=arm.participant,
+        protocol=split.protocol,
+        label=arm.trials.labels[split.test],
+        test=split.test,
+        n_train=len(split.train),
+        measures=measures,
+        eea_angle_error_deg=angle_err,
+        eea_elbow_position_rms_m=_rms(eea_true, truth[:, ELBOW]),
+        info=info,
+        train=tuple(int(i) for i in split.train),
+        distance_m=float(np.linalg.norm(truth[-1, WRIST] - truth[0, WRIST])),
+        duration_s=task.duration,
+        errors=tuple(errors),
+    )
+    if not keep_curves:
+        return result, None
+    truth_curves = {
+        "shoulder": truth[:, SHOULDER],
+        "elbow": truth[:, ELBOW],
+        "wrist": truth[:, WRIST],
+    }
+    return result, SplitCurves(truth_curves, curves, task.duration)
