@@ -30,6 +30,7 @@ from eigenmotion.benchmark.options import BenchmarkOptions
 from eigenmotion.benchmark.protocols import Split
 from eigenmotion.benchmark.runner import run_tests, splits_for
 from eigenmotion.benchmark.summary import compare, summarise
+from eigenmotion.cli_args import error_message
 from eigenmotion.errors import InputError
 from eigenmotion.generate.baselines import minimum_jerk_profile
 from eigenmotion.robot.arm import build_arm_model
@@ -244,9 +245,9 @@ def test_run_tests_in_two_processes_matches_one(rigid: ArmTrials) -> None:
 def test_options_and_data_errors(rigid: ArmTrials, tmp_path: Path) -> None:
     with pytest.raises(InputError, match="unknown method"):
         BenchmarkOptions(methods=("EM", "nope"))
-    with pytest.raises(InputError, match="--jobs"):
+    with pytest.raises(InputError, match="`jobs`"):
         BenchmarkOptions(jobs=0)
-    with pytest.raises(InputError, match="--targets"):
+    with pytest.raises(InputError, match="`targets`"):
         splits_for(rigid, BenchmarkOptions(targets=("zzz",)))
     with pytest.raises(InputError, match="nothing to run"):
         run_tests([rigid], BenchmarkOptions(protocols=("paper-3x3",)))
@@ -293,8 +294,8 @@ def test_openpose_like_text_is_segmented_per_arm(tmp_path: Path) -> None:
         assert set(splits_for(a, BenchmarkOptions())) == {"leave-one-segment-out", "nearest-8"}
 
 
-def test_csv_recording_through_the_verb(arm, tmp_path: Path) -> None:
-    """The generic path: an unlabelled CSV of a rigid arm reaching out and back, cut by speed."""
+def _write_csv_reaches(arm, tmp_path: Path) -> Path:
+    """An unlabelled CSV of a rigid arm reaching out and back 8 times at 100 Hz: its folder."""
     rng = np.random.default_rng(7)
     data = arm.create_data()
     rest = np.array([0.1, 0.2, 0.0, 0.4])
@@ -318,8 +319,11 @@ def test_csv_recording_through_the_verb(arm, tmp_path: Path) -> None:
     folder = tmp_path / "subject"
     folder.mkdir()
     np.savetxt(folder / "reaches.csv", table, delimiter=",", header=header, comments="")
-    out = tmp_path / "out"
-    args = _parser().parse_args(
+    return folder
+
+
+def _csv_verb(folder: Path, out: Path, *extra: str) -> argparse.Namespace:
+    return _parser().parse_args(
         [
             "benchmark",
             "--format",
@@ -330,14 +334,20 @@ def test_csv_recording_through_the_verb(arm, tmp_path: Path) -> None:
             "100",
             "--columns",
             "r_shoulder=sx,sy,sz;r_elbow=ex,ey,ez;r_wrist=wx,wy,wz",
-            "--methods",
-            "EM,MJ,ProMP",
             "--out",
             str(out),
             "--no-figures",
             "--quiet",
+            *extra,
         ]
     )
+
+
+def test_csv_recording_through_the_verb(arm, tmp_path: Path) -> None:
+    """The generic path: an unlabelled CSV of a rigid arm reaching out and back, cut by speed."""
+    folder = _write_csv_reaches(arm, tmp_path)
+    out = tmp_path / "out"
+    args = _csv_verb(folder, out, "--methods", "EM,MJ,ProMP")
     assert args.func(args) == 0
     doc = json.loads((out / "benchmark.json").read_text())
     assert doc["format"] == "csv" and list(doc["arms"]) == ["subject/r"]
@@ -345,6 +355,29 @@ def test_csv_recording_through_the_verb(arm, tmp_path: Path) -> None:
     assert set(doc["protocols"]) == {"leave-one-segment-out", "nearest-8"}
     assert doc["protocols"]["leave-one-segment-out"]["n_tests"] == 16
     assert "figures" not in doc
+
+
+def test_quick_without_a_grid_reads_each_file_once(
+    arm, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``--quick`` on data without a grid tests every 5th segment, from one load of the data."""
+    import eigenmotion.benchmark.data as data_module
+
+    folder = _write_csv_reaches(arm, tmp_path)
+    reads: list[str] = []
+    real_read = data_module.read_recording
+    monkeypatch.setattr(
+        data_module,
+        "read_recording",
+        lambda path, *a, **k: reads.append(str(path)) or real_read(path, *a, **k),
+    )
+    out = tmp_path / "out"
+    args = _csv_verb(folder, out, "--methods", "MJ", "--quick")
+    assert args.func(args) == 0
+    assert reads == [str(folder / "reaches.csv")]
+    doc = json.loads((out / "benchmark.json").read_text())
+    assert doc["protocols"]["leave-one-segment-out"]["n_tests"] == 4  # segments 0, 5, 10, 15 of 16
+    assert doc["options"]["targets"] == [f"reaches.csv#{k}" for k in (0, 5, 10, 15)]
 
 
 # --- end to end on real data -------------------------------------------------------------------
@@ -432,6 +465,7 @@ def test_cli_errors(roag_files: list[Path], real_run, tmp_path: Path) -> None:
     ]
     for extra, message in cases:
         args = _parser().parse_args(base + extra)
-        with pytest.raises(InputError, match=message):
+        with pytest.raises(InputError) as caught:
             args.func(args)
+        assert message in error_message(caught.value)
     assert not (tmp_path / "c").exists()  # nothing half written
