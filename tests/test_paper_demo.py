@@ -14,9 +14,14 @@ import imageio_ffmpeg
 import numpy as np
 import pytest
 
+import eigenmotion.paper.demo as demo_module
 from eigenmotion.errors import InputError
 from eigenmotion.evaluate.report import ResultDir
 from eigenmotion.paper.demo import DemoOptions, run_demo
+from eigenmotion.paper.experiments import ExperimentConfig
+from eigenmotion.robot.scene import BallParams
+from eigenmotion.sim.plant import PlantParams
+from eigenmotion.sim.task import TaskParams
 
 CONTRACT = {
     "reach": {
@@ -48,12 +53,13 @@ def demo(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
     return out, metrics
 
 
+@pytest.mark.slow
 def test_contract_keys_present_and_finite(demo: tuple[Path, dict]) -> None:
     out, metrics = demo
     on_disk = json.loads((out / "metrics.json").read_text())
     assert on_disk["dataset"] == metrics["dataset"] and "synthetic" in on_disk["dataset"]
     ev = on_disk["explained_variance"]
-    assert ev["npc"] == 4 and 0.9 < ev["min"] <= ev["mean"] <= 1.0
+    assert ev["npc"] == ExperimentConfig().npc and 0.9 < ev["min"] <= ev["mean"] <= 1.0
     for block, keys in CONTRACT.items():
         for key, methods in keys.items():
             values = on_disk[block][key]
@@ -64,6 +70,7 @@ def test_contract_keys_present_and_finite(demo: tuple[Path, dict]) -> None:
         assert isinstance(on_disk["task"][key], bool) or math.isfinite(on_disk["task"][key])
 
 
+@pytest.mark.slow
 def test_paper_claims_hold(demo: tuple[Path, dict]) -> None:
     reach, move = demo[1]["reach"], demo[1]["move"]
     hands = reach["rms_hand_position_m"]
@@ -72,12 +79,14 @@ def test_paper_claims_hold(demo: tuple[Path, dict]) -> None:
     assert elbows["EEA"] < elbows["VSDH"]
 
 
+@pytest.mark.slow
 def test_task_succeeded(demo: tuple[Path, dict]) -> None:
     task = demo[1]["task"]
     assert task["success"], task
     assert not task["ball_dropped"] and 5.0 <= task["grip_force_mean_N"] <= 9.0
 
 
+@pytest.mark.slow
 def test_figures_are_real_and_referenced(demo: tuple[Path, dict]) -> None:
     out = demo[0]
     figures = sorted((out / "figures").glob("*.png"))
@@ -91,6 +100,39 @@ def test_figures_are_real_and_referenced(demo: tuple[Path, dict]) -> None:
         assert f"figures/{fig.name}" in report, f"{fig.name} is not in report.md"
     assert "SYNTHETIC" in report and re.search(r"\| total \| [0-9.]+ \|", report)
     assert not (out / "task.mp4").exists()
+
+
+@pytest.mark.slow
+def test_configured_npc_and_ball_are_used_and_reported(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A non-default npc is the one reported; the targets are built around the task's own ball
+    (moved 3 cm forward, heavier), the ball the plant simulates and the progress line names."""
+    ball = BallParams(mass=0.35, position=(0.43, 0.0, 0.20))
+    params = TaskParams(plant=PlantParams(ball=ball))
+    seen = []
+    real_run_task = demo_module.run_task
+
+    def run_task(robot, targets, task_params):
+        seen.append((targets, task_params))
+        return real_run_task(robot, targets, task_params)
+
+    monkeypatch.setattr(demo_module, "run_task", run_task)
+    lines: list[str] = []
+    options = DemoOptions(video=False, experiments=ExperimentConfig(npc=3))
+    metrics = run_demo(tmp_path / "r", options, task_params=params, progress=lines.append)
+    assert metrics["explained_variance"]["npc"] == 3
+    assert "by 3 principal components" in (tmp_path / "r" / "report.md").read_text()
+    assert any("ball 0.30 m, 0.35 kg" in line for line in lines)
+    ((targets, used),) = seen
+    assert used.plant.ball == ball
+    for traj, frame in ((targets.reach, -1), (targets.move, 0)):
+        names = list(traj.point_names)
+        pos = traj.positions[frame]
+        centres = [
+            0.5 * (pos[names.index(f"{s}_thumb")] + pos[names.index(f"{s}_pinky")]) for s in "lr"
+        ]
+        np.testing.assert_allclose(np.mean(centres, axis=0), ball.position, atol=1e-6)
 
 
 def test_existing_output_needs_force(tmp_path: Path) -> None:

@@ -45,17 +45,23 @@ def test_task_succeeds(result):
     assert m["wall_time_s"] > 0
 
 
-def test_default_is_the_papers_squeeze(robot, result):
-    """The default commands the paper's r_o = 0.05 m: hands 0.10 m inside the 0.15 m ball, and
-    the grip comes from that penetration through α F_FT (about 7 N, issue 4)."""
-    assert SQUEEZE_RADIUS == 0.05
-    targets = minimum_jerk_targets(robot)
+def _held_radius(targets: TaskTargets) -> float:
+    """Half the distance between the hand centres (T + Pk) / 2 at the start of the move, m."""
     names = list(targets.move.point_names)
     pos = targets.move.positions[0]
     hand = {
         s: 0.5 * (pos[names.index(f"{s}_thumb")] + pos[names.index(f"{s}_pinky")]) for s in "lr"
     }
-    assert np.linalg.norm(hand["l"] - hand["r"]) / 2 == pytest.approx(0.05)
+    return float(np.linalg.norm(hand["l"] - hand["r"]) / 2)
+
+
+def test_default_is_the_papers_squeeze(robot, result):
+    """The default commands the paper's r_o = 0.05 m: hands 0.10 m inside the 0.15 m ball, and
+    the grip comes from that penetration through α F_FT (about 7 N, issue 4)."""
+    targets = minimum_jerk_targets(robot)
+    names = list(targets.move.point_names)
+    assert _held_radius(targets) == pytest.approx(0.05)
+    assert _held_radius(minimum_jerk_targets(robot, squeeze_radius=0.07)) == pytest.approx(0.07)
     gains = TaskParams().hold_gains
     k_p, _ = gains.spring_gains(names)
     stiffness = {n: k for n, k in zip(names, k_p, strict=True)}
