@@ -21,7 +21,6 @@ from eigenmotion.sim.task import (
     evaluate_task,
     grasp_hold_gains,
     grasp_targets,
-    object_centre,
     paper_task_params,
     run_task,
     stiff_task_params,
@@ -160,22 +159,6 @@ def test_grasp_ramp_meets_both_ends(robot):
     np.testing.assert_allclose(
         np.linalg.norm(hand("l") - hand("r")) / 2, 0.5 * (r0 + SQUEEZE_RADIUS), atol=1e-9
     )
-
-
-def test_minimum_jerk_targets_geometry(robot):
-    targets = minimum_jerk_targets(robot)
-    names = targets.reach.point_names
-    rest = point_positions(robot, robot.create_data(), rest_pose(robot), names)
-    np.testing.assert_allclose(targets.reach.positions[0], rest, atol=1e-12)
-    np.testing.assert_allclose(targets.move.positions[0], targets.move.positions[-1], atol=1e-12)
-    centre = np.array(BallParams().position)
-    np.testing.assert_allclose(object_centre(targets.move.positions[0], names), centre, atol=1e-12)
-    # Elbows at link lengths from the shoulders and from the wrists.
-    l_u = robot.link_lengths["upper_arm"]
-    for traj in (targets.reach, targets.move):
-        s = traj.point("l_shoulder")
-        e = traj.point("l_elbow")
-        np.testing.assert_allclose(np.linalg.norm(e - s, axis=1), l_u, atol=1e-9)
 
 
 def test_bad_targets(robot):

@@ -1,0 +1,82 @@
+"""Task targets: eigenmotion targets from demonstrations and minimum-jerk targets, around the
+task's ball."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from eigenmotion import synthetic
+from eigenmotion.prepare import robot_scaled
+from eigenmotion.robot.model import point_positions, rest_pose
+from eigenmotion.robot.scene import BallParams
+from eigenmotion.sim.targets import EM_POINTS, grasp_pose, minimum_jerk_targets, task_targets
+from eigenmotion.sim.task import object_centre
+
+#: A ball that is not the default one: 4 cm further forward, 3 cm higher, smaller.
+BALL = BallParams(radius=0.12, position=(0.44, 0.0, 0.23))
+
+
+def _hand_centres(positions: np.ndarray, names) -> np.ndarray:
+    names = list(names)
+    return np.stack(
+        [
+            0.5 * (positions[names.index(f"{s}_thumb")] + positions[names.index(f"{s}_pinky")])
+            for s in "lr"
+        ]
+    )
+
+
+def test_grasp_pose_puts_the_hand_centres_radius_off_the_centre(robot) -> None:
+    centre = np.array(BALL.position)
+    pose, names = grasp_pose(robot, centre, 0.2)
+    hands = _hand_centres(pose, names)
+    np.testing.assert_allclose(hands.mean(axis=0), centre, atol=1e-12)
+    np.testing.assert_allclose(hands[0] - hands[1], [0.0, 0.4, 0.0], atol=1e-12)
+    rest = point_positions(robot, robot.create_data(), rest_pose(robot), ["l_shoulder"])[0]
+    np.testing.assert_allclose(pose[names.index("l_shoulder")], rest)
+
+
+@pytest.mark.parametrize("ball", [BallParams(), BALL])
+def test_task_targets_follow_the_ball(robot, ball: BallParams) -> None:
+    reach = robot_scaled(robot, synthetic.reaching_trials(0, n_frames=31))
+    move = robot_scaled(robot, synthetic.moving_trials(0, n_frames=31))
+    targets = task_targets(
+        robot, reach, move, ball=ball, clearance=0.05, squeeze_radius=0.06, npc=3
+    )
+    names = targets.reach.point_names
+    generated = list(EM_POINTS)  # hands and shoulders; the elbows come from the elbow model
+    rest = point_positions(robot, robot.create_data(), rest_pose(robot), generated)
+    np.testing.assert_allclose(targets.reach.select(generated).positions[0], rest, atol=1e-9)
+    end = _hand_centres(targets.reach.positions[-1], names)
+    np.testing.assert_allclose(end.mean(axis=0), ball.position, atol=1e-9)
+    assert np.linalg.norm(end[0] - end[1]) / 2 == pytest.approx(ball.radius + 0.05)
+    held = _hand_centres(targets.move.positions[0], names)
+    np.testing.assert_allclose(held.mean(axis=0), ball.position, atol=1e-9)
+    assert np.linalg.norm(held[0] - held[1]) / 2 == pytest.approx(0.06)
+
+
+def test_minimum_jerk_targets_geometry(robot):
+    targets = minimum_jerk_targets(robot)
+    names = targets.reach.point_names
+    rest = point_positions(robot, robot.create_data(), rest_pose(robot), names)
+    np.testing.assert_allclose(targets.reach.positions[0], rest, atol=1e-12)
+    np.testing.assert_allclose(targets.move.positions[0], targets.move.positions[-1], atol=1e-12)
+    centre = np.array(BallParams().position)
+    np.testing.assert_allclose(object_centre(targets.move.positions[0], names), centre, atol=1e-12)
+    # Elbows at link lengths from the shoulders and from the wrists.
+    l_u = robot.link_lengths["upper_arm"]
+    for traj in (targets.reach, targets.move):
+        s = traj.point("l_shoulder")
+        e = traj.point("l_elbow")
+        np.testing.assert_allclose(np.linalg.norm(e - s, axis=1), l_u, atol=1e-9)
+
+
+def test_minimum_jerk_targets_follow_the_ball(robot) -> None:
+    targets = minimum_jerk_targets(robot, ball=BALL)
+    names = targets.move.point_names
+    np.testing.assert_allclose(
+        object_centre(targets.move.positions[0], names), BALL.position, atol=1e-12
+    )
+    end = _hand_centres(targets.reach.positions[-1], names)
+    assert np.linalg.norm(end[0] - end[1]) / 2 == pytest.approx(BALL.radius + 0.05)
