@@ -44,3 +44,21 @@ def openpose_files(mocap_dir: Path) -> list[Path]:
     if not files:
         pytest.skip(f"no OpenPose files in {mocap_dir / 'human-assembly-openpose'}")
     return files
+
+
+@pytest.fixture(scope="module")
+def arm():
+    """An exact 4-DOF right arm (:mod:`rigid_arm`)."""
+    from eigenmotion.robot.arm import build_arm_model
+    from rigid_arm import LENGTHS
+
+    return build_arm_model(*LENGTHS, "r", n_dof=4)
+
+
+@pytest.fixture(scope="module")
+def rigid(arm):
+    """The benchmark's arm trials of the exact arm's reaches."""
+    from eigenmotion.benchmark.data import ArmTrials
+    from rigid_arm import rigid_reaches
+
+    return ArmTrials("rig", "r", rigid_reaches(arm), None, ("made in the test",))

@@ -33,6 +33,7 @@ def result(robot):
     return run_task(robot, minimum_jerk_targets(robot))
 
 
+@pytest.mark.slow
 def test_task_succeeds(result):
     m = result.metrics
     assert m["success"], m
@@ -54,6 +55,7 @@ def _held_radius(targets: TaskTargets) -> float:
     return float(np.linalg.norm(hand["l"] - hand["r"]) / 2)
 
 
+@pytest.mark.slow
 def test_default_is_the_papers_squeeze(robot, result):
     """The default commands the paper's r_o = 0.05 m: hands 0.10 m inside the 0.15 m ball, and
     the grip comes from that penetration through α F_FT (about 7 N, issue 4)."""
@@ -76,6 +78,7 @@ def test_default_is_the_papers_squeeze(robot, result):
     assert m["grip_force_min_N"] > 3.0  # the palms never let go while holding
 
 
+@pytest.mark.slow
 def test_method_uniform_gains_twist_the_hands(robot):
     """METHOD's uniform 15 N/m on all three hand points at r_o = 0.05 m: the stiffness centre sits
     2 cm ahead of the palm contact, the hands twist and the ball slides between them (the measured
@@ -88,6 +91,7 @@ def test_method_uniform_gains_twist_the_hands(robot):
     assert centred["success"] and centred["ball_path_rms_m"] < 0.5 * uniform["ball_path_rms_m"]
 
 
+@pytest.mark.slow
 def test_stiff_alternative_succeeds(robot):
     targets = minimum_jerk_targets(robot, squeeze_radius=STIFF_SQUEEZE_RADIUS)
     m = run_task(robot, targets, stiff_task_params()).metrics
@@ -95,6 +99,7 @@ def test_stiff_alternative_succeeds(robot):
     assert m["ball_path_rms_m"] < 0.02
 
 
+@pytest.mark.slow
 def test_task_log_is_consistent(robot, result):
     log = result.log
     n = len(log.times)
@@ -124,6 +129,7 @@ def test_task_log_is_consistent(robot, result):
     np.testing.assert_allclose(log.ball_position[-1], BallParams().position, atol=0.03)
 
 
+@pytest.mark.slow
 def test_criteria_fail_when_violated(result):
     strict = TaskCriteria(grip_force=(20.0, 30.0))
     assert not evaluate_task(result.log, strict)["success"]
@@ -131,6 +137,7 @@ def test_criteria_fail_when_violated(result):
     assert not evaluate_task(result.log, TaskCriteria(hand_tracking_rms=1e-5))["success"]
 
 
+@pytest.mark.slow
 def test_dropping_the_ball_is_detected(robot):
     targets = minimum_jerk_targets(robot, squeeze_radius=0.2)  # hands never close on the ball
     params = TaskParams(hold_time=0.2, final_hold_time=0.1)
@@ -170,6 +177,7 @@ def test_bad_targets(robot):
         TaskTargets(targets.reach, targets.move, GraspRamp(0.0))
 
 
+@pytest.mark.slow
 def test_task_with_generated_targets(robot):
     """Eigenmotion + EEA reach and object-frame eigenmotion move from the robot-scaled synthetic
     demonstrations (the generation module), run through the same task."""
@@ -212,6 +220,7 @@ def test_task_with_generated_targets(robot):
     assert metrics["success"], metrics
 
 
+@pytest.mark.slow
 def test_payload_compensation_removes_the_sag(robot):
     """Without removing the held ball's weight from the fed-back wrenches the soft hold springs
     let it sag (METHOD §7 feeds the whole F/T reading back); with it the ball sits higher and

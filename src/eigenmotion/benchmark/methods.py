@@ -164,6 +164,21 @@ def nearest_trials(task: ReachTask, k: int) -> TrialSet:
     return task.train.subset(np.sort(np.argsort(d, kind="stable")[:k]))
 
 
+def _primitive_prediction(
+    baseline: type[ProMPBaseline] | type[DMPBaseline],
+    task: ReachTask,
+    n_weights_per_dim: int,
+    neighbours: int | None,
+) -> Prediction:
+    """A movement primitive fitted on the training trials (or the ``neighbours`` with the nearest
+    goals) and generated from the task's shoulder and wrist start to its goal."""
+    train = task.train if neighbours is None else nearest_trials(task, neighbours)
+    model = baseline.fit(train, task.hand_points, n_weights_per_dim)
+    idx = [SHOULDER, WRIST]
+    traj = model.generate(task.start[idx], task.goal[idx], task.duration)
+    return Prediction(*_split(traj.positions))
+
+
 @dataclass(frozen=True, eq=False)
 class ProMPMethod:
     """movement_primitives ProMP of the training trials, conditioned on the start and goal.
@@ -177,11 +192,7 @@ class ProMPMethod:
     neighbours: int | None = None
 
     def predict(self, task: ReachTask) -> Prediction:
-        train = task.train if self.neighbours is None else nearest_trials(task, self.neighbours)
-        model = ProMPBaseline.fit(train, task.hand_points, self.n_weights_per_dim)
-        idx = [SHOULDER, WRIST]
-        traj = model.generate(task.start[idx], task.goal[idx], task.duration)
-        return Prediction(*_split(traj.positions))
+        return _primitive_prediction(ProMPBaseline, task, self.n_weights_per_dim, self.neighbours)
 
 
 @dataclass(frozen=True, eq=False)
@@ -198,11 +209,7 @@ class DMPMethod:
     neighbours: int | None = None
 
     def predict(self, task: ReachTask) -> Prediction:
-        train = task.train if self.neighbours is None else nearest_trials(task, self.neighbours)
-        model = DMPBaseline.fit(train, task.hand_points, self.n_weights_per_dim)
-        idx = [SHOULDER, WRIST]
-        traj = model.generate(task.start[idx], task.goal[idx], task.duration)
-        return Prediction(*_split(traj.positions))
+        return _primitive_prediction(DMPBaseline, task, self.n_weights_per_dim, self.neighbours)
 
 
 @dataclass(eq=False)

@@ -429,22 +429,15 @@ def markdown(doc: Mapping[str, Any]) -> str:
             rows = [[m, *(_cm(v) for v in grid[key][m])] for m in shown]
             lines += [table(["method", *(f"{title} {i}" for i in range(n))], rows), ""]
     if len(summary["participants"]) > 1:
-        lines += ["## Per participant (median wrist position error, cm)", ""]
-        for protocol in summary["protocols"]:
-            lines += [
-                f"### {protocol}",
-                "",
-                _participant_table(summary, protocol, methods, "wrist_position_rms_m"),
-                "",
-            ]
-        lines += ["## Per participant (median elbow position error, cm)", ""]
-        for protocol in summary["protocols"]:
-            lines += [
-                f"### {protocol}",
-                "",
-                _participant_table(summary, protocol, methods, "elbow_position_rms_m"),
-                "",
-            ]
+        for point in ("wrist", "elbow"):
+            lines += [f"## Per participant (median {point} position error, cm)", ""]
+            for protocol in summary["protocols"]:
+                lines += [
+                    f"### {protocol}",
+                    "",
+                    _participant_table(summary, protocol, methods, f"{point}_position_rms_m"),
+                    "",
+                ]
     lines += ["## Methods", "", *(f"- **{m}**: {d}" for m, d in doc["methods"].items()), ""]
     lines += [
         "Every method gets the training trials and the held-out trial's wrist and shoulder at its "
