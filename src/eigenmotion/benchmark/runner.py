@@ -133,7 +133,7 @@ def run_tests(
     """Every split of every arm; results in a deterministic order (arm, protocol, test).
 
     Args:
-        arms: the arms' trials (:func:`~.benchmark_data.load_arm_trials`).
+        arms: the arms' trials (:func:`~.data.load_arm_trials`).
         options: methods, protocols, targets, jobs.
         progress: called with one line per finished work unit.
         extra_methods: method objects run besides ``options.methods`` (e.g. ablations;
