@@ -105,3 +105,19 @@ def test_malformed_file_is_one_line(tmp_path: Path) -> None:
     out = _run("inspect", "--format", "openpose", str(bad))
     assert out.returncode == 2 and out.stderr.count("\n") == 1
     assert "broken.txt" in out.stderr and "expected 18 numbers" in out.stderr
+
+
+def test_library_errors_name_parameters_and_the_cli_names_flags(tmp_path) -> None:
+    from eigenmotion.cli_args import error_message, flag
+    from eigenmotion.errors import InputError
+    from eigenmotion.evaluate.report import ResultDir
+
+    assert flag("out_dir") == "--out" and flag("participant_from") == "--participant-from"
+    with pytest.raises(InputError) as caught:
+        ResultDir(tmp_path)
+    assert str(caught.value).startswith("`out_dir` ") and "--" not in str(caught.value)
+    assert error_message(caught.value) == (
+        f"--out {tmp_path}: already exists (use --force to replace it)"
+    )
+    plain = InputError("x.csv: line 3: bad number `1e`")  # unknown names are left as they are
+    assert error_message(plain) == "x.csv: line 3: bad number `1e`"

@@ -401,6 +401,7 @@ def test_roag_explained_variance_of_wrist_trajectories(roag_files, record_proper
     assert np.mean(means) > 0.99  # the paper's claim holds on these reaches
 
 
+@pytest.mark.slow
 def test_roag_default_beats_minimum_jerk_and_paper_leave_one_target_out(roag_files):
     from eigenmotion.io.roag import load_roag_trials
 

@@ -149,6 +149,7 @@ def test_hand_triangle_data_uses_orientation():
         ElbowElevationModel.fit(trials.select(["l_shoulder", "l_wrist"]))
 
 
+@pytest.mark.slow
 def test_roag_held_out_elbow_elevation_error(roag_files, record_property):
     files = roag_files
     from eigenmotion.io.roag import load_roag_trials

@@ -186,7 +186,7 @@ def run_demo(
         figures = write_figures(result.path / "figures", reaching, moving, task, targets)
         timings["figures"] = time.perf_counter() - t
 
-        video_note = "not rendered (--no-video)"
+        video_note = "not rendered (video off)"
         if options.video:
             step("video: rendering task.mp4 offscreen")
             t = time.perf_counter()
