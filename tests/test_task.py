@@ -9,6 +9,7 @@ from eigenmotion.errors import InputError
 from eigenmotion.generate.hand import wrists_from_hands
 from eigenmotion.robot.model import point_positions, rest_pose
 from eigenmotion.robot.scene import BallParams
+from eigenmotion.sim.targets import minimum_jerk_targets
 from eigenmotion.sim.task import (
     PHASES,
     SQUEEZE_RADIUS,
@@ -20,8 +21,6 @@ from eigenmotion.sim.task import (
     evaluate_task,
     grasp_hold_gains,
     grasp_targets,
-    minimum_jerk_targets,
-    object_centre,
     paper_task_params,
     run_task,
     stiff_task_params,
@@ -34,6 +33,7 @@ def result(robot):
     return run_task(robot, minimum_jerk_targets(robot))
 
 
+@pytest.mark.slow
 def test_task_succeeds(result):
     m = result.metrics
     assert m["success"], m
@@ -45,17 +45,24 @@ def test_task_succeeds(result):
     assert m["wall_time_s"] > 0
 
 
-def test_default_is_the_papers_squeeze(robot, result):
-    """The default commands the paper's r_o = 0.05 m: hands 0.10 m inside the 0.15 m ball, and
-    the grip comes from that penetration through α F_FT (about 7 N, issue 4)."""
-    assert SQUEEZE_RADIUS == 0.05
-    targets = minimum_jerk_targets(robot)
+def _held_radius(targets: TaskTargets) -> float:
+    """Half the distance between the hand centres (T + Pk) / 2 at the start of the move, m."""
     names = list(targets.move.point_names)
     pos = targets.move.positions[0]
     hand = {
         s: 0.5 * (pos[names.index(f"{s}_thumb")] + pos[names.index(f"{s}_pinky")]) for s in "lr"
     }
-    assert np.linalg.norm(hand["l"] - hand["r"]) / 2 == pytest.approx(0.05)
+    return float(np.linalg.norm(hand["l"] - hand["r"]) / 2)
+
+
+@pytest.mark.slow
+def test_default_is_the_papers_squeeze(robot, result):
+    """The default commands the paper's r_o = 0.05 m: hands 0.10 m inside the 0.15 m ball, and
+    the grip comes from that penetration through α F_FT (about 7 N, issue 4)."""
+    targets = minimum_jerk_targets(robot)
+    names = list(targets.move.point_names)
+    assert _held_radius(targets) == pytest.approx(0.05)
+    assert _held_radius(minimum_jerk_targets(robot, squeeze_radius=0.07)) == pytest.approx(0.07)
     gains = TaskParams().hold_gains
     k_p, _ = gains.spring_gains(names)
     stiffness = {n: k for n, k in zip(names, k_p, strict=True)}
@@ -71,6 +78,7 @@ def test_default_is_the_papers_squeeze(robot, result):
     assert m["grip_force_min_N"] > 3.0  # the palms never let go while holding
 
 
+@pytest.mark.slow
 def test_method_uniform_gains_twist_the_hands(robot):
     """METHOD's uniform 15 N/m on all three hand points at r_o = 0.05 m: the stiffness centre sits
     2 cm ahead of the palm contact, the hands twist and the ball slides between them (the measured
@@ -83,6 +91,7 @@ def test_method_uniform_gains_twist_the_hands(robot):
     assert centred["success"] and centred["ball_path_rms_m"] < 0.5 * uniform["ball_path_rms_m"]
 
 
+@pytest.mark.slow
 def test_stiff_alternative_succeeds(robot):
     targets = minimum_jerk_targets(robot, squeeze_radius=STIFF_SQUEEZE_RADIUS)
     m = run_task(robot, targets, stiff_task_params()).metrics
@@ -90,6 +99,7 @@ def test_stiff_alternative_succeeds(robot):
     assert m["ball_path_rms_m"] < 0.02
 
 
+@pytest.mark.slow
 def test_task_log_is_consistent(robot, result):
     log = result.log
     n = len(log.times)
@@ -119,6 +129,7 @@ def test_task_log_is_consistent(robot, result):
     np.testing.assert_allclose(log.ball_position[-1], BallParams().position, atol=0.03)
 
 
+@pytest.mark.slow
 def test_criteria_fail_when_violated(result):
     strict = TaskCriteria(grip_force=(20.0, 30.0))
     assert not evaluate_task(result.log, strict)["success"]
@@ -126,6 +137,7 @@ def test_criteria_fail_when_violated(result):
     assert not evaluate_task(result.log, TaskCriteria(hand_tracking_rms=1e-5))["success"]
 
 
+@pytest.mark.slow
 def test_dropping_the_ball_is_detected(robot):
     targets = minimum_jerk_targets(robot, squeeze_radius=0.2)  # hands never close on the ball
     params = TaskParams(hold_time=0.2, final_hold_time=0.1)
@@ -156,22 +168,6 @@ def test_grasp_ramp_meets_both_ends(robot):
     )
 
 
-def test_minimum_jerk_targets_geometry(robot):
-    targets = minimum_jerk_targets(robot)
-    names = targets.reach.point_names
-    rest = point_positions(robot, robot.create_data(), rest_pose(robot), names)
-    np.testing.assert_allclose(targets.reach.positions[0], rest, atol=1e-12)
-    np.testing.assert_allclose(targets.move.positions[0], targets.move.positions[-1], atol=1e-12)
-    centre = np.array(BallParams().position)
-    np.testing.assert_allclose(object_centre(targets.move.positions[0], names), centre, atol=1e-12)
-    # Elbows at link lengths from the shoulders and from the wrists.
-    l_u = robot.link_lengths["upper_arm"]
-    for traj in (targets.reach, targets.move):
-        s = traj.point("l_shoulder")
-        e = traj.point("l_elbow")
-        np.testing.assert_allclose(np.linalg.norm(e - s, axis=1), l_u, atol=1e-9)
-
-
 def test_bad_targets(robot):
     targets = minimum_jerk_targets(robot)
     other = targets.move.select(targets.move.point_names[:5])
@@ -181,6 +177,7 @@ def test_bad_targets(robot):
         TaskTargets(targets.reach, targets.move, GraspRamp(0.0))
 
 
+@pytest.mark.slow
 def test_task_with_generated_targets(robot):
     """Eigenmotion + EEA reach and object-frame eigenmotion move from the robot-scaled synthetic
     demonstrations (the generation module), run through the same task."""
@@ -223,6 +220,7 @@ def test_task_with_generated_targets(robot):
     assert metrics["success"], metrics
 
 
+@pytest.mark.slow
 def test_payload_compensation_removes_the_sag(robot):
     """Without removing the held ball's weight from the fed-back wrenches the soft hold springs
     let it sag (METHOD §7 feeds the whole F/T reading back); with it the ball sits higher and
