@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from eigenmotion.control.vdm import VDMGains, VDMOptions
 from eigenmotion.errors import InputError
 from eigenmotion.generate.hand import wrists_from_hands
 from eigenmotion.robot.model import point_positions, rest_pose
@@ -26,7 +27,7 @@ from eigenmotion.sim.task import (
     run_task,
     stiff_task_params,
 )
-from eigenmotion.types import Trajectory
+from eigenmotion.types import HAND_POINTS, Trajectory
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +65,7 @@ def test_default_is_the_papers_squeeze(robot, result):
         45.0
     )
     assert stiffness["l_thumb"] == stiffness["l_pinky"] and stiffness["l_middle"] == 0.0
-    assert gains.alpha == pytest.approx(0.6)
+    assert TaskParams().vdm_options.alpha == pytest.approx(0.6)
     # The criteria hold with margin against the issue's 7 ± 2 N.
     m = result.metrics
     assert 6.0 <= m["grip_force_mean_N"] <= 8.0
@@ -236,3 +237,24 @@ def test_payload_compensation_removes_the_sag(robot):
     assert sag_off > 0.005 and abs(sag_on) < 0.7 * sag_off
     assert on.metrics["ball_path_rms_m"] < off.metrics["ball_path_rms_m"]
     assert on.metrics["success"]
+
+
+def _short_reach(robot, params):
+    """Reach-phase hand points ``(N, 6, 3)`` of a short task run with ``params``."""
+    targets = minimum_jerk_targets(robot, reach_duration=0.4, move_duration=0.1, n_frames=21)
+    short = dict(hold_time=0.02, final_hold_time=0.02, tare_steps=5, log_every=1)
+    log = run_task(robot, targets, TaskParams(**short, **params)).log
+    hands = [i for i, n in enumerate(log.point_names) if n.split("_", 1)[-1] in HAND_POINTS]
+    return log.points[log.mask("reach")][:, hands]
+
+
+def test_reach_uses_the_model_level_settings(robot):
+    """The VDM of the reach is built with the task's model-level settings (here C₀): a reach run
+    with heavy joint damping lags the default reach, and the reach springs are in use from the
+    first step (the reach gains alone decide k_p and k_d)."""
+    default = _short_reach(robot, {})
+    options = VDMOptions(damper="relative", joint_damping=2.0)
+    damped = _short_reach(robot, {"vdm_options": options})
+    assert np.abs(damped - default).max() > 5e-3
+    soft = _short_reach(robot, {"reach_gains": VDMGains.paper()})
+    assert np.abs(soft - default).max() > 5e-3

@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 from eigenmotion.control.vdm import (
+    DEFAULT_DAMPING,
     VDMGains,
     VDMOptions,
     blend_gains,
@@ -130,8 +131,8 @@ def test_rk4_matches_a_fine_reference_solution(robot):
 
 
 def test_limit_torque_pushes_back(robot):
-    gains = VDMGains(k_p=0.0, k_d=0.0)
-    model = make_vdm(robot, gains=gains)
+    gains = VDMOptions()
+    model = make_vdm(robot, gains=VDMGains(k_p=0.0, k_d=0.0), options=gains)
     elbow = robot.joint_names.index("l_elbow_pitch")
     margin = gains.limit_margin
     for q_e, sign in ((robot.q_max[elbow] - 0.5 * margin, -1), (robot.q_min[elbow] + 0.01, 1)):
@@ -156,8 +157,8 @@ def test_limit_torque_pushes_back(robot):
 def _hold_with_wrist_force(robot, alpha, force, torque_feedback=1.0, steps=1500):
     model = make_vdm(
         robot,
-        gains=VDMGains.paper(alpha=alpha),
-        options=VDMOptions(wrist_moment_feedback=torque_feedback),
+        gains=VDMGains.paper(),
+        options=VDMOptions(alpha=alpha, wrist_moment_feedback=torque_feedback),
     )
     q0 = rest_pose(robot)
     data = make_data(model, q0)
@@ -298,9 +299,33 @@ def test_rest_at_the_targets_is_an_equilibrium(seed):
     robot = default_robot()
     model = make_vdm(robot, options=VDMOptions(damper="relative"))
     rng = np.random.default_rng(seed)
-    margin = VDMGains().limit_margin + 1e-3
+    margin = VDMOptions().limit_margin + 1e-3
     q = rng.uniform(robot.q_min + margin, robot.q_max - margin)
     data = make_data(model, q)
     a, energy = vdm_dynamics(model, data, q, np.zeros(robot.nv), _current(model, q))
     np.testing.assert_allclose(a, 0.0, atol=1e-9)
     assert energy == 0.0
+
+
+def test_joint_damping_takes_the_longest_matching_key_whatever_the_order():
+    names = ["waist", "l_wrist_pitch", "l_shoulder_pitch"]
+    forward = VDMOptions(joint_damping={"pitch": 1.0, "wrist_pitch": 2.0})
+    backward = VDMOptions(joint_damping={"wrist_pitch": 2.0, "pitch": 1.0})
+    for options in (forward, backward):
+        np.testing.assert_array_equal(options.damping_vector(names), [DEFAULT_DAMPING, 2.0, 1.0])
+    np.testing.assert_array_equal(
+        VDMOptions(joint_damping={"l_wrist_pitch": 3.0, "pitch": 1.0}).damping_vector(names),
+        [DEFAULT_DAMPING, 3.0, 1.0],
+    )
+
+
+def test_model_level_settings_reach_the_kernel(robot):
+    """α, C₀ and the joint-limit spring come from the options; the gains hold only springs."""
+    options = VDMOptions(alpha=0.3, joint_damping=0.2, limit_stiffness=7.0, damper="relative")
+    model = make_vdm(robot, gains=VDMGains.stiff(), options=options)
+    k = model.kernel
+    assert (k.alpha, k.limit_stiffness, k.relative) == (0.3, 7.0, 1.0)
+    np.testing.assert_array_equal(k.damping, np.full(robot.nv, 0.2))
+    data = make_data(model, rest_pose(robot))
+    np.testing.assert_array_equal(data.k_p, np.full(model.n_points, 150.0))
+    np.testing.assert_array_equal(data.k_d, np.full(model.n_points, 6.0))

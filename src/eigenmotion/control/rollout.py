@@ -33,8 +33,8 @@ def settle(
     if not targets:
         raise InputError("settle needs at least one target point")
     names = tuple(targets)
-    gains = gains or VDMGains(k_p=300.0, k_d=30.0, alpha=0.0)
-    vdm = make_vdm(robot, names, gains, options or VDMOptions())
+    gains = gains or VDMGains(k_p=300.0, k_d=30.0)
+    vdm = make_vdm(robot, names, gains, options or VDMOptions(alpha=0.0))
     data = make_data(vdm, q0)
     p_d = np.array([np.asarray(targets[n], dtype=float).reshape(3) for n in names])
     for _ in range(round(duration / vdm.options.dt)):

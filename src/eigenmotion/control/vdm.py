@@ -1,4 +1,4 @@
-"""Virtual dynamics model (VDM) controller, METHOD §7 eqs. (9)-(12).
+"""Virtual dynamics model (VDM) controller, docs/method.md §7, eqs. (9)-(12).
 
     (9)  M_VDM(q) q̈ + C_VDM(q, q̇) q̇ = τ_c + τ_ex
     (10) τ_c = Σ_j J_jᵀ(q) F_vsd,j − C₀ q̇ + τ_v
@@ -8,12 +8,17 @@
 The VDM is a gravity-free copy of the robot with every mass, inertia and armature multiplied by
 ``inertia_scale``. Translational spring-dampers pull its points (any subset of the robot's
 points, usually the ten points of interest) towards the targets; joint damping C₀ and a one-sided
-joint-limit spring-damper τ_v (METHOD §7 step 5) act on the joints; the measured wrist wrenches
-(the force and moment the environment exerts on each hand, world frame, moment about the wrist
-point) enter through the 6-D wrist Jacobians scaled by α. RK4 at ``dt`` (1 kHz) gives the joint
+joint-limit spring-damper τ_v (docs/method.md §7 step 5) act on the joints; the measured wrist
+wrenches (the force and moment the environment exerts on each hand, world frame, moment about the
+wrist point) enter through the 6-D wrist Jacobians scaled by α. RK4 at ``dt`` gives the joint
 position / velocity / acceleration set-points of the robot's servos.
 
-Options for the ambiguities of METHOD §13:
+Settings have two owners: :class:`VDMGains` holds only the point springs (k_p, k_d), which a
+task may change between phases (:func:`set_gains`, :func:`blend_gains`); :class:`VDMOptions`
+holds everything fixed for the model (α, C₀, the joint-limit spring, inertia scale, time step,
+the options below), set once by :func:`make_vdm`.
+
+Options for the ambiguities of docs/method.md §13:
 
 * #2 ``spring_state``: ``"vdm"`` (default) evaluates p_c, ṗ_c on the VDM state at every RK4 stage
   (a consistent ODE; with stiff servos FK(q_enc) ≈ FK(q_VDM)); ``"encoder"`` computes the spring
@@ -23,13 +28,12 @@ Options for the ambiguities of METHOD §13:
   which removes the velocity lag when tracking a moving target.
 
 * ``wrist_moment_feedback`` (1 = eq. 12 with the full 6-D wrench, default): in the task, feeding
-  back only the forces (0, or 0.25-0.5) lets the spring couple on the hand turn the fingers into
-  the ball, which then squirts out; the full wrench keeps the VDM hand conforming to the contact.
+  back only the forces lets the spring couple on the hand turn the fingers into the ball, which
+  then squirts out; the full wrench keeps the VDM hand conforming to the contact.
 
 Two backends compute the same thing: ``"numba"`` (compiled kernels of :mod:`vdm_kernel`, the
-default when numba is installed; about 22 µs per RK4 step, 4.6x Pinocchio's ``aba`` here) and
-``"pinocchio"`` (the reference: Pinocchio CRBA, non-linear effects and frame Jacobians, about
-470 µs per step).
+default when numba is installed) and ``"pinocchio"`` (the reference: Pinocchio CRBA, non-linear
+effects and frame Jacobians). ``benchmarks/bench_vdm.py`` prints the time of one step of each.
 """
 
 from __future__ import annotations
@@ -47,7 +51,7 @@ from eigenmotion.robot.model import RobotModel
 from eigenmotion.robot.tree import RevoluteTree, extract_tree, numba_available
 from eigenmotion.types import POINTS_OF_INTEREST
 
-#: C₀ of METHOD §7, N·m·s/rad, by joint-name suffix; other joints get ``DEFAULT_DAMPING``.
+#: C₀ of docs/method.md §7, N·m·s/rad, by joint-name suffix; other joints get ``DEFAULT_DAMPING``.
 JOINT_DAMPING = MappingProxyType(
     {
         "waist": 0.05,
@@ -65,42 +69,32 @@ DEFAULT_DAMPING = 0.05
 
 @dataclass(frozen=True)
 class VDMGains:
-    """Spring, damper, force-feedback and joint gains of the VDM.
+    """Point spring-damper gains of eq. (11): the only VDM settings that change between phases.
 
     Attributes:
         k_p: spring stiffness of every point, N/m.
         k_d: damper of every point, N·s/m.
         point_k_p, point_k_d: per-point overrides (point name -> value).
-        alpha: force scaling coefficient α of eq. (12), 0 < α < 1 (0 disables force feedback).
-        joint_damping: C₀: one value for every joint, or joint name (or name suffix) -> value,
-            N·m·s/rad; unmatched joints get ``DEFAULT_DAMPING``.
-        limit_stiffness, limit_damping, limit_margin: τ_v of METHOD §7 step 5: k_l N·m/rad,
-            c_l N·m·s/rad and the margin δ inside each limit where it acts, rad.
 
-    Defaults tuned in simulation (``sim.task``): k_p = 150 N/m, k_d = 3 N·s/m per point, α = 0.6;
-    with them the hands track a 1.5 s reach within about 1 cm RMS on the stiff-servo plant and,
-    with the hands commanded 17 mm inside the 0.15 m ball, squeeze it with about 7.5 N and keep it
-    through a lift. :meth:`paper` gives METHOD §12's uniform values (k_p = 15 N/m, k_d = 2 N·s/m,
-    α = 0.6): about 7 N at the paper's r_o = 0.05 m, but with the middle-finger springs the
-    hand's stiffness centre is 2 cm ahead of the palm contact and the hands twist on a lift; the
-    task's default hold gains (``sim.task.grasp_hold_gains``) put each hand's 45 N/m on its thumb
-    and pinky instead. Joint-limit defaults k_l = 50 N·m/rad, c_l = 1 N·m·s/rad, δ = 5° (METHOD §7).
+    Presets: :meth:`paper` (docs/method.md §12: k_p = 15 N/m, k_d = 2 N·s/m) and :meth:`stiff`
+    (k_p = 150 N/m, k_d = 6 N·s/m: the task's reach gains); the defaults are k_p = 150 N/m,
+    k_d = 3 N·s/m.
     """
 
     k_p: float = 150.0
     k_d: float = 3.0
     point_k_p: Mapping[str, float] = field(default_factory=dict)
     point_k_d: Mapping[str, float] = field(default_factory=dict)
-    alpha: float = 0.6
-    joint_damping: float | Mapping[str, float] = field(default_factory=lambda: dict(JOINT_DAMPING))
-    limit_stiffness: float = 50.0
-    limit_damping: float = 1.0
-    limit_margin: float = float(np.deg2rad(5.0))
 
     @staticmethod
     def paper(**overrides: object) -> VDMGains:
-        """METHOD §12's gains: k_p = 15 N/m, k_d = 2 N·s/m, α = 0.6 (plus ``overrides``)."""
-        return VDMGains(**{"k_p": 15.0, "k_d": 2.0, "alpha": 0.6, **overrides})
+        """docs/method.md §12's uniform gains: k_p = 15 N/m, k_d = 2 N·s/m (plus ``overrides``)."""
+        return VDMGains(**{"k_p": 15.0, "k_d": 2.0, **overrides})
+
+    @staticmethod
+    def stiff(**overrides: object) -> VDMGains:
+        """Stiff tracking gains: k_p = 150 N/m, k_d = 6 N·s/m on every point (plus ``overrides``)."""
+        return VDMGains(**{"k_p": 150.0, "k_d": 6.0, **overrides})
 
     def spring_gains(self, names: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
         """Per-point ``(k_p (P,), k_d (P,))`` for the points ``names``."""
@@ -110,28 +104,26 @@ class VDMGains:
             raise InputError("VDM spring and damper gains must be >= 0")
         return k_p, k_d
 
-    def damping_vector(self, joint_names: Sequence[str]) -> np.ndarray:
-        """C₀ as a ``(nv,)`` vector for the joints ``joint_names``."""
-        if not isinstance(self.joint_damping, Mapping):
-            return np.full(len(joint_names), float(self.joint_damping))
-        out = np.full(len(joint_names), DEFAULT_DAMPING)
-        for i, name in enumerate(joint_names):
-            for key, value in self.joint_damping.items():
-                if name == key or name.endswith("_" + key) or name.endswith(key):
-                    out[i] = float(value)
-                    break
-        return out
+
+def _matches(name: str, key: str) -> bool:
+    return name == key or name.endswith("_" + key) or name.endswith(key)
 
 
 @dataclass(frozen=True)
 class VDMOptions:
-    """Integration and modelling options of the VDM.
+    """Model-level settings of the VDM (fixed for a model; the springs are :class:`VDMGains`).
 
     Attributes:
-        inertia_scale: VDM inertia = robot inertia × this (METHOD §12: 0.1).
+        alpha: force scaling coefficient α of eq. (12), 0 <= α < 1 (0 disables force feedback).
+        joint_damping: C₀: one value for every joint, or joint name (or name suffix) -> value,
+            N·m·s/rad; a joint takes the value of its longest matching key (so the order of the
+            mapping does not matter); unmatched joints get ``DEFAULT_DAMPING``.
+        limit_stiffness, limit_damping, limit_margin: τ_v of docs/method.md §7 step 5: k_l
+            N·m/rad, c_l N·m·s/rad and the margin δ inside each limit where it acts, rad.
+        inertia_scale: VDM inertia = robot inertia × this (docs/method.md §12: 0.1).
         dt: control period, s (1 kHz).
-        spring_state: ``"vdm"`` or ``"encoder"`` (METHOD §13 #2, see the module docstring).
-        damper: ``"current"`` or ``"relative"`` (METHOD §13 #3).
+        spring_state: ``"vdm"`` or ``"encoder"`` (docs/method.md §13 #2, see the module docstring).
+        damper: ``"current"`` or ``"relative"`` (docs/method.md §13 #3).
         wrist_moment_feedback: fraction of α applied to the measured wrist moments: 1 feeds the
             full 6-D wrench back through the 6-D wrist Jacobian (eq. 12 as written: the force acts
             where the contact is), 0 feeds the forces only (they then act at the wrist point).
@@ -139,6 +131,11 @@ class VDMOptions:
         backend: ``"auto"`` (numba when installed), ``"numba"`` or ``"pinocchio"``.
     """
 
+    alpha: float = 0.6
+    joint_damping: float | Mapping[str, float] = field(default_factory=lambda: dict(JOINT_DAMPING))
+    limit_stiffness: float = 50.0
+    limit_damping: float = 1.0
+    limit_margin: float = float(np.deg2rad(5.0))
     inertia_scale: float = 0.1
     dt: float = 1e-3
     spring_state: str = "vdm"
@@ -159,6 +156,22 @@ class VDMOptions:
         if not (self.inertia_scale > 0 and self.dt > 0 and self.max_kinetic_energy > 0):
             raise InputError("inertia_scale, dt and max_kinetic_energy must be > 0")
 
+    @property
+    def relative(self) -> float:
+        """1.0 for the ``"relative"`` damper, 0.0 for ``"current"``."""
+        return 1.0 if self.damper == "relative" else 0.0
+
+    def damping_vector(self, joint_names: Sequence[str]) -> np.ndarray:
+        """C₀ as a ``(nv,)`` vector for the joints ``joint_names``."""
+        if not isinstance(self.joint_damping, Mapping):
+            return np.full(len(joint_names), float(self.joint_damping))
+        out = np.full(len(joint_names), DEFAULT_DAMPING)
+        for i, name in enumerate(joint_names):
+            keys = [k for k in self.joint_damping if _matches(name, k)]
+            if keys:
+                out[i] = float(self.joint_damping[max(keys, key=len)])
+        return out
+
 
 @dataclass(frozen=True, eq=False)
 class VDMModel:
@@ -168,14 +181,16 @@ class VDMModel:
         robot: the robot it copies.
         point_names: the ``P`` spring points, in target order.
         wrist_sides: hands whose wrist wrench is fed back, in wrench order.
-        gains, options: as given.
-        tree: compiled-kernel arrays of the scaled, gravity-free model.
+        gains: the initial spring gains (:func:`set_gains` changes those in use).
+        options: the model-level settings.
+        tree: the scaled, gravity-free tree.
         nominal: the scaled, gravity-free Pinocchio model (reference backend).
         frame_ids: ``(P + K,)`` Pinocchio frames of the spring points then the wrists.
         point_joint, point_offset: ``(P + K,)`` joint index and ``(P + K, 3)`` offset in the
             joint frame of the same points.
         joint_damping: C₀ ``(nv,)``.
         backend: ``"numba"`` or ``"pinocchio"``.
+        kernel: the same, as the compiled kernels take it; kernel_tuple: as a plain tuple.
     """
 
     robot: RobotModel
@@ -190,8 +205,8 @@ class VDMModel:
     point_offset: np.ndarray
     joint_damping: np.ndarray
     backend: str
-    kernel_args: tuple = ()
-    limit_args: tuple = ()
+    kernel: vdm_kernel.KernelModel
+    kernel_tuple: tuple = ()
 
     @property
     def nv(self) -> int:
@@ -272,7 +287,21 @@ def make_vdm(
         raise InputError("backend 'numba' needs the numba package (pip install numba)")
     tree = extract_tree(pm, options.inertia_scale, gravity=False)
     offset = np.ascontiguousarray(offset)
-    damping = gains.damping_vector(robot.joint_names)
+    damping = options.damping_vector(robot.joint_names)
+    kernel = vdm_kernel.KernelModel(
+        *tree.arrays(),
+        point_joint=joint,
+        point_offset=offset,
+        damping=damping,
+        q_min=np.ascontiguousarray(robot.q_min, dtype=float),
+        q_max=np.ascontiguousarray(robot.q_max, dtype=float),
+        limit_stiffness=float(options.limit_stiffness),
+        limit_damping=float(options.limit_damping),
+        limit_margin=float(options.limit_margin),
+        alpha=float(options.alpha),
+        moment_feedback=float(options.wrist_moment_feedback),
+        relative=options.relative,
+    )
     return VDMModel(
         robot=robot,
         point_names=points,
@@ -286,15 +315,8 @@ def make_vdm(
         point_offset=offset,
         joint_damping=damping,
         backend=backend,
-        kernel_args=(*tree.arrays(), joint, offset),
-        limit_args=(
-            damping,
-            robot.q_min,
-            robot.q_max,
-            float(gains.limit_stiffness),
-            float(gains.limit_damping),
-            float(gains.limit_margin),
-        ),
+        kernel=kernel,
+        kernel_tuple=tuple(kernel),
     )
 
 
@@ -336,7 +358,7 @@ def blend_gains(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Spring gains blended from ``start`` (s = 0) to ``end`` (s = 1) with a smooth step.
 
-    Returns ``(k_p (P,), k_d (P,))`` for the points ``names`` (METHOD §8: stiff reach gains
+    Returns ``(k_p (P,), k_d (P,))`` for the points ``names`` (docs/method.md §8: stiff reach gains
     blended to the soft hold gains at grasp onset).
     """
     s = float(np.clip(s, 0.0, 1.0))
@@ -378,18 +400,8 @@ def point_states(model: VDMModel, q: np.ndarray, v: np.ndarray) -> tuple[np.ndar
     n_all = len(model.frame_ids)
     if model.backend == "numba":
         pos, vel = np.empty((n_all, 3)), np.empty((n_all, 3))
-        t = model.tree
         vdm_kernel.point_states(
-            t.parent,
-            t.rotation0,
-            t.position0,
-            t.axis,
-            model.point_joint,
-            model.point_offset,
-            np.asarray(q, float),
-            np.asarray(v, float),
-            pos,
-            vel,
+            model.kernel_tuple, np.asarray(q, float), np.asarray(v, float), pos, vel
         )
         return pos, vel
     pm = model.nominal
@@ -413,7 +425,7 @@ def _fixed_forces(
 ) -> None:
     pos, vel = point_states(model, q_enc, v_enc)
     p = model.n_points
-    rel = 1.0 if model.options.damper == "relative" else 0.0
+    rel = model.options.relative
     data._fixed[:] = data.k_p[:, None] * (p_d - pos[:p]) - data.k_d[:, None] * (vel[:p] - rel * v_d)
 
 
@@ -444,30 +456,13 @@ def vdm_step(
         if q_enc is None:
             raise InputError("spring_state 'encoder' needs q_enc (and v_enc) at every step")
         _fixed_forces(model, data, p_d, v_d, q_enc, np.zeros(model.nv) if v_enc is None else v_enc)
-    rel = 1.0 if opts.damper == "relative" else 0.0
+    inputs = (p_d, v_d, data.k_p, data.k_d, fixed, data._fixed, wrench)  # KernelInputs order
     if model.backend == "numba":
         energy = vdm_kernel.vdm_rk4(
-            *model.kernel_args,
-            data.q,
-            data.v,
-            opts.dt,
-            p_d,
-            v_d,
-            data.k_p,
-            data.k_d,
-            rel,
-            fixed,
-            data._fixed,
-            wrench,
-            model.gains.alpha,
-            float(opts.wrist_moment_feedback),
-            *model.limit_args,
-            data._q_new,
-            data._v_new,
-            data.a,
+            model.kernel_tuple, data.q, data.v, opts.dt, inputs, data._q_new, data._v_new, data.a
         )
     else:
-        energy = _rk4_reference(model, data, p_d, v_d, wrench, rel, fixed)
+        energy = _rk4_reference(model, data, inputs)
     data.t += opts.dt
     if not energy <= opts.max_kinetic_energy:
         _diverged(model, data, energy)
@@ -508,35 +503,19 @@ def vdm_dynamics(
     ``"pinocchio"``), so tests can compare the two.
     """
     p_d, v_d, wrench = _inputs(model, data, p_d, v_d, wrist_wrench)
-    rel = 1.0 if model.options.damper == "relative" else 0.0
+    inputs = (p_d, v_d, data.k_p, data.k_d, False, data._fixed, wrench)  # KernelInputs order
     q = np.asarray(q, dtype=float)
     v = np.asarray(v, dtype=float)
     if (backend or model.backend) == "numba":
         qdd = np.empty(model.nv)
-        energy = vdm_kernel.vdm_rhs(
-            *model.kernel_args,
-            q,
-            v,
-            p_d,
-            v_d,
-            data.k_p,
-            data.k_d,
-            rel,
-            False,
-            data._fixed,
-            wrench,
-            model.gains.alpha,
-            float(model.options.wrist_moment_feedback),
-            *model.limit_args,
-            qdd,
-        )
+        energy = vdm_kernel.vdm_rhs(model.kernel_tuple, q, v, inputs, qdd)
         return qdd, float(energy)
-    return _rhs_reference(model, data, q, v, p_d, v_d, wrench, rel, False)
+    return _rhs_reference(model, data, q, v, inputs)
 
 
 def limit_torque(model: VDMModel, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """τ_v of METHOD §7 step 5, ``(nv,)`` N·m."""
-    g = model.gains
+    """τ_v of docs/method.md §7 step 5, ``(nv,)`` N·m."""
+    g = model.options
     upper = model.robot.q_max - g.limit_margin
     lower = model.robot.q_min + g.limit_margin
     tau = np.zeros(model.nv)
@@ -551,18 +530,16 @@ def _rhs_reference(
     data: VDMData,
     q: np.ndarray,
     v: np.ndarray,
-    p_d: np.ndarray,
-    v_d: np.ndarray,
-    wrench: np.ndarray,
-    rel: float,
-    fixed: bool,
+    inputs: tuple,
 ) -> tuple[np.ndarray, float]:
     """Eq. (9) with Pinocchio (CRBA, non-linear effects, frame Jacobians): the reference."""
     pm, pd = model.nominal, data.pin_data
     pin.computeJointJacobians(pm, pd, q)
     pin.updateFramePlacements(pm, pd)
+    p_d, v_d, k_p, k_d, fixed, f_fixed, wrench = inputs
+    rel, alpha = model.options.relative, model.options.alpha
     tau = -model.joint_damping * v + limit_torque(model, q, v)
-    p, alpha = model.n_points, model.gains.alpha
+    p = model.n_points
     for j, f in enumerate(model.frame_ids):
         jac = pin.getFrameJacobian(pm, pd, f, pin.LOCAL_WORLD_ALIGNED)
         if j >= p:  # eq. (12): a wrist point
@@ -570,10 +547,10 @@ def _rhs_reference(
             tau += jac[:3].T @ w[:3]
             tau += model.options.wrist_moment_feedback * (jac[3:].T @ w[3:])
         elif fixed:
-            tau += jac[:3].T @ data._fixed[j]
+            tau += jac[:3].T @ f_fixed[j]
         else:  # eq. (11)
             pos = pd.oMf[f].translation
-            force = data.k_p[j] * (p_d[j] - pos) - data.k_d[j] * (jac[:3] @ v - rel * v_d[j])
+            force = k_p[j] * (p_d[j] - pos) - k_d[j] * (jac[:3] @ v - rel * v_d[j])
             tau += jac[:3].T @ force
     mass = pin.crba(pm, pd, q)
     mass = np.triu(mass) + np.triu(mass, 1).T
@@ -581,25 +558,16 @@ def _rhs_reference(
     return np.linalg.solve(mass, tau - nle), float(0.5 * v @ mass @ v)
 
 
-def _rk4_reference(
-    model: VDMModel,
-    data: VDMData,
-    p_d: np.ndarray,
-    v_d: np.ndarray,
-    wrench: np.ndarray,
-    rel: float,
-    fixed: bool,
-) -> float:
+def _rk4_reference(model: VDMModel, data: VDMData, inputs: tuple) -> float:
     dt = model.options.dt
     q, v = data.q, data.v
-    args = (p_d, v_d, wrench, rel, fixed)
-    k1, energy = _rhs_reference(model, data, q, v, *args)
+    k1, energy = _rhs_reference(model, data, q, v, inputs)
     v2 = v + 0.5 * dt * k1
-    k2, _ = _rhs_reference(model, data, q + 0.5 * dt * v, v2, *args)
+    k2, _ = _rhs_reference(model, data, q + 0.5 * dt * v, v2, inputs)
     v3 = v + 0.5 * dt * k2
-    k3, _ = _rhs_reference(model, data, q + 0.5 * dt * v2, v3, *args)
+    k3, _ = _rhs_reference(model, data, q + 0.5 * dt * v2, v3, inputs)
     v4 = v + dt * k3
-    k4, _ = _rhs_reference(model, data, q + dt * v3, v4, *args)
+    k4, _ = _rhs_reference(model, data, q + dt * v3, v4, inputs)
     data.a[:] = (k1 + 2 * k2 + 2 * k3 + k4) / 6.0
     data._q_new[:] = q + dt * (v + 2 * v2 + 2 * v3 + v4) / 6.0
     data._v_new[:] = v + dt * data.a

@@ -1,4 +1,4 @@
-"""Compiled right-hand side and RK4 step of the virtual dynamics model (METHOD eqs. 9-12).
+"""Compiled right-hand side and RK4 step of the virtual dynamics model (eqs. (9)-(12)).
 
 One call integrates one control period: four evaluations of
 
@@ -9,9 +9,18 @@ with r = 0 (damper on ṗ_c, the paper) or 1 (damper on the tracking error). Spr
 wrist points share one list of "points": a wrist point has k_p = k_d = 0 and carries the measured
 wrench (already multiplied by α). The generalized forces Σ Jᵀ F are applied as external body
 forces inside one inverse-dynamics pass, so no point Jacobian is ever formed.
+
+The kernels take three typed groups: :class:`KernelModel` (what is fixed for a VDM: the scaled
+tree, the points and the model-level settings), :class:`KernelInputs` (what changes each step:
+targets, spring gains, wrenches) and the work buffers of :func:`_work`. The entry points take the
+first two as plain tuples in field order (numba dispatches a plain tuple about twice as fast as a
+named one) and name them inside. A new model-level setting is one field of :class:`KernelModel`,
+its value in ``vdm.make_vdm`` and its use in :func:`_rhs`.
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 
@@ -26,20 +35,85 @@ from eigenmotion.robot.tree import (
 )
 
 
-@njit(cache=True)
-def _rhs(tree, q, v, inputs, work, qdd):
-    """Joint accelerations ``qdd`` at (q, v); returns the kinetic energy ½ vᵀ M v (J).
+class KernelModel(NamedTuple):
+    """Fixed inputs of the kernels for one VDM (``n`` joints, ``P + K`` points).
 
-    ``tree``, ``inputs`` and ``work`` are the tuples built by :func:`vdm_rk4` / :func:`vdm_rhs`.
+    Attributes:
+        parent, rotation0, position0, axis, mass, com, inertia, armature: the scaled,
+            gravity-free tree (:class:`~eigenmotion.robot.tree.RevoluteTree`).
+        point_joint: ``(P + K,)`` joint of each point (-1: the fixed base).
+        point_offset: ``(P + K, 3)`` offset of each point in its joint frame, m.
+        damping: C₀ ``(n,)``, N·m·s/rad.
+        q_min, q_max: ``(n,)`` joint limits, rad.
+        limit_stiffness, limit_damping, limit_margin: τ_v: k_l N·m/rad, c_l N·m·s/rad, δ rad.
+        alpha: force scaling α of eq. (12).
+        moment_feedback: fraction of α applied to the wrist moments.
+        relative: 1.0 damps ṗ_c − ṗ_d, 0.0 damps ṗ_c.
     """
-    parent, rot0, pos0, axis, mass, com, inertia, armature, point_joint, point_offset = tree
-    (p_d, v_d, k_p, k_d, relative, fixed, f_fixed, wrench, alpha, moments,
-     c0, q_min, q_max, k_l, c_l, delta) = inputs  # fmt: skip
+
+    parent: np.ndarray
+    rotation0: np.ndarray
+    position0: np.ndarray
+    axis: np.ndarray
+    mass: np.ndarray
+    com: np.ndarray
+    inertia: np.ndarray
+    armature: np.ndarray
+    point_joint: np.ndarray
+    point_offset: np.ndarray
+    damping: np.ndarray
+    q_min: np.ndarray
+    q_max: np.ndarray
+    limit_stiffness: float
+    limit_damping: float
+    limit_margin: float
+    alpha: float
+    moment_feedback: float
+    relative: float
+
+
+class KernelInputs(NamedTuple):
+    """Inputs of one step, held over the step (``P`` spring points, ``K`` wrists).
+
+    Attributes:
+        p_d, v_d: ``(P, 3)`` target positions (m) and velocities (m/s).
+        k_p, k_d: ``(P,)`` spring stiffness N/m and damper N·s/m.
+        fixed: use ``f_fixed`` instead of evaluating the springs on the VDM state.
+        f_fixed: ``(P, 3)`` spring forces held over the step, N.
+        wrench: ``(K, 6)`` measured wrist force (N) and moment (N·m), world frame.
+    """
+
+    p_d: np.ndarray
+    v_d: np.ndarray
+    k_p: np.ndarray
+    k_d: np.ndarray
+    fixed: bool
+    f_fixed: np.ndarray
+    wrench: np.ndarray
+
+
+@njit(cache=True)
+def _rhs(model, q, v, inputs, work, qdd):
+    """Joint accelerations ``qdd`` at (q, v); returns the kinetic energy ½ vᵀ M v (J)."""
+    parent, point_joint = model.parent, model.point_joint
+    p_d, v_d, k_p, k_d, fixed, f_fixed, wrench = (
+        inputs.p_d,
+        inputs.v_d,
+        inputs.k_p,
+        inputs.k_d,
+        inputs.fixed,
+        inputs.f_fixed,
+        inputs.wrench,
+    )
     rot, pos, motion, velocity, h, ibar, pp, pv, fext, mm, rhs, zeros, gravity = work
+    alpha, relative = model.alpha, model.relative
+    moments = model.alpha * model.moment_feedback
     n = parent.shape[0]
-    forward_kinematics(parent, rot0, pos0, axis, q, v, rot, pos, motion, velocity)
-    point_kinematics(point_joint, point_offset, rot, pos, velocity, pp, pv)
-    body_inertias(mass, com, inertia, rot, pos, h, ibar)
+    forward_kinematics(
+        parent, model.rotation0, model.position0, model.axis, q, v, rot, pos, motion, velocity
+    )
+    point_kinematics(point_joint, model.point_offset, rot, pos, velocity, pp, pv)
+    body_inertias(model.mass, model.com, model.inertia, rot, pos, h, ibar)
     for i in range(n):
         for r in range(6):
             fext[i, r] = 0.0
@@ -62,9 +136,9 @@ def _rhs(tree, q, v, inputs, work, qdd):
             w = wrench[j - n_springs]
             for r in range(3):
                 f[r] = alpha * w[r]
-            nx = alpha * moments * w[3]
-            ny = alpha * moments * w[4]
-            nz = alpha * moments * w[5]
+            nx = moments * w[3]
+            ny = moments * w[4]
+            nz = moments * w[5]
         if i < 0:  # a point on the fixed base: no joint feels it
             continue
         p = pp[j]
@@ -76,18 +150,19 @@ def _rhs(tree, q, v, inputs, work, qdd):
         fext[i, 5] += f[2]
     # rhs = C v - Jᵀ F (gravity-free, zero acceleration)
     inverse_dynamics(
-        parent, mass, h, ibar, armature, motion, velocity, v, zeros, gravity, fext, rhs
+        parent, model.mass, h, ibar, model.armature, motion, velocity, v, zeros, gravity, fext, rhs
     )
+    k_l, c_l, delta = model.limit_stiffness, model.limit_damping, model.limit_margin
     for i in range(n):
-        tau = -c0[i] * v[i]
-        upper = q_max[i] - delta
-        lower = q_min[i] + delta
+        tau = -model.damping[i] * v[i]
+        upper = model.q_max[i] - delta
+        lower = model.q_min[i] + delta
         if q[i] > upper:
             tau += -k_l * (q[i] - upper) - c_l * v[i]
         elif q[i] < lower:
             tau += -k_l * (q[i] - lower) - c_l * v[i]
         rhs[i] = tau - rhs[i]
-    mass_matrix(parent, mass, h, ibar, armature, motion, mm)
+    mass_matrix(parent, model.mass, h, ibar, model.armature, motion, mm)
     energy = 0.0
     for i in range(n):
         row = 0.0
@@ -102,70 +177,33 @@ def _rhs(tree, q, v, inputs, work, qdd):
 
 
 @njit(cache=True)
-def vdm_rk4(
-    parent,
-    rot0,
-    pos0,
-    axis,
-    mass,
-    com,
-    inertia,
-    armature,
-    point_joint,
-    point_offset,
-    q,
-    v,
-    dt,
-    p_d,
-    v_d,
-    k_p,
-    k_d,
-    relative,
-    fixed,
-    f_fixed,
-    wrench,
-    alpha,
-    moments,
-    c0,
-    q_min,
-    q_max,
-    k_l,
-    c_l,
-    delta,
-    q_out,
-    v_out,
-    a_out,
-):
-    """One RK4 step of length ``dt`` (targets and wrenches held over the step).
+def vdm_rk4(model, q, v, dt, inputs, q_out, v_out, a_out):
+    """One RK4 step of length ``dt`` s of the VDM ``model`` (a :class:`KernelModel` as a tuple)
+    with the step's ``inputs`` (a :class:`KernelInputs` as a tuple).
 
     Writes the new ``q_out``, ``v_out`` and the step's mean acceleration ``a_out``
     (= (k1 + 2 k2 + 2 k3 + k4) / 6, so v_out = v + dt a_out); returns the kinetic energy at the
     start of the step, J, or NaN when the new state is not finite.
-
-    Points: the first ``P = len(p_d)`` points carry springs (targets ``p_d``, ``v_d`` (P, 3),
-    gains ``k_p``, ``k_d`` (P,)); the remaining ``K`` points carry the measured wrenches
-    ``wrench (K, 6)`` (force, moment), scaled by ``alpha`` (the moments by ``alpha * moments``).
     """
-    n = parent.shape[0]
-    tree = (parent, rot0, pos0, axis, mass, com, inertia, armature, point_joint, point_offset)
-    inputs = (p_d, v_d, k_p, k_d, relative, fixed, f_fixed, wrench, alpha, moments,
-              c0, q_min, q_max, k_l, c_l, delta)  # fmt: skip
-    work = _work(n, point_joint.shape[0])
+    model = KernelModel(*model)
+    inputs = KernelInputs(*inputs)
+    n = model.parent.shape[0]
+    work = _work(n, model.point_joint.shape[0])
     k1, k2, k3, k4 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     v2, v3, v4, qs = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    energy = _rhs(tree, q, v, inputs, work, k1)
+    energy = _rhs(model, q, v, inputs, work, k1)
     for i in range(n):
         qs[i] = q[i] + 0.5 * dt * v[i]
         v2[i] = v[i] + 0.5 * dt * k1[i]
-    _rhs(tree, qs, v2, inputs, work, k2)
+    _rhs(model, qs, v2, inputs, work, k2)
     for i in range(n):
         qs[i] = q[i] + 0.5 * dt * v2[i]
         v3[i] = v[i] + 0.5 * dt * k2[i]
-    _rhs(tree, qs, v3, inputs, work, k3)
+    _rhs(model, qs, v3, inputs, work, k3)
     for i in range(n):
         qs[i] = q[i] + dt * v3[i]
         v4[i] = v[i] + dt * k3[i]
-    _rhs(tree, qs, v4, inputs, work, k4)
+    _rhs(model, qs, v4, inputs, work, k4)
     for i in range(n):
         a_mean = (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) / 6.0
         q_out[i] = q[i] + dt * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]) / 6.0
@@ -178,43 +216,12 @@ def vdm_rk4(
 
 
 @njit(cache=True)
-def vdm_rhs(
-    parent,
-    rot0,
-    pos0,
-    axis,
-    mass,
-    com,
-    inertia,
-    armature,
-    point_joint,
-    point_offset,
-    q,
-    v,
-    p_d,
-    v_d,
-    k_p,
-    k_d,
-    relative,
-    fixed,
-    f_fixed,
-    wrench,
-    alpha,
-    moments,
-    c0,
-    q_min,
-    q_max,
-    k_l,
-    c_l,
-    delta,
-    qdd,
-):
+def vdm_rhs(model, q, v, inputs, qdd):
     """One evaluation of the VDM dynamics (for tests and reference solvers); returns the
     kinetic energy, J, and writes ``qdd``."""
-    tree = (parent, rot0, pos0, axis, mass, com, inertia, armature, point_joint, point_offset)
-    inputs = (p_d, v_d, k_p, k_d, relative, fixed, f_fixed, wrench, alpha, moments,
-              c0, q_min, q_max, k_l, c_l, delta)  # fmt: skip
-    return _rhs(tree, q, v, inputs, _work(parent.shape[0], point_joint.shape[0]), qdd)
+    model = KernelModel(*model)
+    work = _work(model.parent.shape[0], model.point_joint.shape[0])
+    return _rhs(model, q, v, inputs, work, qdd)
 
 
 @njit(cache=True)
@@ -238,12 +245,15 @@ def _work(n, n_points):
 
 
 @njit(cache=True)
-def point_states(parent, rot0, pos0, axis, point_joint, point_offset, q, v, out_pos, out_vel):
-    """World positions and velocities ``(P, 3)`` of the points at (q, v)."""
-    n = parent.shape[0]
+def point_states(model, q, v, out_pos, out_vel):
+    """World positions and velocities ``(P + K, 3)`` of the points of ``model`` at (q, v)."""
+    model = KernelModel(*model)
+    n = model.parent.shape[0]
     rot = np.empty((n, 3, 3))
     pos = np.empty((n, 3))
     motion = np.empty((n, 6))
     velocity = np.empty((n, 6))
-    forward_kinematics(parent, rot0, pos0, axis, q, v, rot, pos, motion, velocity)
-    point_kinematics(point_joint, point_offset, rot, pos, velocity, out_pos, out_vel)
+    forward_kinematics(
+        model.parent, model.rotation0, model.position0, model.axis, q, v, rot, pos, motion, velocity
+    )
+    point_kinematics(model.point_joint, model.point_offset, rot, pos, velocity, out_pos, out_vel)

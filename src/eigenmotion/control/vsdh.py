@@ -43,7 +43,7 @@ class VSDHParams:
         k: task stiffness per point (k₀ when ramped), N/m.
         zeta: damping ratio-like factor: the point damper is ζ √k, N·s/m.
         ramp_rate: a of the ramped stiffness, 1/s; ``None`` for a constant k.
-        joint_damping: C, as :attr:`VDMGains.joint_damping`.
+        joint_damping: C, as :attr:`VDMOptions.joint_damping`.
         joint_limits: apply the VDM's one-sided joint-limit spring-damper (the robot's limits).
         inertia_scale: nominal inertia = robot inertia × this.
         dt: integration step (RK4), s.
@@ -129,20 +129,17 @@ def simulate_vsdh(
     if not duration > 0:
         raise InputError(f"VSDH duration must be > 0 s, got {duration}")
     names, p_f = _targets(final_targets)
-    gains = VDMGains(
-        k_p=params.k,
-        k_d=params.zeta * np.sqrt(params.k),
+    gains = VDMGains(k_p=params.k, k_d=params.zeta * np.sqrt(params.k))
+    options = VDMOptions(
         alpha=0.0,
         joint_damping=params.joint_damping,
         limit_stiffness=50.0 if params.joint_limits else 0.0,
         limit_damping=1.0 if params.joint_limits else 0.0,
+        inertia_scale=params.inertia_scale,
+        dt=params.dt,
+        max_kinetic_energy=1e6,
     )
-    model = make_vdm(
-        robot,
-        names,
-        gains,
-        VDMOptions(inertia_scale=params.inertia_scale, dt=params.dt, max_kinetic_energy=1e6),
-    )
+    model = make_vdm(robot, names, gains, options)
     data = make_data(model, q0)
     n_steps = round(duration / params.dt)
     qs = [data.q.copy()]

@@ -148,7 +148,7 @@ def _ev_rows(ev: dict[str, float], groups: list[tuple[str, list[str]]]) -> list[
 
 
 def _gains(g: VDMGains) -> str:
-    text = f"k_p {g.k_p:g} N/m, k_d {g.k_d:g} N·s/m, α {g.alpha:g}"
+    text = f"k_p {g.k_p:g} N/m, k_d {g.k_d:g} N·s/m"
     if g.point_k_p:
         per = ", ".join(f"{n} {v:g}" for n, v in sorted(g.point_k_p.items()))
         text += f"; per-point k_p (N/m): {per}"
@@ -164,7 +164,8 @@ def _parameter_lines(params: TaskParams, squeeze_radius: float, vsdh_k: float) -
         "chosen by cross-validation over the training trials.",
         f"- VDM (METHOD §7): nominal model = robot inertia x {params.vdm_options.inertia_scale:g}, "
         f"no gravity, RK4 at {1 / params.vdm_options.dt:g} Hz, ten translational springs, damper "
-        f"on {'the velocity error' if params.vdm_options.damper == 'relative' else 'the point velocity'}.",
+        f"on {'the velocity error' if params.vdm_options.damper == 'relative' else 'the point velocity'}"
+        f", α {params.vdm_options.alpha:g}.",
         f"- Reach gains: {_gains(params.reach_gains)}.",
         f"- Hold gains (after a {params.gain_blend_time:g} s blend at grasp onset): "
         f"{_gains(params.hold_gains)}.",

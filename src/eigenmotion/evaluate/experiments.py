@@ -71,10 +71,12 @@ class ExperimentConfig:
     """
 
     npc: int = 4
-    vdm_gains: VDMGains = field(default_factory=lambda: VDMGains(k_p=150.0, k_d=6.0, alpha=0.0))
-    vdm_options: VDMOptions = field(default_factory=lambda: VDMOptions(damper="relative"))
-    paper_vdm_gains: VDMGains = field(default_factory=lambda: VDMGains.paper(alpha=0.0))
-    paper_vdm_options: VDMOptions = field(default_factory=VDMOptions)
+    vdm_gains: VDMGains = field(default_factory=VDMGains.stiff)
+    vdm_options: VDMOptions = field(
+        default_factory=lambda: VDMOptions(alpha=0.0, damper="relative")
+    )
+    paper_vdm_gains: VDMGains = field(default_factory=VDMGains.paper)
+    paper_vdm_options: VDMOptions = field(default_factory=lambda: VDMOptions(alpha=0.0))
     vsdh: VSDHParams = field(default_factory=VSDHParams)
 
 
@@ -295,19 +297,16 @@ def moving_experiment(
     em_vdm = _track(robot, q0, em.select(springs), config.vdm_gains, config.vdm_options)
     progress("moving: VSDH following the eigenmotion hands (no elbow spring)")
     v = config.vsdh
-    vsdh_gains = VDMGains(
-        k_p=vsdh_stiffness,
-        k_d=v.zeta * np.sqrt(vsdh_stiffness),
-        alpha=0.0,
-        joint_damping=v.joint_damping,
-    )
+    vsdh_gains = VDMGains(k_p=vsdh_stiffness, k_d=v.zeta * np.sqrt(vsdh_stiffness))
     no_elbow = tuple(n for n in springs if not n.endswith("_elbow"))
     vsdh = _track(
         robot,
         q0,
         em.select(springs),
         vsdh_gains,
-        VDMOptions(inertia_scale=v.inertia_scale, dt=v.dt),
+        VDMOptions(
+            alpha=0.0, joint_damping=v.joint_damping, inertia_scale=v.inertia_scale, dt=v.dt
+        ),
         springs=no_elbow,
     )
     trajectories = {"HM": hm, "EEA": em, "EEA-VDM": em_vdm, "VSDH": vsdh}

@@ -26,6 +26,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from eigenmotion.errors import InputError
+from eigenmotion.generate.hand import hand_centre
 from eigenmotion.generate.rotations import frame_from_axes, normalise
 from eigenmotion.types import SIDES, Trajectory, TrialSet
 
@@ -173,9 +174,7 @@ def _end_point_name(names: Sequence[str], side: str, wrist: str) -> str:
 def _end_point(positions: np.ndarray, names: Sequence[str], side: str, kind: str) -> np.ndarray:
     if kind == "wrist":
         return positions[..., names.index(f"{side}_wrist"), :]
-    thumb = positions[..., names.index(f"{side}_thumb"), :]
-    pinky = positions[..., names.index(f"{side}_pinky"), :]
-    return 0.5 * (thumb + pinky)
+    return hand_centre(positions, names, side)
 
 
 def hand_rotation(positions: np.ndarray, names: Sequence[str], side: str) -> np.ndarray:
@@ -184,9 +183,9 @@ def hand_rotation(positions: np.ndarray, names: Sequence[str], side: str) -> np.
     t = positions[..., names.index(f"{side}_thumb"), :]
     m = positions[..., names.index(f"{side}_middle"), :]
     k = positions[..., names.index(f"{side}_pinky"), :]
+    h = hand_centre(positions, names, side)
     if side == "r":
-        t, m, k = t * MIRROR, m * MIRROR, k * MIRROR
-    h = 0.5 * (t + k)
+        t, m, k, h = t * MIRROR, m * MIRROR, k * MIRROR, h * MIRROR
     return frame_from_axes(m - h, np.cross(t - k, m - h))  # y = palm normal direction
 
 

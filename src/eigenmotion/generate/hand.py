@@ -12,10 +12,30 @@ from __future__ import annotations
 import numpy as np
 
 from eigenmotion.errors import InputError
+from collections.abc import Sequence
+
 from eigenmotion.generate.rotations import normalise
 from eigenmotion.types import HAND_POINTS, SIDES, Trajectory, TrialSet
 
 _AXIS_X = np.array([1.0, 0.0, 0.0])
+
+
+def hand_centre(positions: np.ndarray, names: Sequence[str], side: str) -> np.ndarray:
+    """Hand centre ``h = (T + Pk) / 2`` ``(..., 3)`` m of ``side`` from points ``(..., P, 3)``.
+
+    Args:
+        positions: points ``(..., P, 3)``, m, named ``names``.
+        names: the ``P`` point names; must hold ``{side}_thumb`` and ``{side}_pinky``.
+        side: ``"l"`` or ``"r"``.
+    Raises:
+        InputError: a hand point is missing.
+    """
+    names = list(names)
+    thumb, pinky = f"{side}_thumb", f"{side}_pinky"
+    if thumb not in names or pinky not in names:
+        raise InputError(f"the hand centre of side {side!r} needs {thumb} and {pinky}; got {names}")
+    pos = np.asarray(positions, dtype=float)
+    return 0.5 * (pos[..., names.index(thumb), :] + pos[..., names.index(pinky), :])
 
 
 def hand_frame(

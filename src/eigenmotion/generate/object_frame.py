@@ -24,6 +24,7 @@ import numpy as np
 
 from eigenmotion.errors import InputError
 from eigenmotion.generate.eigenmotion import EigenMotion, EigenMotionOptions
+from eigenmotion.generate.hand import hand_centre
 from eigenmotion.generate.rotations import (
     normalise,
     rotation_to_rpy,
@@ -104,8 +105,8 @@ def _hand_points(positions: np.ndarray, point_names: Sequence[str]) -> np.ndarra
 
 def _frame(hands: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Hand centres ``(..., 3)`` x2, object rotation ``(..., 3, 3)`` and position ``(..., 3)``."""
-    h_l = 0.5 * (hands[..., 0, :] + hands[..., 2, :])
-    h_r = 0.5 * (hands[..., 3, :] + hands[..., 5, :])
+    h_l = hand_centre(hands, HAND_POINT_NAMES, "l")
+    h_r = hand_centre(hands, HAND_POINT_NAMES, "r")
     y = normalise(h_l - h_r, fallback=np.array([0.0, 1.0, 0.0]))
     x_raw = 0.5 * ((hands[..., 1, :] - h_l) + (hands[..., 4, :] - h_r))
     x = normalise(x_raw - (x_raw * y).sum(axis=-1, keepdims=True) * y)
@@ -130,6 +131,41 @@ def hand_offsets(positions: np.ndarray, point_names: Sequence[str]) -> HandOffse
     return HandOffsets(a_l, a_r)
 
 
+def object_frame(
+    positions: np.ndarray, point_names: Sequence[str]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, HandOffsets]:
+    """The object frame of one frame of points ``(P, 3)`` holding both hand triangles.
+
+    Returns position ``(3,)`` m, rotation ``R_o`` ``(3, 3)``, radius (m, 0-d array) and the
+    hand offsets: the exact inverse of :func:`hands_from_frame` for these points.
+    """
+    hands = _hand_points(np.asarray(positions, dtype=float), point_names)
+    h_l, h_r, rot, pos = _frame(hands)
+    return pos, rot, 0.5 * np.linalg.norm(h_l - h_r, axis=-1), hand_offsets(positions, point_names)
+
+
+def hands_from_frame(
+    position: np.ndarray, rotation: np.ndarray, radius: float | np.ndarray, offsets: HandOffsets
+) -> np.ndarray:
+    """Hand points ``(..., 6, 3)`` (order :data:`HAND_POINT_NAMES`) for an object frame.
+
+    Args:
+        position: ``(..., 3)`` object position, m.
+        rotation: ``(..., 3, 3)`` rotation ``R_o``.
+        radius: object radius ``r_o`` (hand centres ``2 r_o`` apart), m; scalar or ``(...,)``.
+        offsets: hand-point offsets in the object frame, ``(3, 3)`` or ``(..., 3, 3)`` per side.
+    """
+    rot = np.asarray(rotation, dtype=float)
+    position = np.asarray(position, dtype=float)
+    r = np.asarray(radius, dtype=float)[..., None]
+    y = rot[..., :, 1]
+    h_l = position + r * y
+    h_r = position - r * y
+    left = h_l[..., None, :] + np.einsum("...ij,...kj->...ki", rot, offsets.left)
+    right = h_r[..., None, :] + np.einsum("...ij,...kj->...ki", rot, offsets.right)
+    return np.concatenate([left, right], axis=-2)
+
+
 def hands_from_object(
     position: np.ndarray, rpy: np.ndarray, radius: float | np.ndarray, offsets: HandOffsets
 ) -> np.ndarray:
@@ -141,15 +177,7 @@ def hands_from_object(
         radius: object radius ``r_o`` (hand centres ``2 r_o`` apart), m; scalar or ``(...,)``.
         offsets: hand-point offsets in the object frame.
     """
-    rot = rpy_to_rotation(rpy)
-    position = np.asarray(position, dtype=float)
-    r = np.asarray(radius, dtype=float)[..., None]
-    y = rot[..., :, 1]
-    h_l = position + r * y
-    h_r = position - r * y
-    left = h_l[..., None, :] + np.einsum("...ij,kj->...ki", rot, offsets.left)
-    right = h_r[..., None, :] + np.einsum("...ij,kj->...ki", rot, offsets.right)
-    return np.concatenate([left, right], axis=-2)
+    return hands_from_frame(position, rpy_to_rotation(rpy), radius, offsets)
 
 
 def object_parameters(positions: np.ndarray, point_names: Sequence[str]) -> np.ndarray:

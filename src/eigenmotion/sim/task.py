@@ -69,13 +69,19 @@ from eigenmotion.control.vdm import (
 from eigenmotion.errors import InputError
 from eigenmotion.generate.baselines import minimum_jerk_profile
 from eigenmotion.generate.elbow import elbow_elevation_angle, elbow_position
+from eigenmotion.generate.hand import hand_centre
+from eigenmotion.generate.object_frame import (
+    HAND_POINT_NAMES,
+    HandOffsets,
+    hands_from_frame,
+    object_frame,
+)
 from eigenmotion.robot.model import RobotModel, hand_pose, point_positions, rest_pose
 from eigenmotion.robot.scene import BallParams, support_height
 from eigenmotion.sim.plant import Plant, PlantParams
-from eigenmotion.types import POINTS_OF_INTEREST, Trajectory
+from eigenmotion.types import HAND_POINTS, POINTS_OF_INTEREST, SIDES, Trajectory
 
 PHASES = ("reach", "grasp", "hold", "move", "final_hold")
-_HAND = ("thumb", "middle", "pinky")
 GRAVITY = 9.81
 
 
@@ -110,16 +116,11 @@ class TaskTargets:
             raise InputError("the grasp ramp duration must be > 0 s")
 
 
-def _default_reach_gains() -> VDMGains:
-    return VDMGains(k_p=150.0, k_d=6.0, alpha=0.6)
-
-
 def grasp_hold_gains(
     hand_stiffness: float = 45.0,
     k_p: float = 15.0,
     k_d: float = 2.0,
-    alpha: float = 0.6,
-    sides: Sequence[str] = ("l", "r"),
+    sides: Sequence[str] = SIDES,
 ) -> VDMGains:
     """Hold gains with each hand's stiffness centred on its contact point (the default).
 
@@ -128,7 +129,6 @@ def grasp_hold_gains(
             pinky springs (METHOD §12: 3 × 15 N/m); the middle-finger spring gets 0.
         k_p: stiffness of every other point (elbows, shoulders), N/m.
         k_d: damper of every point, N·s/m.
-        alpha: force scaling α of eq. (12).
         sides: hand prefixes.
 
     The thumb and pinky springs pull on points symmetric about the hand centre (T + Pk)/2, the
@@ -138,7 +138,7 @@ def grasp_hold_gains(
     half = 0.5 * hand_stiffness
     point_k_p = {f"{s}_{p}": half for s in sides for p in ("thumb", "pinky")}
     point_k_p.update({f"{s}_middle": 0.0 for s in sides})
-    return VDMGains(k_p=k_p, k_d=k_d, point_k_p=point_k_p, alpha=alpha)
+    return VDMGains(k_p=k_p, k_d=k_d, point_k_p=point_k_p)
 
 
 def _default_hold_gains() -> VDMGains:
@@ -191,7 +191,7 @@ class TaskParams:
             it the soft hold springs let the ball sag by about α W / (2 k_hand) ≈ 2 cm.
     """
 
-    reach_gains: VDMGains = field(default_factory=_default_reach_gains)
+    reach_gains: VDMGains = field(default_factory=VDMGains.stiff)
     hold_gains: VDMGains = field(default_factory=_default_hold_gains)
     gain_blend_time: float = 0.3
     vdm_options: VDMOptions = field(default_factory=lambda: VDMOptions(damper="relative"))
@@ -254,35 +254,15 @@ class TaskResult:
     phase_times: dict[str, tuple[float, float]]
 
 
-# -- object frame (METHOD §5) -------------------------------------------------------------------
-def _object_frame(points: np.ndarray, names: Sequence[str]):
-    """Object position (3,), rotation (3, 3), radius and hand offsets {name: (3,)} of one frame,
-    or ``None`` when the hand triangles are incomplete."""
-    needed = [f"{s}_{p}" for s in ("l", "r") for p in _HAND]
-    if not all(n in names for n in needed):
-        return None
-    pt = {n: points[names.index(n)] for n in needed}
-    h = {s: 0.5 * (pt[f"{s}_thumb"] + pt[f"{s}_pinky"]) for s in ("l", "r")}
-    y = h["l"] - h["r"]
-    radius = 0.5 * np.linalg.norm(y)
-    y = y / (2 * radius)
-    xt = 0.5 * ((pt["l_middle"] - h["l"]) + (pt["r_middle"] - h["r"]))
-    x = xt - (xt @ y) * y
-    x /= np.linalg.norm(x)
-    rot = np.column_stack([x, y, np.cross(x, y)])
-    offsets = {n: rot.T @ (pt[n] - h[n[0]]) for n in needed}
-    return 0.5 * (h["l"] + h["r"]), rot, radius, offsets
-
-
+# -- object frame (docs/method.md §5) ------------------------------------------------------------
 def object_centre(positions: np.ndarray, names: Sequence[str]) -> np.ndarray:
     """Commanded object centre ``(..., 3)``: the mid-point of the two hand centres
     (thumb + pinky) / 2, or the mean of the available hand points."""
     names = list(names)
     pos = np.asarray(positions, dtype=float)
-    if all(f"{s}_{p}" in names for s in ("l", "r") for p in ("thumb", "pinky")):
-        idx = [names.index(f"{s}_{p}") for s in ("l", "r") for p in ("thumb", "pinky")]
-        return pos[..., idx, :].mean(axis=-2)
-    idx = [i for i, n in enumerate(names) if n.split("_", 1)[-1] in _HAND]
+    if all(f"{s}_{p}" in names for s in SIDES for p in ("thumb", "pinky")):
+        return 0.5 * (hand_centre(pos, names, "l") + hand_centre(pos, names, "r"))
+    idx = [i for i, n in enumerate(names) if n.split("_", 1)[-1] in HAND_POINTS]
     if not idx:
         raise InputError(f"no hand points among {names} to define the object centre")
     return pos[..., idx, :].mean(axis=-2)
@@ -299,20 +279,22 @@ def grasp_targets(
     names = list(names)
     w = np.asarray(weights, dtype=float)
     out = (1 - w)[:, None, None] * reach_end + w[:, None, None] * move_start
-    a, b = _object_frame(reach_end, names), _object_frame(move_start, names)
-    if a is None or b is None:
+    if not all(n in names for n in HAND_POINT_NAMES):
         return out
-    p0, r0, rad0, off0 = a
-    p1, r1, rad1, off1 = b
+    p0, r0, rad0, off0 = object_frame(reach_end, names)
+    p1, r1, rad1, off1 = object_frame(move_start, names)
     slerp = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([r0, r1])))
-    rot = slerp(w).as_matrix()
-    pos = (1 - w)[:, None] * p0 + w[:, None] * p1
-    radius = (1 - w) * rad0 + w * rad1
-    for n in off0:
-        side = 1.0 if n[0] == "l" else -1.0
-        offset = (1 - w)[:, None] * off0[n] + w[:, None] * off1[n]
-        centre = pos + side * radius[:, None] * rot[:, :, 1]
-        out[:, names.index(n)] = centre + np.einsum("tij,tj->ti", rot, offset)
+    ww = w[:, None, None]
+    offsets = HandOffsets(
+        (1 - ww) * off0.left + ww * off1.left, (1 - ww) * off0.right + ww * off1.right
+    )
+    hands = hands_from_frame(
+        (1 - w)[:, None] * p0 + w[:, None] * p1,
+        slerp(w).as_matrix(),
+        (1 - w) * rad0 + w * rad1,
+        offsets,
+    )
+    out[:, [names.index(n) for n in HAND_POINT_NAMES]] = hands
     return out
 
 
@@ -385,10 +367,8 @@ def run_task(
     if abs(dt - params.vdm_options.dt) > 1e-12:
         raise InputError(f"VDM dt {params.vdm_options.dt} s differs from the plant's {dt} s")
     schedule = _schedule(targets, params, dt)
-    vdm = make_vdm(robot, names, params.hold_gains, params.vdm_options)
+    vdm = make_vdm(robot, names, params.reach_gains, params.vdm_options)
     data = make_data(vdm, plant.encoders()[0])
-    reach_kp, reach_kd = params.reach_gains.spring_gains(names)
-    set_gains(vdm, data, reach_kp, reach_kd)
     n_steps = len(schedule.phase)
     grasp_start, grasp_end = schedule.bounds["grasp"]
     payload = params.plant.ball.mass * GRAVITY / max(len(plant.sides), 1)
@@ -433,10 +413,9 @@ def _payload_wrench(
     force = np.array([0.0, 0.0, share])
     out = np.zeros((len(sides), 6))
     for k, side in enumerate(sides):
-        thumb, pinky, wrist = point_positions(
-            robot, data, q, (f"{side}_thumb", f"{side}_pinky", f"{side}_wrist")
-        )
-        lever = 0.5 * (thumb + pinky) - wrist
+        names = (f"{side}_thumb", f"{side}_pinky", f"{side}_wrist")
+        points = point_positions(robot, data, q, names)
+        lever = hand_centre(points, names, side) - points[2]
         out[k, :3] = force
         out[k, 3:] = (lever[1] * share, -lever[0] * share, 0.0)  # lever × (0, 0, share)
     return out
@@ -517,7 +496,7 @@ def evaluate_task(
     reach = log.mask("reach")
     held = log.mask("hold", "move", "final_hold")
     move = log.mask("move")
-    hand_idx = [i for i, n in enumerate(names) if n.split("_", 1)[-1] in _HAND]
+    hand_idx = [i for i, n in enumerate(names) if n.split("_", 1)[-1] in HAND_POINTS]
     hand_rms = _rms((log.points - log.targets)[reach][:, hand_idx])
     path_rms = _rms(log.ball_position[move] - log.object_target[move])
     left = log.wrist_sides.index("l") if "l" in log.wrist_sides else 0
@@ -590,7 +569,7 @@ def minimum_jerk_targets(
         shoulder = np.broadcast_to(rest[f"{side}_shoulder"], hand_c.shape)
         pts = {
             f"{side}_{p}": hand_c + np.einsum("tij,j->ti", hand_r, robot.hand_points[p])
-            for p in _HAND
+            for p in HAND_POINTS
         }
         wrist = hand_c + np.einsum("tij,j->ti", hand_r, robot.wrist_offset)
         pts[f"{side}_elbow"] = elbow_position(shoulder, wrist, eea, l_u, l_f, side)
@@ -658,7 +637,7 @@ def stiff_task_params(**overrides) -> TaskParams:
     ball): about 7.5 N of grip and 5x less sag than the paper's squeeze (ball path about 1.2 cm
     RMS on the default move), but it lost palm contact on wider moves (12-14 cm sideways) where
     the default kept the ball."""
-    return TaskParams(hold_gains=VDMGains(k_p=150.0, k_d=6.0, alpha=0.6), **overrides)
+    return TaskParams(hold_gains=VDMGains.stiff(), **overrides)
 
 
 def stand_height(params: PlantParams | None = None) -> float:
