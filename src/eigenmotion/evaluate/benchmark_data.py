@@ -28,6 +28,7 @@ import numpy as np
 
 from eigenmotion.errors import InputError
 from eigenmotion.evaluate.protocols import GridFunction, roag_grid
+from eigenmotion.generate.hand import hand_centre
 from eigenmotion.io import FORMATS, read_recording
 from eigenmotion.prepare import (
     PrepareOptions,
@@ -137,7 +138,7 @@ def _arm_recording(recording: Recording, side: str) -> tuple[Recording, str] | N
         return recording.select([sh, el, wr]), "wrist"
     hand = [f"{side}_thumb", f"{side}_pinky"]
     if all(h in names for h in hand):
-        centre = 0.5 * (recording.point(hand[0]) + recording.point(hand[1]))
+        centre = hand_centre(recording.positions, names, side)
         pos = np.stack([recording.point(sh), recording.point(el), centre], axis=1)
         return replace(recording, positions=pos, point_names=(sh, el, wr)), "hand centre"
     return None

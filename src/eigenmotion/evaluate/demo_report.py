@@ -10,6 +10,7 @@ import numpy as np
 from eigenmotion.control.vdm import VDMGains
 from eigenmotion.evaluate import experiments as ex
 from eigenmotion.evaluate.report import fmt, table, write_text
+from eigenmotion.generate.hand import hand_centre
 from eigenmotion.sim.task import (
     PHASES,
     SQUEEZE_RADIUS,
@@ -31,9 +32,7 @@ def _curves(
 
 
 def _log_hand(log_points: np.ndarray, names: tuple[str, ...], side: str) -> np.ndarray:
-    return 0.5 * (
-        log_points[:, names.index(f"{side}_thumb")] + log_points[:, names.index(f"{side}_pinky")]
-    )
+    return hand_centre(log_points, names, side)
 
 
 def write_figures(

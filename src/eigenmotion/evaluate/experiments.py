@@ -39,6 +39,7 @@ from eigenmotion.generate import (
     hands_from_object,
     minimum_jerk_trajectory,
 )
+from eigenmotion.generate.hand import hand_centre as generic_hand_centre
 from eigenmotion.generate.hand import measure_wrist_offsets, wrists_from_hands
 from eigenmotion.prepare import ArmDimensions, scale_to_robot
 from eigenmotion.robot.model import RobotModel, point_positions, rest_pose
@@ -98,7 +99,7 @@ def robot_scaled(robot: RobotModel, trials: TrialSet) -> TrialSet:
 
 def hand_centre(traj: Trajectory, side: str = "l") -> np.ndarray:
     """Hand centre ``(T + Pk) / 2`` of one side, ``(f, 3)`` m."""
-    return 0.5 * (traj.point(f"{side}_thumb") + traj.point(f"{side}_pinky"))
+    return generic_hand_centre(traj.positions, traj.point_names, side)
 
 
 @dataclass(frozen=True, eq=False)

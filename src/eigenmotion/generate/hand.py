@@ -9,11 +9,11 @@ demonstrations that have a wrist point (METHOD §6).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from eigenmotion.errors import InputError
-from collections.abc import Sequence
-
 from eigenmotion.generate.rotations import normalise
 from eigenmotion.types import HAND_POINTS, SIDES, Trajectory, TrialSet
 

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from eigenmotion.errors import InputError
+from eigenmotion.robot.mjcf_xml import sub_element
 
 ARM_JOINTS = (
     "shoulder_pitch",
@@ -111,18 +112,6 @@ class UpperBodyParams:
     waist_armature: float = 0.05
 
 
-def _fmt(values: object) -> str:
-    arr = np.atleast_1d(np.asarray(values, dtype=float))
-    return " ".join(repr(float(v)).removesuffix(".0") for v in arr)
-
-
-def _sub(parent: ET.Element, tag: str, **attrs: object) -> ET.Element:
-    el = ET.SubElement(parent, tag)
-    for k, v in attrs.items():
-        el.set(k, v if isinstance(v, str) else _fmt(v))
-    return el
-
-
 def _mirror_axis(axis: tuple[float, float, float], side: str) -> np.ndarray:
     a = np.asarray(axis, dtype=float)
     return (a if side == "l" else np.array([-a[0], a[1], -a[2]])) + 0.0  # no '-0'
@@ -136,14 +125,14 @@ def _rod_inertia(mass: float, length: float, radius: float) -> tuple[float, floa
 
 def _rod(body: ET.Element, geom: str, length: float, radius: float, mass: float) -> None:
     """A uniform rod link hanging along -z from the body origin: inertial and capsule geom."""
-    _sub(
+    sub_element(
         body,
         "inertial",
         pos=(0, 0, -length / 2),
         mass=mass,
         diaginertia=_rod_inertia(mass, length, radius),
     )
-    _sub(
+    sub_element(
         body,
         "geom",
         name=geom,
@@ -165,7 +154,7 @@ def _joint(
     armature: float,
 ) -> None:
     lo, hi = np.deg2rad(limits_deg)
-    _sub(
+    sub_element(
         body,
         "joint",
         name=name,
@@ -179,12 +168,12 @@ def _joint(
 
 
 def _small_inertial(body: ET.Element, mass: float) -> None:
-    _sub(body, "inertial", pos=(0, 0, 0), mass=mass, diaginertia=(1e-5, 1e-5, 1e-5))
+    sub_element(body, "inertial", pos=(0, 0, 0), mass=mass, diaginertia=(1e-5, 1e-5, 1e-5))
 
 
 def _hand_sites(body: ET.Element, prefix: str, hand: HandGeometry, centre: np.ndarray) -> None:
     """Hand centre, thumb/middle/pinky and wrist sites of one hand body."""
-    _sub(
+    sub_element(
         body,
         "site",
         name=f"{prefix}hand",
@@ -194,7 +183,7 @@ def _hand_sites(body: ET.Element, prefix: str, hand: HandGeometry, centre: np.nd
         rgba=(1, 1, 0, 1),
     )
     for part, offset in hand.offsets().items():
-        _sub(
+        sub_element(
             body,
             "site",
             name=f"{prefix}{part}",
@@ -202,7 +191,7 @@ def _hand_sites(body: ET.Element, prefix: str, hand: HandGeometry, centre: np.nd
             size=(0.008,),
             rgba=(1, 0.3, 0.3, 1),
         )
-    _sub(
+    sub_element(
         body,
         "site",
         name=f"{prefix}wrist",
@@ -228,7 +217,7 @@ def _arm(
     back = 1.0 if side == "l" else -1.0
     damping, armature = p.joint_damping, p.joint_armature
 
-    pitch = _sub(parent, "body", name=f"{prefix}shoulder_pitch_link", pos=shoulder)
+    pitch = sub_element(parent, "body", name=f"{prefix}shoulder_pitch_link", pos=shoulder)
     _joint(
         pitch,
         f"{prefix}shoulder_pitch",
@@ -238,7 +227,7 @@ def _arm(
         armature,
     )
     _small_inertial(pitch, p.link_mass)
-    roll = _sub(pitch, "body", name=f"{prefix}shoulder_roll_link")
+    roll = sub_element(pitch, "body", name=f"{prefix}shoulder_roll_link")
     _joint(
         roll,
         f"{prefix}shoulder_roll",
@@ -248,7 +237,7 @@ def _arm(
         armature,
     )
     _small_inertial(roll, p.link_mass)
-    upper = _sub(roll, "body", name=f"{prefix}upper_arm")
+    upper = sub_element(roll, "body", name=f"{prefix}upper_arm")
     _joint(
         upper,
         f"{prefix}upper_arm_yaw",
@@ -258,7 +247,7 @@ def _arm(
         armature,
     )
     _rod(upper, f"{prefix}upper_arm_geom", p.upper_arm, p.upper_arm_radius, p.upper_arm_mass)
-    _sub(
+    sub_element(
         upper,
         "site",
         name=f"{prefix}elbow",
@@ -267,7 +256,7 @@ def _arm(
         rgba=(0.2, 0.4, 1, 1),
     )
 
-    elbow = _sub(upper, "body", name=f"{prefix}elbow_link", pos=(0, 0, -p.upper_arm))
+    elbow = sub_element(upper, "body", name=f"{prefix}elbow_link", pos=(0, 0, -p.upper_arm))
     _joint(
         elbow,
         f"{prefix}elbow_pitch",
@@ -284,7 +273,7 @@ def _arm(
             p.forearm_radius,
             p.forearm_mass + p.hand_mass,
         )
-        _sub(
+        sub_element(
             elbow,
             "site",
             name=f"{prefix}wrist",
@@ -294,7 +283,7 @@ def _arm(
         )
         return
     _small_inertial(elbow, p.link_mass)
-    fore = _sub(elbow, "body", name=f"{prefix}forearm")
+    fore = sub_element(elbow, "body", name=f"{prefix}forearm")
     _joint(
         fore,
         f"{prefix}forearm_yaw",
@@ -305,7 +294,7 @@ def _arm(
     )
     _rod(fore, f"{prefix}forearm_geom", p.forearm, p.forearm_radius, p.forearm_mass)
 
-    wrist = _sub(fore, "body", name=f"{prefix}wrist_link", pos=(0, 0, -p.forearm))
+    wrist = sub_element(fore, "body", name=f"{prefix}wrist_link", pos=(0, 0, -p.forearm))
     _joint(
         wrist,
         f"{prefix}wrist_pitch",
@@ -315,7 +304,7 @@ def _arm(
         armature,
     )
     _small_inertial(wrist, p.link_mass)
-    hand = _sub(wrist, "body", name=f"{prefix}hand_link")
+    hand = sub_element(wrist, "body", name=f"{prefix}hand_link")
     _joint(
         hand, f"{prefix}wrist_roll", axes["wrist_roll"], LIMITS_DEG["wrist_roll"], damping, armature
     )
@@ -330,11 +319,11 @@ def _arm(
             [box[1] ** 2 + box[2] ** 2, box[0] ** 2 + box[2] ** 2, box[0] ** 2 + box[1] ** 2]
         )
     )
-    _sub(hand, "inertial", pos=centre, mass=m, diaginertia=np.abs(_HAND_R) @ i_hand)
+    sub_element(hand, "inertial", pos=centre, mass=m, diaginertia=np.abs(_HAND_R) @ i_hand)
     if with_hand:
         # Flat palm: contact face in the hand y = 0 plane, box behind it; x from -0.05 to 0.09.
         palm_centre = centre + _HAND_R @ np.array([0.02, back * 0.01, 0.0])
-        _sub(
+        sub_element(
             hand,
             "geom",
             name=f"{prefix}palm",
@@ -361,11 +350,11 @@ def upper_body_mjcf(
     """
     p = params or UpperBodyParams()
     root = ET.Element("mujoco", model=model_name)
-    _sub(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
-    world = _sub(root, "worldbody")
-    base = _sub(world, "body", name="base_mount")
-    _sub(base, "inertial", pos=(0, 0, -0.08), mass=5.0, diaginertia=(0.03, 0.02, 0.03))
-    _sub(
+    sub_element(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
+    world = sub_element(root, "worldbody")
+    base = sub_element(world, "body", name="base_mount")
+    sub_element(base, "inertial", pos=(0, 0, -0.08), mass=5.0, diaginertia=(0.03, 0.02, 0.03))
+    sub_element(
         base,
         "geom",
         name="pelvis",
@@ -376,9 +365,9 @@ def upper_body_mjcf(
         conaffinity="0",
         rgba=(0.3, 0.3, 0.35, 1),
     )
-    torso = _sub(base, "body", name="torso")
+    torso = sub_element(base, "body", name="torso")
     lo, hi = np.deg2rad(LIMITS_DEG["waist"])
-    _sub(
+    sub_element(
         torso,
         "joint",
         name="waist",
@@ -389,9 +378,9 @@ def upper_body_mjcf(
         armature=p.waist_armature,
         limited="true",
     )
-    _sub(torso, "inertial", pos=p.torso_com, mass=p.torso_mass, diaginertia=p.torso_inertia)
+    sub_element(torso, "inertial", pos=p.torso_com, mass=p.torso_mass, diaginertia=p.torso_inertia)
     h, w = p.shoulder_height, p.shoulder_half_width
-    _sub(
+    sub_element(
         torso,
         "geom",
         name="chest",
@@ -402,7 +391,7 @@ def upper_body_mjcf(
         conaffinity="0",
         rgba=(0.75, 0.78, 0.82, 1),
     )
-    _sub(
+    sub_element(
         torso,
         "geom",
         name="head",
@@ -415,7 +404,7 @@ def upper_body_mjcf(
     )
     for side, sign in (("l", 1.0), ("r", -1.0)):
         shoulder = np.array([0.0, sign * w, h])
-        _sub(
+        sub_element(
             torso,
             "site",
             name=f"{side}_shoulder",
@@ -424,10 +413,10 @@ def upper_body_mjcf(
             rgba=(0.2, 0.4, 1, 1),
         )
         _arm(torso, side, f"{side}_", shoulder, p)
-    sensors = _sub(root, "sensor")
+    sensors = sub_element(root, "sensor")
     for side in ("l", "r"):
-        _sub(sensors, "force", name=f"{side}_wrist_force", site=f"{side}_wrist")
-        _sub(sensors, "torque", name=f"{side}_wrist_torque", site=f"{side}_wrist")
+        sub_element(sensors, "force", name=f"{side}_wrist_force", site=f"{side}_wrist")
+        sub_element(sensors, "torque", name=f"{side}_wrist_torque", site=f"{side}_wrist")
     ET.indent(root)
     return ET.tostring(root, encoding="unicode") + "\n"
 
@@ -467,11 +456,11 @@ def arm_mjcf(
         hand_mass=hand_mass,
     )
     root = ET.Element("mujoco", model=f"arm_{side}")
-    _sub(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
-    world = _sub(root, "worldbody")
-    base = _sub(world, "body", name="base_mount")
+    sub_element(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
+    world = sub_element(root, "worldbody")
+    base = sub_element(world, "body", name="base_mount")
     _small_inertial(base, p.link_mass)
-    _sub(base, "site", name=f"{side}_shoulder", pos=(0, 0, 0), size=(0.015,))
+    sub_element(base, "site", name=f"{side}_shoulder", pos=(0, 0, 0), size=(0.015,))
     _arm(base, side, f"{side}_", np.zeros(3), p, with_hand=False, n_dof=n_dof)
     ET.indent(root)
     return ET.tostring(root, encoding="unicode") + "\n"

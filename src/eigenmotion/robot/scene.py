@@ -20,6 +20,7 @@ import mujoco
 import numpy as np
 
 from eigenmotion.errors import InputError
+from eigenmotion.robot.mjcf_xml import sub_element
 from eigenmotion.robot.model import RobotModel
 
 ROBOT_FILE = "robot.xml"
@@ -54,17 +55,6 @@ class SceneParams:
     integrator: str = "implicitfast"
 
 
-def _fmt(values: object) -> str:
-    return " ".join(f"{v:.10g}" for v in np.atleast_1d(np.asarray(values, dtype=float)))
-
-
-def _sub(parent: ET.Element, tag: str, **attrs: object) -> ET.Element:
-    el = ET.SubElement(parent, tag)
-    for k, v in attrs.items():
-        el.set(k, v if isinstance(v, str) else _fmt(v))
-    return el
-
-
 def look_at(position: np.ndarray, target: np.ndarray) -> np.ndarray:
     """MuJoCo camera ``xyaxes`` (6,) for a camera at ``position`` looking at ``target``."""
     forward = np.asarray(target, float) - np.asarray(position, float)
@@ -92,20 +82,20 @@ def scene_mjcf(
     ball = ball or BallParams()
     scene = scene or SceneParams()
     root = ET.Element("mujoco", model="eigenmotion_scene")
-    _sub(root, "include", file=ROBOT_FILE)
-    _sub(
+    sub_element(root, "include", file=ROBOT_FILE)
+    sub_element(
         root,
         "option",
         timestep=(scene.timestep,),
         integrator=scene.integrator,
         gravity=(0, 0, -9.81),
     )
-    visual = _sub(root, "visual")
-    _sub(visual, "global", offwidth="640", offheight="480")
-    _sub(visual, "quality", shadowsize="1024")
-    _sub(visual, "headlight", ambient=(0.35, 0.35, 0.35), diffuse=(0.5, 0.5, 0.5))
-    asset = _sub(root, "asset")
-    _sub(
+    visual = sub_element(root, "visual")
+    sub_element(visual, "global", offwidth="640", offheight="480")
+    sub_element(visual, "quality", shadowsize="1024")
+    sub_element(visual, "headlight", ambient=(0.35, 0.35, 0.35), diffuse=(0.5, 0.5, 0.5))
+    asset = sub_element(root, "asset")
+    sub_element(
         asset,
         "texture",
         name="sky",
@@ -116,7 +106,7 @@ def scene_mjcf(
         rgb1=(0.75, 0.82, 0.9),
         rgb2=(0.35, 0.4, 0.5),
     )
-    _sub(
+    sub_element(
         asset,
         "texture",
         name="grid",
@@ -127,9 +117,11 @@ def scene_mjcf(
         rgb1=(0.82, 0.84, 0.86),
         rgb2=(0.7, 0.72, 0.75),
     )
-    _sub(asset, "material", name="floor", texture="grid", texrepeat=(6, 6), reflectance="0.05")
-    world = _sub(root, "worldbody")
-    _sub(
+    sub_element(
+        asset, "material", name="floor", texture="grid", texrepeat=(6, 6), reflectance="0.05"
+    )
+    world = sub_element(root, "worldbody")
+    sub_element(
         world,
         "light",
         name="key",
@@ -138,7 +130,7 @@ def scene_mjcf(
         diffuse=(0.6, 0.6, 0.6),
         castshadow="false",
     )
-    _sub(
+    sub_element(
         world,
         "light",
         name="fill",
@@ -147,7 +139,7 @@ def scene_mjcf(
         diffuse=(0.3, 0.3, 0.3),
         castshadow="false",
     )
-    _sub(
+    sub_element(
         world,
         "geom",
         name="floor",
@@ -161,8 +153,8 @@ def scene_mjcf(
     # Stand: a pillar up to the supports, three small spheres the ball rests on.
     bx, by, _ = ball.position
     z_sup = support_height(ball, scene)
-    stand = _sub(world, "body", name="stand", pos=(bx, by, 0.0))
-    _sub(
+    stand = sub_element(world, "body", name="stand", pos=(bx, by, 0.0))
+    sub_element(
         stand,
         "geom",
         name="stand_pillar",
@@ -175,7 +167,7 @@ def scene_mjcf(
     )
     for k in range(3):
         ang = 2 * np.pi * k / 3
-        _sub(
+        sub_element(
             stand,
             "geom",
             name=f"stand_support_{k}",
@@ -186,11 +178,11 @@ def scene_mjcf(
             contype="1",
             conaffinity="1",
         )
-    body = _sub(world, "body", name="ball", pos=ball.position)
-    _sub(body, "freejoint", name="ball_free")
+    body = sub_element(world, "body", name="ball", pos=ball.position)
+    sub_element(body, "freejoint", name="ball_free")
     inertia = 2.0 / 3.0 * ball.mass * ball.radius**2
-    _sub(body, "inertial", pos=(0, 0, 0), mass=ball.mass, diaginertia=(inertia,) * 3)
-    _sub(
+    sub_element(body, "inertial", pos=(0, 0, 0), mass=ball.mass, diaginertia=(inertia,) * 3)
+    sub_element(
         body,
         "geom",
         name="ball_geom",
@@ -201,13 +193,15 @@ def scene_mjcf(
         contype="1",
         conaffinity="3",
     )
-    _sub(body, "site", name="ball_centre", size=(0.01,), rgba=(1, 1, 1, 1))
+    sub_element(body, "site", name="ball_centre", size=(0.01,), rgba=(1, 1, 1, 1))
     centre = np.array([0.25, 0.0, 0.15])
     for name, pos in (("front", (1.9, 0.0, 0.35)), ("three_quarter", (1.45, 1.25, 0.75))):
-        _sub(world, "camera", name=name, pos=pos, xyaxes=look_at(np.array(pos), centre), fovy="45")
-    actuators = _sub(root, "actuator")
+        sub_element(
+            world, "camera", name=name, pos=pos, xyaxes=look_at(np.array(pos), centre), fovy="45"
+        )
+    actuators = sub_element(root, "actuator")
     for joint in robot.joint_names:
-        _sub(
+        sub_element(
             actuators,
             "general",
             name=f"servo_{joint}",
