@@ -39,6 +39,7 @@ from eigenmotion.evaluate.methods import (
 from eigenmotion.evaluate.protocols import Split
 from eigenmotion.generate.baselines import minimum_jerk_profile
 from eigenmotion.robot.arm import build_arm_model
+from eigenmotion.robot.mjcf import ArmParams
 from eigenmotion.robot.model import point_positions
 from eigenmotion.types import TrialSet, normalised_time
 
@@ -49,7 +50,7 @@ F = 51
 
 @pytest.fixture(scope="module")
 def arm():
-    return build_arm_model(*LENGTHS, "r", n_dof=4)
+    return build_arm_model(ArmParams(*LENGTHS, "r", n_dof=4))
 
 
 def _rigid_reaches(arm, n: int = 10, seed: int = 0) -> TrialSet:

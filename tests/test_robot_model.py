@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from eigenmotion.errors import DataFormatError, InputError
 from eigenmotion.robot.arm import build_arm_model
 from eigenmotion.robot.ik import palms_on_ball
-from eigenmotion.robot.mjcf import upper_body_mjcf
+from eigenmotion.robot.mjcf import ArmParams, upper_body_mjcf
 from eigenmotion.robot.model import (
     ASSETS,
     DEFAULT_POINT_MAP,
@@ -267,7 +267,7 @@ def test_unknown_point_subset(robot):
     seed=st.integers(0, 2**16),
 )
 def test_arm_model_segment_lengths(l_upper, l_fore, side, n_dof, seed):
-    arm = build_arm_model(l_upper, l_fore, side, n_dof)
+    arm = build_arm_model(ArmParams(l_upper, l_fore, side, n_dof))
     assert arm.point_names == (f"{side}_shoulder", f"{side}_elbow", f"{side}_wrist")
     assert arm.nv == n_dof
     q = _random_q(arm, np.random.default_rng(seed))
@@ -279,9 +279,9 @@ def test_arm_model_segment_lengths(l_upper, l_fore, side, n_dof, seed):
 
 def test_arm_model_bad_arguments():
     with pytest.raises(InputError, match="side"):
-        build_arm_model(0.3, 0.25, side="x")
+        build_arm_model(ArmParams(0.3, 0.25, side="x"))
     with pytest.raises(InputError, match="lengths"):
-        build_arm_model(-0.3, 0.25)
+        build_arm_model(ArmParams(-0.3, 0.25))
 
 
 _URDF = """<robot name="two_link">

@@ -24,6 +24,7 @@ from eigenmotion.control.vdm import (
 )
 from eigenmotion.errors import DivergenceError, InputError
 from eigenmotion.robot.arm import build_arm_model
+from eigenmotion.robot.mjcf import ArmParams
 from eigenmotion.robot.model import default_robot, point_positions, rest_pose
 
 
@@ -265,7 +266,7 @@ def test_point_subsets_and_shapes(robot):
 
 
 def test_fixed_base_point_is_ignored():
-    arm = build_arm_model(0.3, 0.25, "r")
+    arm = build_arm_model(ArmParams(0.3, 0.25, "r"))
     model = make_vdm(arm, ["r_shoulder", "r_elbow", "r_wrist"])
     q0 = rest_pose(arm)
     data = make_data(model, q0)

@@ -13,6 +13,7 @@ from eigenmotion.control.vsdh import (
 )
 from eigenmotion.errors import InputError
 from eigenmotion.robot.arm import build_arm_model
+from eigenmotion.robot.mjcf import ArmParams
 from eigenmotion.robot.model import point_positions, rest_pose
 from eigenmotion.types import POINTS_OF_INTEREST
 
@@ -75,7 +76,7 @@ def test_ramped_stiffness_starts_gently(robot, reach_goal):
 
 
 def test_vsdh_on_a_human_arm():
-    arm = build_arm_model(0.31, 0.26, "r", n_dof=4)
+    arm = build_arm_model(ArmParams(0.31, 0.26, "r", n_dof=4))
     q_goal = rest_pose(arm)
     q_goal[0], q_goal[3] = -1.2, 1.3
     goal = dict(

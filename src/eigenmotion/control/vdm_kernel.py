@@ -96,15 +96,7 @@ class KernelInputs(NamedTuple):
 def _rhs(model, q, v, inputs, work, qdd):
     """Joint accelerations ``qdd`` at (q, v); returns the kinetic energy ½ vᵀ M v (J)."""
     parent, point_joint = model.parent, model.point_joint
-    p_d, v_d, k_p, k_d, fixed, f_fixed, wrench = (
-        inputs.p_d,
-        inputs.v_d,
-        inputs.k_p,
-        inputs.k_d,
-        inputs.fixed,
-        inputs.f_fixed,
-        inputs.wrench,
-    )
+    p_d, v_d, k_p, k_d, fixed, f_fixed, wrench = inputs  # KernelInputs field order
     rot, pos, motion, velocity, h, ibar, pp, pv, fext, mm, rhs, zeros, gravity = work
     alpha, relative = model.alpha, model.relative
     moments = model.alpha * model.moment_feedback
@@ -220,6 +212,7 @@ def vdm_rhs(model, q, v, inputs, qdd):
     """One evaluation of the VDM dynamics (for tests and reference solvers); returns the
     kinetic energy, J, and writes ``qdd``."""
     model = KernelModel(*model)
+    inputs = KernelInputs(*inputs)
     work = _work(model.parent.shape[0], model.point_joint.shape[0])
     return _rhs(model, q, v, inputs, work, qdd)
 

@@ -229,10 +229,11 @@ class VSDHMethod:
 
     def _arm(self, side: str, lengths: tuple[float, float]) -> Any:
         from eigenmotion.robot.arm import build_arm_model
+        from eigenmotion.robot.mjcf import ArmParams
 
         key = (side, round(lengths[0], 4), round(lengths[1], 4))
         if key not in self._arms:
-            self._arms[key] = build_arm_model(key[1], key[2], side, n_dof=4)
+            self._arms[key] = build_arm_model(ArmParams(key[1], key[2], side, n_dof=4))
         return self._arms[key]
 
     def predict(self, task: ReachTask) -> Prediction:

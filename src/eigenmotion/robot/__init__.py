@@ -1,6 +1,7 @@
 """Robot models: the 15-DOF upper body after MAHRU, single arms, the MuJoCo task scene."""
 
 from eigenmotion.robot.arm import build_arm_model
+from eigenmotion.robot.mjcf import ArmParams
 from eigenmotion.robot.model import (
     HandInfo,
     RobotData,
@@ -16,6 +17,7 @@ from eigenmotion.robot.model import (
 from eigenmotion.robot.scene import BallParams, SceneParams, build_scene, scene_mjcf
 
 __all__ = [
+    "ArmParams",
     "BallParams",
     "HandInfo",
     "RobotData",

@@ -5,33 +5,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from eigenmotion.robot.mjcf import arm_mjcf
+from eigenmotion.robot.mjcf import ArmParams, arm_mjcf
 from eigenmotion.robot.model import RobotModel, robot_from_mjcf_text
 
 
-def build_arm_model(
-    l_upper: float,
-    l_fore: float,
-    side: str = "r",
-    n_dof: int = 7,
-    upper_arm_mass: float = 1.8,
-    forearm_mass: float = 1.2,
-    hand_mass: float = 0.5,
-) -> RobotModel:
-    """A 7-DOF (or 4-DOF) arm with its shoulder centre at the origin of its frame.
+def build_arm_model(arm: ArmParams) -> RobotModel:
+    """The arm ``arm`` (7 or 4 DOF) as a robot, its shoulder centre at the origin of its frame.
 
     Joint structure and axes as the upper body's arm (x forward, y left, z up; arm hanging at
     q = 0); points ``{side}_shoulder`` (fixed), ``{side}_elbow`` and ``{side}_wrist``. The rest
     pose bends the elbow by 20°.
-
-    Args:
-        l_upper: shoulder-elbow length, m.
-        l_fore: elbow-wrist length, m.
-        side: ``"l"`` or ``"r"``.
-        n_dof: 7 (shoulder 3, elbow, forearm yaw, wrist 2) or 4 (shoulder 3, elbow).
-        upper_arm_mass, forearm_mass, hand_mass: segment masses, kg (uniform rods).
     """
-    mjcf = arm_mjcf(l_upper, l_fore, side, n_dof, upper_arm_mass, forearm_mass, hand_mass)
+    mjcf = arm_mjcf(arm)
+    side, l_upper, l_fore = arm.side, arm.l_upper, arm.l_fore
     point_map = {
         # Pinocchio 4.1 drops sites of the fixed root body: the shoulder is the root body frame.
         "points": {

@@ -421,39 +421,52 @@ def upper_body_mjcf(
     return ET.tostring(root, encoding="unicode") + "\n"
 
 
-def arm_mjcf(
-    l_upper: float,
-    l_fore: float,
-    side: str = "r",
-    n_dof: int = 7,
-    upper_arm_mass: float = 1.8,
-    forearm_mass: float = 1.2,
-    hand_mass: float = 0.5,
-) -> str:
-    """MJCF text of a single arm with its shoulder centre at the origin (e.g. a human arm).
+@dataclass(frozen=True)
+class ArmParams:
+    """A single arm with its shoulder centre at the origin (e.g. a participant's arm).
 
-    Sites ``{side}_shoulder``, ``{side}_elbow``, ``{side}_wrist`` (no hand points); with ``n_dof = 7`` the arm has the
-    upper body's joint structure and a hand body (no palm geometry), with ``n_dof = 4`` only the
-    shoulder joints and the elbow (the wrist site at the forearm end).
-
-    Args:
+    Attributes:
         l_upper: shoulder-elbow length, m (> 0).
         l_fore: elbow-wrist length, m (> 0).
         side: ``"l"`` or ``"r"`` (the right arm mirrors the left in y).
-        n_dof: 7 or 4.
+        n_dof: 7 (shoulder 3, elbow, forearm yaw, wrist 2) or 4 (shoulder 3, elbow).
+        upper_arm_mass, forearm_mass, hand_mass: segment masses, kg (uniform rods).
     """
-    if side not in ("l", "r"):
-        raise InputError(f"side must be 'l' or 'r', got {side!r}")
-    if n_dof not in (4, 7):
-        raise InputError(f"n_dof must be 4 or 7, got {n_dof}")
-    if not (l_upper > 0 and l_fore > 0):
-        raise InputError(f"arm lengths must be > 0 m, got l_upper={l_upper}, l_fore={l_fore}")
+
+    l_upper: float
+    l_fore: float
+    side: str = "r"
+    n_dof: int = 7
+    upper_arm_mass: float = 1.8
+    forearm_mass: float = 1.2
+    hand_mass: float = 0.5
+
+    def __post_init__(self) -> None:
+        if self.side not in ("l", "r"):
+            raise InputError(f"side must be 'l' or 'r', got {self.side!r}")
+        if self.n_dof not in (4, 7):
+            raise InputError(f"n_dof must be 4 or 7, got {self.n_dof}")
+        if not (self.l_upper > 0 and self.l_fore > 0):
+            raise InputError(
+                f"arm lengths must be > 0 m, got l_upper={self.l_upper}, l_fore={self.l_fore}"
+            )
+
+
+def arm_mjcf(arm: ArmParams) -> str:
+    """MJCF text of a single arm with its shoulder centre at the origin.
+
+    Sites ``{side}_shoulder``, ``{side}_elbow``, ``{side}_wrist`` (no hand points); with
+    ``n_dof = 7`` the arm has the upper body's joint structure and a hand body (no palm
+    geometry), with ``n_dof = 4`` only the shoulder joints and the elbow (the wrist site at the
+    forearm end).
+    """
+    side = arm.side
     p = UpperBodyParams(
-        upper_arm=float(l_upper),
-        forearm=float(l_fore),
-        upper_arm_mass=upper_arm_mass,
-        forearm_mass=forearm_mass,
-        hand_mass=hand_mass,
+        upper_arm=float(arm.l_upper),
+        forearm=float(arm.l_fore),
+        upper_arm_mass=arm.upper_arm_mass,
+        forearm_mass=arm.forearm_mass,
+        hand_mass=arm.hand_mass,
     )
     root = ET.Element("mujoco", model=f"arm_{side}")
     sub_element(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
@@ -461,6 +474,6 @@ def arm_mjcf(
     base = sub_element(world, "body", name="base_mount")
     _small_inertial(base, p.link_mass)
     sub_element(base, "site", name=f"{side}_shoulder", pos=(0, 0, 0), size=(0.015,))
-    _arm(base, side, f"{side}_", np.zeros(3), p, with_hand=False, n_dof=n_dof)
+    _arm(base, side, f"{side}_", np.zeros(3), p, with_hand=False, n_dof=arm.n_dof)
     ET.indent(root)
     return ET.tostring(root, encoding="unicode") + "\n"
