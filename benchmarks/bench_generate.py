@@ -14,7 +14,13 @@ from collections.abc import Callable
 
 import numpy as np
 
-from eigenmotion.generate import EigenMotion, EigenMotionOptions, ProMPBaseline, minimum_jerk
+from eigenmotion.generate import (
+    ConstraintSpec,
+    EigenMotion,
+    EigenMotionOptions,
+    ProMPBaseline,
+    minimum_jerk,
+)
 from eigenmotion.types import TrialSet, normalised_time
 
 POINTS = (
@@ -84,7 +90,7 @@ def main() -> None:
         "em_default_generate_us": lambda: default.generate(s, g, 1.0),
         "em_default_generate_parameters_us": lambda: default.generate_parameters(s_flat, g_flat),
         "em_default_zero_velocity_generate_us": lambda: default.generate(
-            s, g, 1.0, zero_start_velocity=True, zero_end_velocity=True
+            s, g, 1.0, constraints=ConstraintSpec(True, True)
         ),
     }
     timing = {name: per_call_us(fn, 3000) for name, fn in em.items()}

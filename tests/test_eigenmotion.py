@@ -86,7 +86,7 @@ variants = st.sampled_from(
 @given(sg=boundary, variant=variants, v0=st.booleans(), v1=st.booleans())
 def test_boundary_values_met_exactly(sg, variant, v0, v1):
     m = model(*variant)
-    traj = m.generate(sg[0], sg[1], 1.3, zero_start_velocity=v0, zero_end_velocity=v1)
+    traj = m.generate(sg[0], sg[1], 1.3, constraints=ConstraintSpec(v0, v1))
     assert traj.positions.shape == (F, len(POINTS), 3)
     np.testing.assert_allclose(traj.positions[0], sg[0], atol=1e-9, rtol=0)
     np.testing.assert_allclose(traj.positions[-1], sg[1], atol=1e-9, rtol=0)
@@ -109,9 +109,7 @@ def test_via_points_and_velocities_met(sg, variant, via):
             sg[0],
             sg[1],
             1.0,
-            zero_start_velocity=True,
-            zero_end_velocity=True,
-            via_times=times,
+            constraints=ConstraintSpec.make(True, True, times),
             via_points=via_points,
         )
     np.testing.assert_allclose(
@@ -171,10 +169,12 @@ def test_batch_matches_single_calls():
     goals = rng.normal(0.3, 0.1, (7, len(POINTS), 3))
     for variant in [("residual", "uniform", "kernel"), ("absolute", "eigenvalue", "none")]:
         m = model(*variant)
-        batch = m.generate_batch(starts, goals, zero_end_velocity=True)
+        batch = m.generate_batch(starts, goals, constraints=ConstraintSpec(zero_end_velocity=True))
         assert batch.shape == (7, F, len(POINTS), 3)
         for b in range(7):
-            single = m.generate(starts[b], goals[b], 1.0, zero_end_velocity=True).positions
+            single = m.generate(
+                starts[b], goals[b], 1.0, constraints=ConstraintSpec(zero_end_velocity=True)
+            ).positions
             np.testing.assert_allclose(batch[b], single, atol=1e-12)
 
 
@@ -278,7 +278,7 @@ def test_generic_parameters():
     )
     m = EigenMotion.fit_parameters(values, np.ones(10), [f"q{i}" for i in range(5)], npc=3)
     s, g = rng.normal(0, 1, (2, 5))
-    out = m.generate_parameters(s, g, zero_start_velocity=True)
+    out = m.generate_parameters(s, g, constraints=ConstraintSpec(zero_start_velocity=True))
     np.testing.assert_allclose(out[[0, -1]], [s, g], atol=1e-12)
     assert m.generate_batch(np.stack([s, s]), np.stack([g, g])).shape == (2, F, 5)
     with pytest.raises(InputError, match="generic parameters"):
@@ -303,8 +303,15 @@ def test_errors_are_clear():
     with pytest.raises(InputError, match=r"starts and goals must be \(B, 8, 3\)"):
         m.generate_batch(np.zeros((2, 3, 3)), np.zeros((2, 3, 3)))
     with pytest.raises(InputError, match="via times must lie strictly inside"):
+        ConstraintSpec.make(via_times=[1.0])
+    with pytest.raises(InputError, match="via times must be distinct"):
+        ConstraintSpec(via_times=(0.5, 0.5))
+    with pytest.raises(InputError, match="via_points must be"):
         m.generate(
-            np.zeros((8, 3)), np.ones((8, 3)), via_times=[1.0], via_points=np.zeros((1, 8, 3))
+            np.zeros((8, 3)),
+            np.ones((8, 3)),
+            constraints=ConstraintSpec.make(via_times=[0.5]),
+            via_points=np.zeros((2, 8, 3)),
         )
     with pytest.raises(InputError, match="weighting must be one of"):
         m.generate(np.zeros((8, 3)), np.ones((8, 3)), weighting="heavy")

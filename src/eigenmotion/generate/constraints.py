@@ -42,6 +42,13 @@ class ConstraintSpec:
     zero_end_velocity: bool = False
     via_times: tuple[float, ...] = ()
 
+    def __post_init__(self) -> None:
+        times = self.via_times
+        if any(not 0.0 < t < 1.0 for t in times):
+            raise InputError(f"via times must lie strictly inside (0, 1), got {times}")
+        if len(set(times)) != len(times):
+            raise InputError(f"via times must be distinct, got {times}")
+
     @staticmethod
     def make(
         zero_start_velocity: bool = False,
@@ -49,10 +56,6 @@ class ConstraintSpec:
         via_times: Sequence[float] | np.ndarray | None = None,
     ) -> ConstraintSpec:
         times = () if via_times is None else tuple(float(t) for t in np.ravel(via_times))
-        if any(not 0.0 < t < 1.0 for t in times):
-            raise InputError(f"via times must lie strictly inside (0, 1), got {times}")
-        if len(set(times)) != len(times):
-            raise InputError(f"via times must be distinct, got {times}")
         return ConstraintSpec(bool(zero_start_velocity), bool(zero_end_velocity), times)
 
     @property

@@ -353,9 +353,7 @@ class EigenMotion:
         duration: float | None = None,
         *,
         weighting: str | None = None,
-        zero_start_velocity: bool = False,
-        zero_end_velocity: bool = False,
-        via_times: Sequence[float] | None = None,
+        constraints: ConstraintSpec | None = None,
         via_points: np.ndarray | None = None,
     ) -> Trajectory:
         """One motion of the modelled points from ``start`` to ``goal``.
@@ -365,9 +363,9 @@ class EigenMotion:
             goal: ``(P, 3)`` goal positions, m.
             duration: motion duration, s; default: the learned duration model.
             weighting: override the model's ``"uniform"`` / ``"eigenvalue"`` weighting.
-            zero_start_velocity, zero_end_velocity: impose zero velocity at τ = 0 / τ = 1.
-            via_times: normalised times in (0, 1) of via points.
-            via_points: ``(len(via_times), P, 3)`` via positions, m.
+            constraints: constraints besides start and goal (zero end velocities, via times);
+                default none (:meth:`ConstraintSpec.make` builds one).
+            via_points: ``(len(constraints.via_times), P, 3)`` via positions, m.
         Returns:
             A :class:`Trajectory` ``(f, P, 3)`` meeting ``start`` and ``goal`` exactly.
         """
@@ -375,15 +373,14 @@ class EigenMotion:
         p = len(names)
         s = _as_points(start, p, "start").reshape(1, -1)
         g = _as_points(goal, p, "goal").reshape(1, -1)
-        if via_points is None and via_times is None and self.options.neighbours is None:
-            positions = self._single(s, g, weighting, zero_start_velocity, zero_end_velocity)
+        spec = constraints or ConstraintSpec()
+        if via_points is None and not spec.via_times and self.options.neighbours is None:
+            positions = self._single(s, g, weighting, spec)
         else:
             via = None
             if via_points is not None:
-                via = _as_via(via_points, via_times, p, batch=None).reshape(1, -1, 3 * p)
-            positions = self._generate_flat(
-                s, g, weighting, zero_start_velocity, zero_end_velocity, via_times, via
-            )[0]
+                via = _as_via(via_points, spec.via_times, p, batch=None).reshape(1, -1, 3 * p)
+            positions = self._generate_flat(s, g, weighting, spec, via)[0]
         if duration is None:
             duration = float(self.duration_model(movement_distance(s[0], g[0])))
         return Trajectory(positions.reshape(self.n_frames, p, 3), names, float(duration), "EM")
@@ -394,9 +391,7 @@ class EigenMotion:
         goals: np.ndarray,
         *,
         weighting: str | None = None,
-        zero_start_velocity: bool = False,
-        zero_end_velocity: bool = False,
-        via_times: Sequence[float] | None = None,
+        constraints: ConstraintSpec | None = None,
         via_points: np.ndarray | None = None,
     ) -> np.ndarray:
         """Many motions in one vectorised call.
@@ -404,26 +399,25 @@ class EigenMotion:
         Args:
             starts: ``(B, P, 3)`` start positions, m (``(B, D)`` for a generic parameter model).
             goals: goal positions of the same shape.
-            via_points: ``(B, len(via_times), P, 3)`` (or ``(B, n, D)``) via values.
-            weighting, zero_start_velocity, zero_end_velocity, via_times: as in :meth:`generate`.
+            via_points: ``(B, len(constraints.via_times), P, 3)`` (or ``(B, n, D)``) via values.
+            weighting, constraints: as in :meth:`generate`.
         Returns:
             ``(B, f, P, 3)`` positions, m (``(B, f, D)`` for a generic model). Durations:
             :meth:`predict_duration`.
         """
         s, g, shape = self._flat_batch(starts, goals)
+        spec = constraints or ConstraintSpec()
         via = None
         if via_points is not None:
             via = np.asarray(via_points, dtype=float)
-            n_via = 0 if via_times is None else len(via_times)
+            n_via = len(spec.via_times)
             if via.shape[:2] != (s.shape[0], n_via) or via[0, 0].size != self.n_parameters:
                 raise InputError(
                     f"via_points must be (B={s.shape[0]}, {n_via}, ...) with "
                     f"{self.n_parameters} values each, got {via.shape}"
                 )
             via = via.reshape(s.shape[0], n_via, self.n_parameters)
-        out = self._generate_flat(
-            s, g, weighting, zero_start_velocity, zero_end_velocity, via_times, via
-        )
+        out = self._generate_flat(s, g, weighting, spec, via)
         return out.reshape((s.shape[0], self.n_frames, *shape))
 
     def generate_parameters(
@@ -432,12 +426,14 @@ class EigenMotion:
         goal: np.ndarray,
         *,
         weighting: str | None = None,
-        zero_start_velocity: bool = False,
-        zero_end_velocity: bool = False,
-        via_times: Sequence[float] | None = None,
+        constraints: ConstraintSpec | None = None,
         via_points: np.ndarray | None = None,
     ) -> np.ndarray:
-        """One motion of the scalar parameters: ``(D,)`` start and goal -> ``(f, D)``."""
+        """One motion of the scalar parameters: ``(D,)`` start and goal -> ``(f, D)``.
+
+        ``weighting`` and ``constraints`` as in :meth:`generate`; ``via_points``
+        ``(len(constraints.via_times), D)``.
+        """
         s = np.asarray(start, dtype=float).reshape(1, -1)
         g = np.asarray(goal, dtype=float).reshape(1, -1)
         if s.shape[1] != self.n_parameters or g.shape[1] != self.n_parameters:
@@ -447,14 +443,13 @@ class EigenMotion:
             )
         if not (np.isfinite(s).all() and np.isfinite(g).all()):
             raise InputError("start and goal must be finite")
-        if via_points is None and via_times is None and self.options.neighbours is None:
-            return self._single(s, g, weighting, zero_start_velocity, zero_end_velocity)
+        spec = constraints or ConstraintSpec()
+        if via_points is None and not spec.via_times and self.options.neighbours is None:
+            return self._single(s, g, weighting, spec)
         via = None
         if via_points is not None:
             via = np.asarray(via_points, dtype=float).reshape(1, -1, self.n_parameters)
-        return self._generate_flat(
-            s, g, weighting, zero_start_velocity, zero_end_velocity, via_times, via
-        )[0]
+        return self._generate_flat(s, g, weighting, spec, via)[0]
 
     def predict_duration(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
         """Duration(s) in s from the learned model; ``start``/``goal`` ``(..., P, 3)`` or ``(..., D)``."""
@@ -581,19 +576,16 @@ class EigenMotion:
         s: np.ndarray,
         g: np.ndarray,
         weighting: str | None,
-        zero_start_velocity: bool,
-        zero_end_velocity: bool,
+        spec: ConstraintSpec,
     ) -> np.ndarray:
         """Fast path for one motion without via points: ``(1, D)`` inputs -> ``(f, D)``."""
-        key = (weighting, bool(zero_start_velocity), bool(zero_end_velocity))
+        key = ("single", weighting, spec)
         gen = self._cache.get(key)
         if gen is None:
             w = self.options.weighting if weighting is None else weighting
             if w not in WEIGHTINGS:
                 raise InputError(f"weighting must be one of {WEIGHTINGS}, got {w!r}")
-            gen = self._linear(
-                w, ConstraintSpec(bool(zero_start_velocity), bool(zero_end_velocity))
-            )
+            gen = self._linear(w, spec)
             self._cache[key] = gen
         if gen.bad:
             self._warn(gen.bad)
@@ -619,12 +611,9 @@ class EigenMotion:
         s: np.ndarray,
         g: np.ndarray,
         weighting: str | None,
-        zero_start_velocity: bool,
-        zero_end_velocity: bool,
-        via_times: Sequence[float] | None,
+        spec: ConstraintSpec,
         via: np.ndarray | None,
     ) -> np.ndarray:
-        spec = ConstraintSpec.make(zero_start_velocity, zero_end_velocity, via_times)
         n_via = len(spec.via_times)
         if (via is None) != (n_via == 0) or (via is not None and via.shape[1] != n_via):
             raise InputError(
@@ -860,8 +849,8 @@ def _as_points(x: Any, p: int, what: str) -> np.ndarray:
     return a
 
 
-def _as_via(via_points: Any, via_times: Any, p: int, batch: int | None) -> np.ndarray:
-    n = 0 if via_times is None else len(via_times)
+def _as_via(via_points: Any, via_times: Sequence[float], p: int, batch: int | None) -> np.ndarray:
+    n = len(via_times)
     a = np.asarray(via_points, dtype=float)
     want = (n, p, 3) if batch is None else (batch, n, p, 3)
     if a.shape != want:

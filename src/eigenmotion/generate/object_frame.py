@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from eigenmotion.errors import InputError
+from eigenmotion.generate.constraints import ConstraintSpec
 from eigenmotion.generate.eigenmotion import EigenMotion, EigenMotionOptions
 from eigenmotion.generate.hand import hand_centre
 from eigenmotion.generate.rotations import (
@@ -272,7 +273,9 @@ class ObjectMotionModel:
         radius: float | None = None,
         offsets: HandOffsets | None = None,
         duration: float | None = None,
-        **constraints: Any,
+        *,
+        constraints: ConstraintSpec | None = None,
+        via_points: np.ndarray | None = None,
     ) -> Trajectory:
         """Move the object from the pose of ``start`` to that of ``goal``.
 
@@ -284,14 +287,16 @@ class ObjectMotionModel:
             offsets: hand-point offsets (default: averaged from the data; the robot's own via
                 :meth:`HandOffsets.robot`).
             duration: s; default: the learned duration model.
-            constraints: ``zero_start_velocity``, ``zero_end_velocity``, ``via_times`` /
-                ``via_points`` (``(n, 12)``) of :meth:`EigenMotion.generate_parameters`.
+            constraints, via_points: as in :meth:`EigenMotion.generate_parameters` (via values
+                ``(n, 12)`` object parameters).
         Returns:
             A :class:`Trajectory` of the six hand points and both shoulders.
         """
         s = self.parameters_of(start, point_names, 0)
         g = self.parameters_of(goal, point_names, -1)
-        params = self.eigenmotion.generate_parameters(s, g, **constraints)
+        params = self.eigenmotion.generate_parameters(
+            s, g, constraints=constraints, via_points=via_points
+        )
         if duration is None:
             duration = float(self.eigenmotion.predict_duration(s, g))
         points = self.points_from_parameters(params, radius, offsets)
