@@ -690,13 +690,7 @@ class EigenMotion:
             rows = np.flatnonzero(inverse.reshape(-1) == j)
             model = self._neighbour_model(tuple(int(i) for i in row))
             out[rows] = model._generate_flat(
-                s[rows],
-                g[rows],
-                weighting,
-                spec.zero_start_velocity,
-                spec.zero_end_velocity,
-                spec.via_times or None,
-                None if via is None else via[rows],
+                s[rows], g[rows], weighting, spec, None if via is None else via[rows]
             )
         return out
 
