@@ -30,8 +30,9 @@ def check_file(path: str | Path) -> Path:
 def merge_point_map(
     default: Mapping[str, str], override: Mapping[str, str] | None
 ) -> dict[str, str]:
-    """Point map ``our point name -> source name``: ``override`` replaces ``default`` if given."""
-    return dict(default if override is None else override)
+    """Point map ``our point name -> source name``: ``default`` with the entries of ``override``
+    added or replacing the default's for the same point (``None``: the default)."""
+    return {**default, **(override or {})}
 
 
 def require_finite(path: str | Path, positions: np.ndarray, names: tuple[str, ...]) -> None:
