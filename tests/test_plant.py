@@ -112,11 +112,26 @@ def test_bad_options(robot):
 
 def test_two_kilohertz_physics(robot):
     from eigenmotion.robot.scene import SceneParams
+    from eigenmotion.sim.world import TaskWorld
 
-    plant = Plant(robot, PlantParams(scene=SceneParams(timestep=5e-4), substeps=2))
+    world = TaskWorld(scene=SceneParams(timestep=5e-4))
+    plant = Plant(robot, PlantParams(substeps=2), world)
     assert plant.dt == pytest.approx(1e-3)
     plant.reset(rest_pose(robot))
     for _ in range(100):
         plant.step(rest_pose(robot), np.zeros(robot.nv))
     assert plant.time == pytest.approx(0.1)
     np.testing.assert_allclose(plant.wrist_wrenches(), 0.0, atol=1e-9)
+
+
+def test_plant_simulates_the_world_ball(robot):
+    import mujoco
+
+    from eigenmotion.sim.world import TaskWorld
+
+    world = TaskWorld(ball=BallParams(mass=0.5, position=(0.42, 0.01, 0.22)))
+    plant = Plant(robot, world=world)
+    assert plant.model.body_mass[plant.ball_body] == pytest.approx(0.5)
+    plant.reset(rest_pose(robot))
+    np.testing.assert_allclose(plant.ball_pose()[0], world.ball.position, atol=1e-9)
+    assert mujoco.mj_name2id(plant.model, mujoco.mjtObj.mjOBJ_BODY, "stand") >= 0

@@ -12,8 +12,6 @@ from eigenmotion.robot.model import point_positions, rest_pose
 from eigenmotion.robot.scene import BallParams
 from eigenmotion.sim.task import (
     PHASES,
-    SQUEEZE_RADIUS,
-    STIFF_SQUEEZE_RADIUS,
     GraspRamp,
     TaskCriteria,
     TaskParams,
@@ -27,6 +25,7 @@ from eigenmotion.sim.task import (
     run_task,
     stiff_task_params,
 )
+from eigenmotion.sim.world import SQUEEZE_RADIUS, STIFF_SQUEEZE_RADIUS, TaskWorld
 from eigenmotion.types import HAND_POINTS, Trajectory
 
 
@@ -85,8 +84,10 @@ def test_method_uniform_gains_twist_the_hands(robot):
 
 
 def test_stiff_alternative_succeeds(robot):
-    targets = minimum_jerk_targets(robot, squeeze_radius=STIFF_SQUEEZE_RADIUS)
-    m = run_task(robot, targets, stiff_task_params()).metrics
+    params = stiff_task_params()
+    assert params.world.squeeze_radius == STIFF_SQUEEZE_RADIUS
+    targets = minimum_jerk_targets(robot, squeeze_radius=params.world.squeeze_radius)
+    m = run_task(robot, targets, params).metrics
     assert m["success"], m
     assert m["ball_path_rms_m"] < 0.02
 
@@ -258,3 +259,8 @@ def test_reach_uses_the_model_level_settings(robot):
     assert np.abs(damped - default).max() > 5e-3
     soft = _short_reach(robot, {"reach_gains": VDMGains.paper()})
     assert np.abs(soft - default).max() > 5e-3
+
+
+def test_task_world_checks_the_squeeze_radius():
+    with pytest.raises(InputError, match="squeeze_radius must be > 0"):
+        TaskWorld(squeeze_radius=0.0)

@@ -208,8 +208,8 @@ def _render(
     from eigenmotion.robot.scene import build_scene
     from eigenmotion.viz.video import RenderingUnavailable, render_task
 
-    p = (params or TaskParams()).plant
-    model = build_scene(robot, p.ball, p.scene)
+    world = (params or TaskParams()).world
+    model = build_scene(robot, world.ball, world.scene)
     log = task.log
     last = [0]
 

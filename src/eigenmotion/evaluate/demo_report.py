@@ -155,7 +155,7 @@ def _gains(g: VDMGains) -> str:
 
 
 def _parameter_lines(params: TaskParams, squeeze_radius: float, vsdh_k: float) -> list[str]:
-    ball = params.plant.ball
+    ball = params.world.ball
     servo = params.plant.servo
     return [
         "- PCA: 4 components per coordinate, 101 frames. Elbow elevation model: response surface "
@@ -171,7 +171,7 @@ def _parameter_lines(params: TaskParams, squeeze_radius: float, vsdh_k: float) -
         f"- Grasp: commanded radius r_o ramped to {squeeze_radius:g} m on the {ball.radius:g} m, "
         f"{ball.mass:g} kg ball (friction {ball.friction:g}); hold {params.hold_time:g} s before "
         "and after the move.",
-        f"- Plant: MuJoCo at {1 / params.plant.scene.timestep:g} Hz, independent PD joint servos "
+        f"- Plant: MuJoCo at {1 / params.world.scene.timestep:g} Hz, independent PD joint servos "
         f"(k_p {servo.k_p:g} N·m/rad, k_d {servo.k_d:g} N·m·s/rad, gravity feed-forward "
         f"{'on' if servo.gravity_feedforward else 'off'}), wrist F/T with the hand's weight and "
         f"motion removed ({params.plant.ft_compensation} compensation).",

@@ -2,8 +2,6 @@
 
 from eigenmotion.sim.plant import Plant, PlantParams, ServoGains
 from eigenmotion.sim.task import (
-    SQUEEZE_RADIUS,
-    STIFF_SQUEEZE_RADIUS,
     GraspRamp,
     TaskCriteria,
     TaskParams,
@@ -16,6 +14,7 @@ from eigenmotion.sim.task import (
     run_task,
     stiff_task_params,
 )
+from eigenmotion.sim.world import SQUEEZE_RADIUS, STIFF_SQUEEZE_RADIUS, TaskWorld
 
 __all__ = [
     "SQUEEZE_RADIUS",
@@ -28,6 +27,7 @@ __all__ = [
     "TaskParams",
     "TaskResult",
     "TaskTargets",
+    "TaskWorld",
     "evaluate_task",
     "grasp_hold_gains",
     "minimum_jerk_targets",

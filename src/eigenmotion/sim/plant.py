@@ -33,7 +33,8 @@ import pinocchio as pin
 
 from eigenmotion.errors import InputError
 from eigenmotion.robot.model import RobotModel
-from eigenmotion.robot.scene import BallParams, SceneParams, build_scene
+from eigenmotion.robot.scene import build_scene
+from eigenmotion.sim.world import TaskWorld
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -65,7 +66,6 @@ class PlantParams:
 
     Attributes:
         servo: joint servo gains.
-        ball, scene: the scene (ball size/mass/position, stand, physics time step).
         substeps: physics steps per control step (2 with ``scene.timestep = 0.5 ms`` runs the
             physics at 2 kHz under a 1 kHz controller).
         ft_compensation: ``"dynamic"`` (hand weight + inertial wrench), ``"static"`` (weight
@@ -75,8 +75,6 @@ class PlantParams:
     """
 
     servo: ServoGains = field(default_factory=ServoGains)
-    ball: BallParams = field(default_factory=BallParams)
-    scene: SceneParams = field(default_factory=SceneParams)
     substeps: int = 1
     ft_compensation: str = "dynamic"
     sensor_bias: tuple[tuple[float, ...], ...] = ()
@@ -98,12 +96,16 @@ class Plant:
         robot: the robot model (MJCF-described, with hands and wrist F/T sensors for the F/T
             readings).
         params: plant options.
+        world: the ball, stand and physics options of the scene (default :class:`TaskWorld`).
     """
 
-    def __init__(self, robot: RobotModel, params: PlantParams | None = None) -> None:
+    def __init__(
+        self, robot: RobotModel, params: PlantParams | None = None, world: TaskWorld | None = None
+    ) -> None:
         self.robot = robot
         self.params = params or PlantParams()
-        self.model = build_scene(robot, self.params.ball, self.params.scene)
+        self.world = world or TaskWorld()
+        self.model = build_scene(robot, self.world.ball, self.world.scene)
         self.data = mujoco.MjData(self.model)
         m = self.model
         jid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in robot.joint_names]
@@ -154,7 +156,7 @@ class Plant:
         self._q_meas = np.zeros(robot.nv)
         self._v_meas = np.zeros(robot.nv)
         self._a_meas = np.zeros(robot.nv)
-        self._ball_rest = np.array(self.params.ball.position, dtype=float)
+        self._ball_rest = np.array(self.world.ball.position, dtype=float)
 
     # -- state ---------------------------------------------------------------------------------
     @property

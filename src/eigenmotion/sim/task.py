@@ -77,8 +77,9 @@ from eigenmotion.generate.object_frame import (
     object_frame,
 )
 from eigenmotion.robot.model import RobotModel, hand_pose, point_positions, rest_pose
-from eigenmotion.robot.scene import BallParams, support_height
+from eigenmotion.robot.scene import BallParams
 from eigenmotion.sim.plant import Plant, PlantParams
+from eigenmotion.sim.world import SQUEEZE_RADIUS, STIFF_SQUEEZE_RADIUS, TaskWorld
 from eigenmotion.types import HAND_POINTS, POINTS_OF_INTEREST, SIDES, Trajectory
 
 PHASES = ("reach", "grasp", "hold", "move", "final_hold")
@@ -145,15 +146,6 @@ def _default_hold_gains() -> VDMGains:
     return grasp_hold_gains()
 
 
-#: The paper's commanded object radius r_o = 0.05 m on the 0.15 m ball (METHOD §8): hands
-#: commanded 0.10 m inside the ball; with :func:`grasp_hold_gains` about 7 N of grip.
-SQUEEZE_RADIUS = 0.05
-
-#: Squeeze radius of :func:`stiff_task_params`: r_o = 0.133 m (17 mm inside the ball) with
-#: k_p = 150 N/m per point gives about 7.5 N.
-STIFF_SQUEEZE_RADIUS = 0.133
-
-
 @dataclass(frozen=True)
 class TaskCriteria:
     """Success thresholds (issue 4)."""
@@ -196,6 +188,7 @@ class TaskParams:
     gain_blend_time: float = 0.3
     vdm_options: VDMOptions = field(default_factory=lambda: VDMOptions(damper="relative"))
     plant: PlantParams = field(default_factory=PlantParams)
+    world: TaskWorld = field(default_factory=TaskWorld)
     hold_time: float = 0.5
     final_hold_time: float = 0.5
     tare_steps: int = 50
@@ -359,7 +352,7 @@ def run_task(
     """
     params = params or TaskParams()
     names = targets.reach.point_names
-    plant = Plant(robot, params.plant)
+    plant = Plant(robot, params.plant, params.world)
     q0 = rest_pose(robot)
     plant.reset(q0)
     plant.tare(params.tare_steps, q0)
@@ -371,7 +364,7 @@ def run_task(
     data = make_data(vdm, plant.encoders()[0])
     n_steps = len(schedule.phase)
     grasp_start, grasp_end = schedule.bounds["grasp"]
-    payload = params.plant.ball.mass * GRAVITY / max(len(plant.sides), 1)
+    payload = params.world.ball.mass * GRAVITY / max(len(plant.sides), 1)
     rd = robot.create_data()
     keep = np.arange(params.log_every - 1, n_steps, params.log_every)
     log = _LogBuffer(len(keep), len(names), robot.nv, len(plant.sides))
@@ -399,7 +392,7 @@ def run_task(
             log.add(vdm, plant, data, t, schedule, k, wrench)
     wall = time.perf_counter() - wall
     task_log = log.finish(names, plant.sides)
-    metrics = evaluate_task(task_log, params.criteria, params.plant.ball)
+    metrics = evaluate_task(task_log, params.criteria, params.world.ball)
     sim_time = n_steps * dt
     metrics.update(sim_time_s=sim_time, wall_time_s=wall, realtime_factor=sim_time / wall)
     return TaskResult(task_log, metrics, schedule.bounds)
@@ -637,10 +630,10 @@ def stiff_task_params(**overrides) -> TaskParams:
     ball): about 7.5 N of grip and 5x less sag than the paper's squeeze (ball path about 1.2 cm
     RMS on the default move), but it lost palm contact on wider moves (12-14 cm sideways) where
     the default kept the ball."""
-    return TaskParams(hold_gains=VDMGains.stiff(), **overrides)
+    world = TaskWorld(squeeze_radius=STIFF_SQUEEZE_RADIUS)
+    return TaskParams(**{"hold_gains": VDMGains.stiff(), "world": world, **overrides})
 
 
-def stand_height(params: PlantParams | None = None) -> float:
+def stand_height(world: TaskWorld | None = None) -> float:
     """z of the stand supports' centres, m (for plots and checks)."""
-    params = params or PlantParams()
-    return support_height(params.ball, params.scene)
+    return (world or TaskWorld()).stand_height()
