@@ -1,4 +1,4 @@
-"""Controllers on the robot's nominal model: the VDM (METHOD §7) and the VSDH baseline (§9)."""
+"""Controllers on the robot's nominal model: the VDM (docs/method.md §7) and the VSDH baseline (§9)."""
 
 from eigenmotion.control.vdm import (
     VDMData,

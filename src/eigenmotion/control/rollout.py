@@ -1,6 +1,6 @@
 """Run the VDM along target trajectories with an ideal servo (joint angles = VDM set-points).
 
-This is the kinematic study of METHOD §7 step 6 ("or an ideal servo for kinematic studies"): the
+This is the kinematic study of docs/method.md §7 step 6 ("or an ideal servo for kinematic studies"): the
 motion the VDM itself produces, as in the paper's EM-VDM / EEA-VDM curves, without the plant.
 :func:`settle` uses the same springs to bring the robot to a posture (the VDM needs no inverse
 kinematics for that either).

@@ -1,4 +1,4 @@
-"""Virtual spring-damper hypothesis (VSDH) baseline, METHOD §9 (Arimoto & Sekimoto 2006).
+"""Virtual spring-damper hypothesis (VSDH) baseline, docs/method.md §9 (Arimoto & Sekimoto 2006).
 
 Point-to-point reaching without a trajectory or inverse kinematics:
 
@@ -37,7 +37,7 @@ from eigenmotion.types import Trajectory, normalised_time
 
 @dataclass(frozen=True)
 class VSDHParams:
-    """VSDH parameters (METHOD §12: ζ = 0.8, C = C₀, k by sweep).
+    """VSDH parameters (docs/method.md §12: ζ = 0.8, C = C₀, k by sweep).
 
     Attributes:
         k: task stiffness per point (k₀ when ramped), N/m.
@@ -208,7 +208,7 @@ def tune_vsdh_stiffness(
     xtol: float = 1e-3,
 ) -> float:
     """The stiffness k (N/m) at which the hand covers ``fraction`` of its distance at
-    ``duration`` s (METHOD §9: 1-D sweep, 95 % at T_HM), by root finding on log k.
+    ``duration`` s (docs/method.md §9: 1-D sweep, 95 % at T_HM), by root finding on log k.
 
     Raises:
         InputError: no k in ``k_range`` brackets the requested fraction.

@@ -71,7 +71,7 @@ class ExperimentConfig:
         vsdh: VSDH parameters (ζ = 0.8, C = C₀); k is found by the 1-D sweep of METHOD §9.
     """
 
-    npc: int = 4
+    npc: int = EigenMotionOptions.npc
     vdm_gains: VDMGains = field(default_factory=VDMGains.stiff)
     vdm_options: VDMOptions = field(
         default_factory=lambda: VDMOptions(alpha=0.0, damper="relative")

@@ -1,9 +1,9 @@
 """Human-like motion generation: eigenmotion, elbow elevation angle, object frame, baselines.
 
 - :class:`EigenMotion` (:mod:`.eigenmotion`): PCA of demonstrations and boundary-constrained
-  generation (METHOD §4), with the paper's form and well-conditioned, goal-adaptive variants.
-- :class:`ElbowElevationModel` (:mod:`.elbow`): elbows from hands and shoulders (METHOD §6).
-- :class:`ObjectMotionModel` (:mod:`.object_frame`): moving a held object (METHOD §5).
+  generation (docs/method.md §4), with the paper's form and well-conditioned, goal-adaptive variants.
+- :class:`ElbowElevationModel` (:mod:`.elbow`): elbows from hands and shoulders (docs/method.md §6).
+- :class:`ObjectMotionModel` (:mod:`.object_frame`): moving a held object (docs/method.md §5).
 - :func:`minimum_jerk`, :class:`ProMPBaseline`, :class:`DMPBaseline` (:mod:`.baselines`).
 """
 

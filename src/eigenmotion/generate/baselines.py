@@ -1,4 +1,4 @@
-"""Baselines: point-to-point minimum jerk (Flash & Hogan 1985, METHOD §9), DMP and ProMP adapters.
+"""Baselines: point-to-point minimum jerk (Flash & Hogan 1985, docs/method.md §9), DMP and ProMP adapters.
 
 Every baseline returns the same shapes as :class:`~eigenmotion.generate.eigenmotion.EigenMotion`:
 one motion ``(f, P, 3)`` (as a :class:`~eigenmotion.types.Trajectory`) or a batch ``(B, f, P, 3)``.

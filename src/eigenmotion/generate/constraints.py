@@ -7,10 +7,10 @@ generated :class:`~eigenmotion.types.Trajectory` reports exactly zero velocity t
 positions at interior via times (linear interpolation between grid frames).
 
 The solver finds the coefficient change of smallest weighted norm ``½ Δαᵀ W Δα`` that meets the
-rows (METHOD eq. 8 with a prior). When the components cannot meet them (ill-conditioned boundary
+rows (eq. 8 with a prior). When the components cannot meet them (ill-conditioned boundary
 rows, e.g. all demonstrations share a start, or more rows than components), the badly conditioned
 directions are dropped and the remaining error is removed by the lowest-degree polynomial that
-meets every row — for the two position rows alone that is the linear blend of METHOD §4 — so the
+meets every row — for the two position rows alone that is the linear blend of docs/method.md §4 — so the
 constraints always hold exactly.
 """
 
@@ -139,7 +139,7 @@ def build_solver(
         rows: ``(m, f)`` constraint rows.
         active: ``(m,)`` bool, the rows the components should meet (rows that the prior already
             meets by construction, like the ends of a residual representation, are inactive).
-        weighting: ``"uniform"`` (W = I, METHOD eq. 8) or ``"eigenvalue"`` (W = diag(1/λ)).
+        weighting: ``"uniform"`` (W = I, eq. 8) or ``"eigenvalue"`` (W = diag(1/λ)).
         max_condition: largest allowed condition number of ``C W⁻¹ Cᵀ``; directions beyond it
             are dropped and handled by the polynomial correction.
     """

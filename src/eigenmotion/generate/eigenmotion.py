@@ -1,4 +1,4 @@
-"""Eigenmotion: PCA of demonstrations and boundary-constrained generation (METHOD §4, eqs. 1-8).
+"""Eigenmotion: PCA of demonstrations and boundary-constrained generation (docs/method.md §4, eqs. 1-8).
 
 Model / generation split (as in Pinocchio): :meth:`EigenMotion.fit` builds an immutable model
 from a :class:`~eigenmotion.types.TrialSet`; :meth:`EigenMotion.generate` and
@@ -88,7 +88,7 @@ class EigenMotionOptions:
         neighbours: if set, generate from a model fitted on this many demonstrations whose goals
             are nearest the requested goal.
         max_condition: largest condition number of the boundary system ``C W⁻¹ Cᵀ`` accepted
-            before the guard of METHOD §4 takes over (1e8).
+            before the guard of docs/method.md §4 takes over (1e8).
     """
 
     npc: int = 4

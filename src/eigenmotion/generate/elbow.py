@@ -1,4 +1,4 @@
-"""Elbow elevation angle (EEA): definition, elbow reconstruction and response-surface model (METHOD §6).
+"""Elbow elevation angle (EEA): definition, elbow reconstruction and response-surface model (docs/method.md §6).
 
 The elbow of a two-link arm lies on a circle about the shoulder-wrist axis ``n``. The EEA is the
 angle on that circle measured from its lowest point ``u`` (the direction of gravity projected
@@ -132,11 +132,11 @@ class ElbowOptions:
         orientation: include the hand orientation (roll, pitch, yaw of the hand triangle) as
             regressors; ``None`` = whenever the data has thumb, middle and pinky.
         wrist: the arm's end point: ``"wrist"`` (the ``*_wrist`` point), ``"hand"`` (hand centre
-            ``(T + Pk)/2``, METHOD §6 last resort) or ``"auto"`` (wrist if present, else hand).
+            ``(T + Pk)/2``, docs/method.md §6 last resort) or ``"auto"`` (wrist if present, else hand).
         normalise: divide hand positions by the arm length ``l_u + l_f`` before the fit.
         ridge: ridge term on the standardised regressors (0 = ordinary least squares);
             ``None`` (default) chooses it from :data:`RIDGE_CHOICES` together with the order.
-        order: polynomial order of the response surface (2 = METHOD's quadratic); ``None``
+        order: polynomial order of the response surface (2 = the paper's quadratic); ``None``
             (default) chooses 1, 2 or 3 (with the ridge) by 5-fold cross-validation over the
             training trials.
     """

@@ -1,4 +1,4 @@
-"""Moving a held object: hands <-> object pose + radius (METHOD §5), and eigenmotion on it.
+"""Moving a held object: hands <-> object pose + radius (docs/method.md §5), and eigenmotion on it.
 
 Forward map, per frame, from the hand triangles (thumb T, middle M, pinky Pk) of both hands:
 ``h = (T + Pk)/2`` per hand, object position ``p_o = (h_l + h_r)/2``, ``y_o`` from the right to
@@ -89,7 +89,7 @@ class HandOffsets:
 
     @staticmethod
     def robot(thumb: float = 0.04, middle: float = 0.06) -> HandOffsets:
-        """Offsets of the default robot hand (METHOD §11): thumb ``+z``, middle ``+x``, pinky ``-z``."""
+        """Offsets of the default robot hand (docs/method.md §11): thumb ``+z``, middle ``+x``, pinky ``-z``."""
         a = np.array([[0.0, 0.0, thumb], [middle, 0.0, 0.0], [0.0, 0.0, -thumb]])
         return HandOffsets(a.copy(), a.copy())
 

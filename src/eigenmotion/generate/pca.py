@@ -1,4 +1,4 @@
-"""Principal component analysis of scalar trajectories, one PCA per parameter (METHOD §4).
+"""Principal component analysis of scalar trajectories, one PCA per parameter (docs/method.md §4).
 
 Each scalar parameter ``i`` (a coordinate of a point, an object angle, ...) has its own data matrix
 ``P_i`` (f frames x N demonstrations); its principal components are the left singular vectors of

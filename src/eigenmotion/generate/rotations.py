@@ -1,4 +1,4 @@
-"""Roll-pitch-yaw angles and frames built from points (METHOD §5 convention).
+"""Roll-pitch-yaw angles and frames built from points (docs/method.md §5 convention).
 
 ``R = R_z(ψ) R_y(θ) R_x(φ)``; ``φ = atan2(R32, R33)``, ``θ = -asin(R31)``, ``ψ = atan2(R21, R11)``.
 All functions are vectorised over leading axes.

@@ -1,6 +1,6 @@
 """MJCF writers for the project's robots: the 15-DOF upper body after MAHRU and a single arm.
 
-The upper body (METHOD §11): a waist yaw joint and two 7-DOF arms, the right arm the mirror image
+The upper body (docs/method.md §11): a waist yaw joint and two 7-DOF arms, the right arm the mirror image
 of the left in the sagittal (x-z) plane. Joint order per arm: shoulder pitch (y), shoulder roll
 (x, outward positive), upper-arm yaw (along the link), elbow pitch (flexion positive), forearm yaw
 (along the link), wrist pitch (flexion/extension), wrist roll (deviation about the palm normal).
@@ -16,7 +16,7 @@ direction; at q = 0 it is R_y(90°) in the hand body. The palm's contact face li
 frame's y = 0 plane, on the -y side for the left hand and the +y side for the right hand, so the
 hand points (thumb, middle, pinky, all at y = 0) lie on the contact surface.
 
-Pinocchio pitfall (ENVIRONMENT.md): the root is wrapped in an identity ``base_mount`` body.
+Pinocchio pitfall: the root is wrapped in an identity ``base_mount`` body.
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ LEFT_AXES = {
     "wrist_pitch": (1.0, 0.0, 0.0),
     "wrist_roll": (0.0, 1.0, 0.0),
 }
-#: Joint limits in degrees (METHOD §11).
+#: Joint limits in degrees (docs/method.md §11).
 LIMITS_DEG = {
     "waist": (-60.0, 60.0),
     "shoulder_pitch": (-180.0, 60.0),
@@ -71,7 +71,7 @@ class HandGeometry:
     Attributes:
         thumb, middle, pinky: point offsets ``(3,)`` in the hand frame.
         wrist: the wrist centre (F/T sensor) in the hand frame; ``-wrist`` is the hand-centre-to-
-            wrist offset r_wh of METHOD §6 with the opposite sign (W = h + R_hand @ wrist).
+            wrist offset r_wh of docs/method.md §6 with the opposite sign (W = h + R_hand @ wrist).
     """
 
     thumb: tuple[float, float, float] = (0.0, 0.0, 0.04)
@@ -86,7 +86,7 @@ class HandGeometry:
 
 @dataclass(frozen=True)
 class UpperBodyParams:
-    """Geometry, inertia and joint parameters of the upper body (METHOD §11 defaults).
+    """Geometry, inertia and joint parameters of the upper body (docs/method.md §11 defaults).
 
     Lengths in m, masses in kg, inertias in kg·m², damping in N·m·s/rad, armature in kg·m².
     ``link_mass`` is the small mass given to the massless intermediate joint links (shoulder,

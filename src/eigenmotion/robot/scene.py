@@ -1,7 +1,7 @@
 """The MuJoCo scene of the task: robot + stand + free ball + floor, lights and cameras.
 
 Built on the MuJoCo side only, by ``<include>``-ing the robot-only MJCF (Pinocchio reads the robot
-file alone: it would drop or choke on the ball, see ENVIRONMENT.md). The scene adds one servo
+file alone: it would drop or choke on the ball). The scene adds one servo
 actuator per robot joint (``general`` actuators with position and velocity feedback whose gains
 the plant sets), the world options (1 kHz, implicit-in-velocity integration), a stand carrying
 the ball on three small supports, and two cameras for 640x480 offscreen rendering (``front`` and
@@ -28,7 +28,7 @@ ROBOT_FILE = "robot.xml"
 
 @dataclass(frozen=True)
 class BallParams:
-    """The ball (METHOD §12: R = 0.15 m, 0.28 kg; hollow-sphere inertia 2/3 m R²)."""
+    """The ball (docs/method.md §12: R = 0.15 m, 0.28 kg; hollow-sphere inertia 2/3 m R²)."""
 
     radius: float = 0.15
     mass: float = 0.28

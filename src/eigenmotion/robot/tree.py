@@ -1,8 +1,8 @@
 """Compiled rigid-body algorithms for a tree of revolute joints, extracted from a Pinocchio model.
 
 The VDM controller integrates a 15-DOF model at 1 kHz with RK4 (four dynamics evaluations per
-step). Calling Pinocchio from Python costs a few microseconds per call, so one RK4 step with ten
-point springs costs about 250 µs that way. These kernels (numba, ``@njit(cache=True)``) compute
+step). Calling Pinocchio from Python costs a few microseconds per call, and one RK4 step with
+ten point springs needs dozens of calls (``benchmarks/bench_vdm.py`` prints both). These kernels (numba, ``@njit(cache=True)``) compute
 the same quantities in one compiled call: forward kinematics, point positions and velocities,
 the joint-space inertia matrix (CRBA), inverse dynamics with external point forces (RNEA) and a
 Cholesky solve. Tests check them against Pinocchio to 1e-10.

@@ -1,5 +1,5 @@
 """The simulated robot: MuJoCo with gravity and contacts, stiff independent joint servos and wrist
-force/torque sensors (METHOD §7 step 6).
+force/torque sensors (docs/method.md §7 step 6).
 
 Each joint is an independent PD position servo tracking the VDM set-points,
 
@@ -38,7 +38,7 @@ from eigenmotion.sim.world import TaskWorld
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """3-vector cross product (``np.cross`` costs ~10 µs per call on small vectors)."""
+    """3-vector cross product (``np.cross`` is slow on single small vectors)."""
     return np.array(
         [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
     )
@@ -46,7 +46,7 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class ServoGains:
-    """Independent joint servo gains (METHOD §7 step 6).
+    """Independent joint servo gains (docs/method.md §7 step 6).
 
     Attributes:
         k_p: position gain, N·m/rad; k_d: velocity gain, N·m·s/rad.

@@ -1,4 +1,4 @@
-"""The dual-arm task of the paper: reach → grasp → hold → move → hold (METHOD §8, Fig. 11).
+"""The paper's dual-arm task: reach → grasp → hold → move → hold (docs/method.md §8, Fig. 11).
 
 Inputs are target point trajectories, however they were made (eigenmotion + EEA, a data set, or
 :func:`minimum_jerk_targets`):
@@ -7,35 +7,39 @@ Inputs are target point trajectories, however they were made (eigenmotion + EEA,
   points of interest) from the robot's rest-pose points to the pre-grasp pose, hands on the
   ball's sides (a few cm off its surface).
 * ``move``: a Trajectory of the same points for the held ball's motion, hands rebuilt for the
-  squeezing radius r_o (0.05 m on the 0.15 m ball, METHOD §8), starting (and, for the paper's
-  closed path, ending) at the post-grasp pose.
+  squeezing radius r_o (0.05 m on the 0.15 m ball, docs/method.md §8), starting (and, for the
+  paper's closed path, ending) at the post-grasp pose.
 * a :class:`GraspRamp`: how the commanded radius goes from the reach's end value to the move's
   start value (minimum jerk over 1.0 s by default). During the ramp the object pose, radius and
-  hand-point offsets of the object frame (METHOD §5) are interpolated between the reach's last
-  frame and the move's first frame and the hands rebuilt from them; other points (elbows,
-  shoulders) blend linearly with the same weight. Both ends are met exactly.
+  hand-point offsets of the object frame (docs/method.md §5,
+  :func:`~eigenmotion.generate.object_frame.object_frame`) are interpolated between the reach's
+  last frame and the move's first frame and the hands rebuilt from them; other points (elbows,
+  shoulders) blend linearly with the same weight.
 
 The squeeze comes from commanding the hands inside the ball (the paper's r_o = 0.05 m on the
-0.15 m ball, :data:`SQUEEZE_RADIUS`); the VDM's wrist-force feedback (α F_FT, the full 6-D wrench
-of eq. 12) and the ball's resistance set the force (METHOD §8). The gains switch from stiff reach
-gains to the soft hold gains over ``gain_blend_time`` at grasp onset (METHOD §8 [A]).
+0.15 m ball, :attr:`TaskWorld.squeeze_radius <eigenmotion.sim.world.TaskWorld>`); the VDM's
+wrist-force feedback (α F_FT, the full 6-D wrench of eq. 12) and the ball's resistance set the
+force (docs/method.md §8). The VDM is built once, with the model-level settings of
+:attr:`TaskParams.vdm_options` (α, C₀, joint limits) for the whole task; only the point springs
+change: from the reach gains to the hold gains over ``gain_blend_time`` at grasp onset
+(docs/method.md §8 [A]).
 
-Hold gains (:func:`grasp_hold_gains`): METHOD's soft set (45 N/m per hand, k_d = 2 N·s/m,
-α = 0.6, so F ≈ 45 N/m · 0.10 m / 0.6 ≈ 7.5 N) with each hand's stiffness on its thumb and pinky
-springs and none on the middle-finger spring. Then the hand's stiffness centre is the hand centre
-(T + Pk)/2, which is where the palm touches the ball (the object frame puts the hand centres on
-the ball's sides), so neither the squeeze nor the carried weight puts a moment on the VDM hand.
-With METHOD's uniform 15 N/m the stiffness centre is (M − h)/3 = 2 cm ahead of the contact: the
-squeeze (α · 7 N · 2 cm ≈ 0.08 N·m) and the weight twist the hand, whose rotational stiffness is
-only k Σ L² ≈ 0.1 N·m/rad, until the palms tilt 35-60° and the ball slides down between them
-(ball path ≈ 5 cm RMS, see :func:`paper_task_params`).
+Hold gains (:func:`grasp_hold_gains`): the soft set of docs/method.md §12 (45 N/m per hand,
+k_d = 2 N·s/m, with α = 0.6 a squeeze F ≈ 45 N/m · (R − r_o) / α) with each hand's stiffness on
+its thumb and pinky springs and none on the middle-finger spring. Then the hand's stiffness
+centre is the hand centre (T + Pk)/2, which is where the palm touches the ball (the object frame
+puts the hand centres on the ball's sides), so neither the squeeze nor the carried weight puts a
+moment on the VDM hand. With the uniform 15 N/m of docs/method.md §12 (:func:`paper_task_params`)
+the stiffness centre is (M − h)/3 ahead of the contact, and the squeeze and the weight twist the
+hand about it until the palms tilt and the ball slides down between them.
 
-Limits of the paper's squeeze (measured): the VDM's static compliance is fixed by the squeeze,
-not by the gains: k_p/α = F/(n Δ) for a force F from a commanded penetration Δ = R − r_o. So the
-held ball sags by about W Δ / (2 F) = 2.75 N · 0.10 m / 14 N ≈ 2 cm whatever k_p and α are,
-the largest part of the ball-path error (1.5 cm of the 2.2 cm RMS on the default move; 3 cm
-allowed). :func:`stiff_task_params` with :data:`STIFF_SQUEEZE_RADIUS` (Δ = 17 mm, k_p = 150 N/m)
-has W Δ / (2 F) ≈ 3 mm (ball path 1.2 cm RMS on the default move).
+Sag of the held ball: the VDM's static compliance is set by the squeeze, not by the gains
+(k_p/α = F/(n Δ) for a force F from a commanded penetration Δ = R − r_o), so without
+compensation the ball would sag by about W Δ / (2 F) whatever k_p and α are. The task removes
+the ball's known weight from the fed-back wrenches once the grasp ramp ends
+(``payload_compensation``). :func:`stiff_task_params` (stiff springs, r_o =
+:data:`~eigenmotion.sim.world.STIFF_SQUEEZE_RADIUS`) is the alternative with a small Δ.
+``benchmarks/bench_task.py`` and the README give the measured figures.
 
 Success criteria (:class:`TaskCriteria`), computed from the log:
 * the ball never drops: from the end of the grasp ramp on, both palms touch it (gaps shorter than
@@ -88,7 +92,7 @@ GRAVITY = 9.81
 
 @dataclass(frozen=True)
 class GraspRamp:
-    """Commanded-radius ramp of the grasp (METHOD §8 [A]: minimum jerk over 1.0 s)."""
+    """Commanded-radius ramp of the grasp (docs/method.md §8 [A]: minimum jerk over 1.0 s)."""
 
     duration: float = 1.0
 
@@ -127,7 +131,7 @@ def grasp_hold_gains(
 
     Args:
         hand_stiffness: spring stiffness of one hand, N/m, split equally between its thumb and
-            pinky springs (METHOD §12: 3 × 15 N/m); the middle-finger spring gets 0.
+            pinky springs (docs/method.md §12: 3 × 15 N/m); the middle-finger spring gets 0.
         k_p: stiffness of every other point (elbows, shoulders), N/m.
         k_d: damper of every point, N·s/m.
         sides: hand prefixes.
@@ -148,7 +152,7 @@ def _default_hold_gains() -> VDMGains:
 
 @dataclass(frozen=True)
 class TaskCriteria:
-    """Success thresholds (issue 4)."""
+    """Success thresholds."""
 
     grip_force: tuple[float, float] = (5.0, 9.0)
     ball_path_rms: float = 0.03
@@ -162,17 +166,18 @@ class TaskParams:
     """Task parameters.
 
     Attributes:
-        reach_gains: VDM gains during the reach (k_p = 150 N/m, k_d = 6 N·s/m per point with the
-            relative damper, α = 0.6: hands track within about 2 mm RMS).
-        hold_gains: VDM gains from grasp onset on (default :func:`grasp_hold_gains`: 22.5 N/m
-            on each thumb and pinky, 0 on the middle fingers, 15 N/m on elbows and shoulders,
-            k_d = 2 N·s/m, α = 0.6; at the paper's r_o = :data:`SQUEEZE_RADIUS` they squeeze
-            with about 7 N and carry the ball within about 2.2 cm RMS of its path). METHOD §12's
-            uniform set (:func:`paper_task_params`) twists the hands and lets the ball slide.
-        gain_blend_time: blend from reach to hold gains at grasp onset, s.
-        vdm_options: VDM options (default: relative damper, so moving targets are tracked
-            without velocity lag).
-        plant: plant options (ball, scene, servo gains).
+        reach_gains: point springs during the reach (default :meth:`VDMGains.stiff`:
+            k_p = 150 N/m, k_d = 6 N·s/m on every point).
+        hold_gains: point springs from grasp onset on (default :func:`grasp_hold_gains`:
+            22.5 N/m on each thumb and pinky, 0 on the middle fingers, 15 N/m on elbows and
+            shoulders, k_d = 2 N·s/m). The uniform set of docs/method.md §12
+            (:func:`paper_task_params`) twists the hands and lets the ball slide.
+        gain_blend_time: blend from reach to hold springs at grasp onset, s.
+        vdm_options: the VDM's model-level settings for the whole task (default α = 0.6, C₀
+            of :data:`~eigenmotion.control.vdm.JOINT_DAMPING`, the relative damper so moving
+            targets are tracked without velocity lag).
+        plant: plant options (servo gains, F/T compensation, sub-steps).
+        world: the ball, the stand and the squeeze radius r_o (:class:`TaskWorld`).
         hold_time: hold between grasp and move, s; final_hold_time: after the move, s.
         tare_steps: control steps at rest for the F/T bias estimate before the reach.
         log_every: keep every n-th control step in the log.
@@ -180,7 +185,7 @@ class TaskParams:
         payload_compensation: once the grasp ramp ends, remove the held ball's known weight
             (its share per hand, acting at the palm centre) from the fed-back wrist wrenches,
             ramped in over ``payload_ramp_time`` s — as the hand's own weight is removed. Without
-            it the soft hold springs let the ball sag by about α W / (2 k_hand) ≈ 2 cm.
+            it the soft hold springs let the ball sag by about α W / (2 k_hand).
     """
 
     reach_gains: VDMGains = field(default_factory=VDMGains.stiff)
@@ -613,23 +618,22 @@ def minimum_jerk_targets(
 
 
 def paper_task_params(**overrides) -> TaskParams:
-    """Task parameters with METHOD §12's uniform soft hold gains (k_p = 15 N/m on every point,
-    k_d = 2 N·s/m, α = 0.6), for move targets rebuilt at the paper's r_o = 0.05 m.
+    """Task parameters with the uniform soft hold springs of docs/method.md §12 (k_p = 15 N/m on
+    every point, k_d = 2 N·s/m), for move targets rebuilt at the paper's r_o = 0.05 m.
 
-    About 7 N of grip, but the middle-finger springs put the hand's stiffness centre 2 cm ahead of
-    the palm contact: the hands twist (palm tilt up to 60°, wrist roll at its limit) and the ball
-    slides down between them on the lift (ball path about 5 cm RMS on the default move), so the
-    success criteria fail. Kept for comparison with the default :func:`grasp_hold_gains`.
+    The middle-finger springs put the hand's stiffness centre ahead of the palm contact: the
+    hands twist and the ball slides down between them on the lift, so the success criteria fail.
+    Kept for comparison with the default :func:`grasp_hold_gains`.
     """
     return TaskParams(hold_gains=VDMGains.paper(), **overrides)
 
 
 def stiff_task_params(**overrides) -> TaskParams:
-    """The stiff alternative: k_p = 150 N/m, k_d = 6 N·s/m on every point in reach and hold,
-    α = 0.6, for move targets rebuilt at :data:`STIFF_SQUEEZE_RADIUS` (hands 17 mm inside the
-    ball): about 7.5 N of grip and 5x less sag than the paper's squeeze (ball path about 1.2 cm
-    RMS on the default move), but it lost palm contact on wider moves (12-14 cm sideways) where
-    the default kept the ball."""
+    """The stiff alternative: :meth:`VDMGains.stiff` springs (k_p = 150 N/m, k_d = 6 N·s/m on
+    every point) in reach and hold, and the world's squeeze radius set to
+    :data:`~eigenmotion.sim.world.STIFF_SQUEEZE_RADIUS` (hands 17 mm inside the ball), so the
+    commanded penetration and the sag are small; build the move targets for
+    ``params.world.squeeze_radius``."""
     world = TaskWorld(squeeze_radius=STIFF_SQUEEZE_RADIUS)
     return TaskParams(**{"hold_gains": VDMGains.stiff(), "world": world, **overrides})
 
