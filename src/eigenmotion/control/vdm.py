@@ -289,7 +289,7 @@ def make_vdm(
     offset = np.ascontiguousarray(offset)
     damping = options.damping_vector(robot.joint_names)
     kernel = vdm_kernel.KernelModel(
-        *tree.arrays(),
+        tree=tree.arrays(),
         point_joint=joint,
         point_offset=offset,
         damping=damping,

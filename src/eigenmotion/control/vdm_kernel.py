@@ -39,8 +39,8 @@ class KernelModel(NamedTuple):
     """Fixed inputs of the kernels for one VDM (``n`` joints, ``P + K`` points).
 
     Attributes:
-        parent, rotation0, position0, axis, mass, com, inertia, armature: the scaled,
-            gravity-free tree (:class:`~eigenmotion.robot.tree.RevoluteTree`).
+        tree: the scaled, gravity-free tree as
+            :meth:`RevoluteTree.arrays() <eigenmotion.robot.tree.RevoluteTree.arrays>` gives it.
         point_joint: ``(P + K,)`` joint of each point (-1: the fixed base).
         point_offset: ``(P + K, 3)`` offset of each point in its joint frame, m.
         damping: C₀ ``(n,)``, N·m·s/rad.
@@ -51,14 +51,7 @@ class KernelModel(NamedTuple):
         relative: 1.0 damps ṗ_c − ṗ_d, 0.0 damps ṗ_c.
     """
 
-    parent: np.ndarray
-    rotation0: np.ndarray
-    position0: np.ndarray
-    axis: np.ndarray
-    mass: np.ndarray
-    com: np.ndarray
-    inertia: np.ndarray
-    armature: np.ndarray
+    tree: tuple
     point_joint: np.ndarray
     point_offset: np.ndarray
     damping: np.ndarray
@@ -95,17 +88,16 @@ class KernelInputs(NamedTuple):
 @njit(cache=True)
 def _rhs(model, q, v, inputs, work, qdd):
     """Joint accelerations ``qdd`` at (q, v); returns the kinetic energy ½ vᵀ M v (J)."""
-    parent, point_joint = model.parent, model.point_joint
+    parent, rotation0, position0, axis, mass, com, inertia, armature = model.tree
+    point_joint = model.point_joint
     p_d, v_d, k_p, k_d, fixed, f_fixed, wrench = inputs  # KernelInputs field order
     rot, pos, motion, velocity, h, ibar, pp, pv, fext, mm, rhs, zeros, gravity = work
     alpha, relative = model.alpha, model.relative
     moments = model.alpha * model.moment_feedback
     n = parent.shape[0]
-    forward_kinematics(
-        parent, model.rotation0, model.position0, model.axis, q, v, rot, pos, motion, velocity
-    )
+    forward_kinematics(parent, rotation0, position0, axis, q, v, rot, pos, motion, velocity)
     point_kinematics(point_joint, model.point_offset, rot, pos, velocity, pp, pv)
-    body_inertias(model.mass, model.com, model.inertia, rot, pos, h, ibar)
+    body_inertias(mass, com, inertia, rot, pos, h, ibar)
     for i in range(n):
         for r in range(6):
             fext[i, r] = 0.0
@@ -142,7 +134,7 @@ def _rhs(model, q, v, inputs, work, qdd):
         fext[i, 5] += f[2]
     # rhs = C v - Jᵀ F (gravity-free, zero acceleration)
     inverse_dynamics(
-        parent, model.mass, h, ibar, model.armature, motion, velocity, v, zeros, gravity, fext, rhs
+        parent, mass, h, ibar, armature, motion, velocity, v, zeros, gravity, fext, rhs
     )
     k_l, c_l, delta = model.limit_stiffness, model.limit_damping, model.limit_margin
     for i in range(n):
@@ -154,7 +146,7 @@ def _rhs(model, q, v, inputs, work, qdd):
         elif q[i] < lower:
             tau += -k_l * (q[i] - lower) - c_l * v[i]
         rhs[i] = tau - rhs[i]
-    mass_matrix(parent, model.mass, h, ibar, model.armature, motion, mm)
+    mass_matrix(parent, mass, h, ibar, armature, motion, mm)
     energy = 0.0
     for i in range(n):
         row = 0.0
@@ -179,7 +171,7 @@ def vdm_rk4(model, q, v, dt, inputs, q_out, v_out, a_out):
     """
     model = KernelModel(*model)
     inputs = KernelInputs(*inputs)
-    n = model.parent.shape[0]
+    n = model.tree[0].shape[0]
     work = _work(n, model.point_joint.shape[0])
     k1, k2, k3, k4 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     v2, v3, v4, qs = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
@@ -213,7 +205,7 @@ def vdm_rhs(model, q, v, inputs, qdd):
     kinetic energy, J, and writes ``qdd``."""
     model = KernelModel(*model)
     inputs = KernelInputs(*inputs)
-    work = _work(model.parent.shape[0], model.point_joint.shape[0])
+    work = _work(model.tree[0].shape[0], model.point_joint.shape[0])
     return _rhs(model, q, v, inputs, work, qdd)
 
 
@@ -241,12 +233,11 @@ def _work(n, n_points):
 def point_states(model, q, v, out_pos, out_vel):
     """World positions and velocities ``(P + K, 3)`` of the points of ``model`` at (q, v)."""
     model = KernelModel(*model)
-    n = model.parent.shape[0]
+    parent, rotation0, position0, axis = model.tree[:4]
+    n = parent.shape[0]
     rot = np.empty((n, 3, 3))
     pos = np.empty((n, 3))
     motion = np.empty((n, 6))
     velocity = np.empty((n, 6))
-    forward_kinematics(
-        model.parent, model.rotation0, model.position0, model.axis, q, v, rot, pos, motion, velocity
-    )
+    forward_kinematics(parent, rotation0, position0, axis, q, v, rot, pos, motion, velocity)
     point_kinematics(model.point_joint, model.point_offset, rot, pos, velocity, out_pos, out_vel)
