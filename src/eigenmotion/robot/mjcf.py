@@ -167,6 +167,24 @@ def _joint(
     )
 
 
+def _link(
+    parent: ET.Element,
+    body: str,
+    joint: str,
+    prefix: str,
+    axes: dict[str, np.ndarray],
+    p: UpperBodyParams,
+    pos: object = None,
+) -> ET.Element:
+    """Body ``{prefix}{body}`` under ``parent`` (at ``pos``) with the hinge ``{prefix}{joint}``."""
+    attrs = {"name": f"{prefix}{body}"} if pos is None else {"name": f"{prefix}{body}", "pos": pos}
+    link = sub_element(parent, "body", **attrs)
+    _joint(
+        link, f"{prefix}{joint}", axes[joint], LIMITS_DEG[joint], p.joint_damping, p.joint_armature
+    )
+    return link
+
+
 def _small_inertial(body: ET.Element, mass: float) -> None:
     sub_element(body, "inertial", pos=(0, 0, 0), mass=mass, diaginertia=(1e-5, 1e-5, 1e-5))
 
@@ -215,37 +233,12 @@ def _arm(
     axes = {k: _mirror_axis(v, side) for k, v in LEFT_AXES.items()}
     # The right palm faces +y in the hand frame, the left palm -y; the palm box lies behind it.
     back = 1.0 if side == "l" else -1.0
-    damping, armature = p.joint_damping, p.joint_armature
 
-    pitch = sub_element(parent, "body", name=f"{prefix}shoulder_pitch_link", pos=shoulder)
-    _joint(
-        pitch,
-        f"{prefix}shoulder_pitch",
-        axes["shoulder_pitch"],
-        LIMITS_DEG["shoulder_pitch"],
-        damping,
-        armature,
-    )
+    pitch = _link(parent, "shoulder_pitch_link", "shoulder_pitch", prefix, axes, p, pos=shoulder)
     _small_inertial(pitch, p.link_mass)
-    roll = sub_element(pitch, "body", name=f"{prefix}shoulder_roll_link")
-    _joint(
-        roll,
-        f"{prefix}shoulder_roll",
-        axes["shoulder_roll"],
-        LIMITS_DEG["shoulder_roll"],
-        damping,
-        armature,
-    )
+    roll = _link(pitch, "shoulder_roll_link", "shoulder_roll", prefix, axes, p)
     _small_inertial(roll, p.link_mass)
-    upper = sub_element(roll, "body", name=f"{prefix}upper_arm")
-    _joint(
-        upper,
-        f"{prefix}upper_arm_yaw",
-        axes["upper_arm_yaw"],
-        LIMITS_DEG["upper_arm_yaw"],
-        damping,
-        armature,
-    )
+    upper = _link(roll, "upper_arm", "upper_arm_yaw", prefix, axes, p)
     _rod(upper, f"{prefix}upper_arm_geom", p.upper_arm, p.upper_arm_radius, p.upper_arm_mass)
     sub_element(
         upper,
@@ -256,15 +249,7 @@ def _arm(
         rgba=(0.2, 0.4, 1, 1),
     )
 
-    elbow = sub_element(upper, "body", name=f"{prefix}elbow_link", pos=(0, 0, -p.upper_arm))
-    _joint(
-        elbow,
-        f"{prefix}elbow_pitch",
-        axes["elbow_pitch"],
-        LIMITS_DEG["elbow_pitch"],
-        damping,
-        armature,
-    )
+    elbow = _link(upper, "elbow_link", "elbow_pitch", prefix, axes, p, pos=(0, 0, -p.upper_arm))
     if n_dof == 4:
         _rod(
             elbow,
@@ -283,31 +268,12 @@ def _arm(
         )
         return
     _small_inertial(elbow, p.link_mass)
-    fore = sub_element(elbow, "body", name=f"{prefix}forearm")
-    _joint(
-        fore,
-        f"{prefix}forearm_yaw",
-        axes["forearm_yaw"],
-        LIMITS_DEG["forearm_yaw"],
-        damping,
-        armature,
-    )
+    fore = _link(elbow, "forearm", "forearm_yaw", prefix, axes, p)
     _rod(fore, f"{prefix}forearm_geom", p.forearm, p.forearm_radius, p.forearm_mass)
 
-    wrist = sub_element(fore, "body", name=f"{prefix}wrist_link", pos=(0, 0, -p.forearm))
-    _joint(
-        wrist,
-        f"{prefix}wrist_pitch",
-        axes["wrist_pitch"],
-        LIMITS_DEG["wrist_pitch"],
-        damping,
-        armature,
-    )
+    wrist = _link(fore, "wrist_link", "wrist_pitch", prefix, axes, p, pos=(0, 0, -p.forearm))
     _small_inertial(wrist, p.link_mass)
-    hand = sub_element(wrist, "body", name=f"{prefix}hand_link")
-    _joint(
-        hand, f"{prefix}wrist_roll", axes["wrist_roll"], LIMITS_DEG["wrist_roll"], damping, armature
-    )
+    hand = _link(wrist, "hand_link", "wrist_roll", prefix, axes, p)
     # Hand + F/T sensor: a 0.14 x 0.02 x 0.09 m box (finger, palm-normal, thumb axes).
     centre = -_HAND_R @ np.asarray(p.hand.wrist)  # wrist site at the body origin
     box = np.array([0.14, 0.02, 0.09])
