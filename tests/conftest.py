@@ -50,9 +50,10 @@ def openpose_files(mocap_dir: Path) -> list[Path]:
 def arm():
     """An exact 4-DOF right arm (:mod:`rigid_arm`)."""
     from eigenmotion.robot.arm import build_arm_model
+    from eigenmotion.robot.mjcf import ArmParams
     from rigid_arm import LENGTHS
 
-    return build_arm_model(*LENGTHS, "r", n_dof=4)
+    return build_arm_model(ArmParams(*LENGTHS, "r", n_dof=4))
 
 
 @pytest.fixture(scope="module")

@@ -20,8 +20,8 @@ from eigenmotion.evaluate.report import ResultDir
 from eigenmotion.paper.demo import DemoOptions, run_demo
 from eigenmotion.paper.experiments import ExperimentConfig
 from eigenmotion.robot.scene import BallParams
-from eigenmotion.sim.plant import PlantParams
 from eigenmotion.sim.task import TaskParams
+from eigenmotion.sim.world import TaskWorld
 
 CONTRACT = {
     "reach": {
@@ -109,7 +109,7 @@ def test_configured_npc_and_ball_are_used_and_reported(
     """A non-default npc is the one reported; the targets are built around the task's own ball
     (moved 3 cm forward, heavier), the ball the plant simulates and the progress line names."""
     ball = BallParams(mass=0.35, position=(0.43, 0.0, 0.20))
-    params = TaskParams(plant=PlantParams(ball=ball))
+    params = TaskParams(world=TaskWorld(ball=ball))
     seen = []
     real_run_task = demo_module.run_task
 
@@ -125,7 +125,7 @@ def test_configured_npc_and_ball_are_used_and_reported(
     assert "by 3 principal components" in (tmp_path / "r" / "report.md").read_text()
     assert any("ball 0.30 m, 0.35 kg" in line for line in lines)
     ((targets, used),) = seen
-    assert used.plant.ball == ball
+    assert used.world.ball == ball
     for traj, frame in ((targets.reach, -1), (targets.move, 0)):
         names = list(traj.point_names)
         pos = traj.positions[frame]

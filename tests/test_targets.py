@@ -12,6 +12,7 @@ from eigenmotion.robot.model import point_positions, rest_pose
 from eigenmotion.robot.scene import BallParams
 from eigenmotion.sim.targets import EM_POINTS, grasp_pose, minimum_jerk_targets, task_targets
 from eigenmotion.sim.task import object_centre
+from eigenmotion.sim.world import TaskWorld
 
 #: A ball that is not the default one: 4 cm further forward, 3 cm higher, smaller.
 BALL = BallParams(radius=0.12, position=(0.44, 0.0, 0.23))
@@ -42,7 +43,7 @@ def test_task_targets_follow_the_ball(robot, ball: BallParams) -> None:
     reach = robot_scaled(robot, synthetic.reaching_trials(0, n_frames=31))
     move = robot_scaled(robot, synthetic.moving_trials(0, n_frames=31))
     targets = task_targets(
-        robot, reach, move, ball=ball, clearance=0.05, squeeze_radius=0.06, npc=3
+        robot, reach, move, world=TaskWorld(ball=ball, squeeze_radius=0.06), clearance=0.05, npc=3
     )
     names = targets.reach.point_names
     generated = list(EM_POINTS)  # hands and shoulders; the elbows come from the elbow model
@@ -73,7 +74,7 @@ def test_minimum_jerk_targets_geometry(robot):
 
 
 def test_minimum_jerk_targets_follow_the_ball(robot) -> None:
-    targets = minimum_jerk_targets(robot, ball=BALL)
+    targets = minimum_jerk_targets(robot, world=TaskWorld(ball=BALL))
     names = targets.move.point_names
     np.testing.assert_allclose(
         object_centre(targets.move.positions[0], names), BALL.position, atol=1e-12

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from eigenmotion.control.vdm import VDMGains, VDMOptions
 from eigenmotion.errors import InputError
 from eigenmotion.generate.hand import wrists_from_hands
 from eigenmotion.robot.model import point_positions, rest_pose
@@ -12,8 +13,6 @@ from eigenmotion.robot.scene import BallParams
 from eigenmotion.sim.targets import minimum_jerk_targets
 from eigenmotion.sim.task import (
     PHASES,
-    SQUEEZE_RADIUS,
-    STIFF_SQUEEZE_RADIUS,
     GraspRamp,
     TaskCriteria,
     TaskParams,
@@ -25,7 +24,8 @@ from eigenmotion.sim.task import (
     run_task,
     stiff_task_params,
 )
-from eigenmotion.types import Trajectory
+from eigenmotion.sim.world import SQUEEZE_RADIUS, STIFF_SQUEEZE_RADIUS, TaskWorld
+from eigenmotion.types import HAND_POINTS, Trajectory
 
 
 @pytest.fixture(scope="module")
@@ -62,7 +62,9 @@ def test_default_is_the_papers_squeeze(robot, result):
     targets = minimum_jerk_targets(robot)
     names = list(targets.move.point_names)
     assert _held_radius(targets) == pytest.approx(0.05)
-    assert _held_radius(minimum_jerk_targets(robot, squeeze_radius=0.07)) == pytest.approx(0.07)
+    assert _held_radius(
+        minimum_jerk_targets(robot, world=TaskWorld(squeeze_radius=0.07))
+    ) == pytest.approx(0.07)
     gains = TaskParams().hold_gains
     k_p, _ = gains.spring_gains(names)
     stiffness = {n: k for n, k in zip(names, k_p, strict=True)}
@@ -71,7 +73,7 @@ def test_default_is_the_papers_squeeze(robot, result):
         45.0
     )
     assert stiffness["l_thumb"] == stiffness["l_pinky"] and stiffness["l_middle"] == 0.0
-    assert gains.alpha == pytest.approx(0.6)
+    assert TaskParams().vdm_options.alpha == pytest.approx(0.6)
     # The criteria hold with margin against the issue's 7 ± 2 N.
     m = result.metrics
     assert 6.0 <= m["grip_force_mean_N"] <= 8.0
@@ -83,7 +85,7 @@ def test_method_uniform_gains_twist_the_hands(robot):
     """METHOD's uniform 15 N/m on all three hand points at r_o = 0.05 m: the stiffness centre sits
     2 cm ahead of the palm contact, the hands twist and the ball slides between them (the measured
     reason for :func:`grasp_hold_gains`)."""
-    targets = minimum_jerk_targets(robot, squeeze_radius=0.05)
+    targets = minimum_jerk_targets(robot, world=TaskWorld(squeeze_radius=0.05))
     uniform = run_task(robot, targets, paper_task_params()).metrics
     centred = run_task(robot, targets, TaskParams(hold_gains=grasp_hold_gains())).metrics
     assert 5.0 <= uniform["grip_force_mean_N"] <= 9.0  # the squeeze itself is right
@@ -93,8 +95,10 @@ def test_method_uniform_gains_twist_the_hands(robot):
 
 @pytest.mark.slow
 def test_stiff_alternative_succeeds(robot):
-    targets = minimum_jerk_targets(robot, squeeze_radius=STIFF_SQUEEZE_RADIUS)
-    m = run_task(robot, targets, stiff_task_params()).metrics
+    params = stiff_task_params()
+    assert params.world.squeeze_radius == STIFF_SQUEEZE_RADIUS
+    targets = minimum_jerk_targets(robot, world=params.world)
+    m = run_task(robot, targets, params).metrics
     assert m["success"], m
     assert m["ball_path_rms_m"] < 0.02
 
@@ -139,7 +143,9 @@ def test_criteria_fail_when_violated(result):
 
 @pytest.mark.slow
 def test_dropping_the_ball_is_detected(robot):
-    targets = minimum_jerk_targets(robot, squeeze_radius=0.2)  # hands never close on the ball
+    targets = minimum_jerk_targets(
+        robot, world=TaskWorld(squeeze_radius=0.2)
+    )  # hands never close on the ball
     params = TaskParams(hold_time=0.2, final_hold_time=0.1)
     short = TaskTargets(
         targets.reach,
@@ -234,3 +240,29 @@ def test_payload_compensation_removes_the_sag(robot):
     assert sag_off > 0.005 and abs(sag_on) < 0.7 * sag_off
     assert on.metrics["ball_path_rms_m"] < off.metrics["ball_path_rms_m"]
     assert on.metrics["success"]
+
+
+def _short_reach(robot, params):
+    """Reach-phase hand points ``(N, 6, 3)`` of a short task run with ``params``."""
+    targets = minimum_jerk_targets(robot, reach_duration=0.4, move_duration=0.1, n_frames=21)
+    short = dict(hold_time=0.02, final_hold_time=0.02, tare_steps=5, log_every=1)
+    log = run_task(robot, targets, TaskParams(**short, **params)).log
+    hands = [i for i, n in enumerate(log.point_names) if n.split("_", 1)[-1] in HAND_POINTS]
+    return log.points[log.mask("reach")][:, hands]
+
+
+def test_reach_uses_the_model_level_settings(robot):
+    """The VDM of the reach is built with the task's model-level settings (here C₀): a reach run
+    with heavy joint damping lags the default reach, and the reach springs are in use from the
+    first step (the reach gains alone decide k_p and k_d)."""
+    default = _short_reach(robot, {})
+    options = VDMOptions(damper="relative", joint_damping=2.0)
+    damped = _short_reach(robot, {"vdm_options": options})
+    assert np.abs(damped - default).max() > 5e-3
+    soft = _short_reach(robot, {"reach_gains": VDMGains.paper()})
+    assert np.abs(soft - default).max() > 5e-3
+
+
+def test_task_world_checks_the_squeeze_radius():
+    with pytest.raises(InputError, match="squeeze_radius must be > 0"):
+        TaskWorld(squeeze_radius=0.0)

@@ -1,6 +1,6 @@
 """Data preparation: segmentation, gap filling, smoothing, time normalisation, human-to-robot scaling.
 
-METHOD §3: recordings of named points become a :class:`~eigenmotion.types.TrialSet` of trials
+docs/method.md §3: recordings of named points become a :class:`~eigenmotion.types.TrialSet` of trials
 resampled to ``f`` frames on normalised time (cubic spline), each keeping its real duration, target
 and label. Geometric scaling (§3.4) removes the difference between human and robot arm lengths.
 """
@@ -381,7 +381,7 @@ def _sides(trials: TrialSet) -> list[str]:
 
 
 def measure_arms(trials: TrialSet) -> ArmDimensions:
-    """Median arm dimensions of the demonstrator in a trial set (METHOD §3.4).
+    """Median arm dimensions of the demonstrator in a trial set (docs/method.md §3.4).
 
     Upper arm = median |E - S|, forearm = median |W - E| over all frames of all trials and both
     sides (the wrist, or the middle finger if there is no wrist); the shoulder centre is the
@@ -418,7 +418,7 @@ def measure_arms(trials: TrialSet) -> ArmDimensions:
 def scale_to_robot(
     trials: TrialSet, robot: ArmDimensions, human: ArmDimensions | None = None
 ) -> TrialSet:
-    """Geometric scaling of human demonstrations to robot size (METHOD §3.4).
+    """Geometric scaling of human demonstrations to robot size (docs/method.md §3.4).
 
     With ``s = robot.reach / human.reach`` and ``w = robot.shoulder_width / human.shoulder_width``:
     the mid-shoulder point moves by ``w`` times its human displacement from the human rest centre,
@@ -478,5 +478,5 @@ def robot_dimensions(robot: RobotModel) -> ArmDimensions:
 
 
 def robot_scaled(robot: RobotModel, trials: TrialSet) -> TrialSet:
-    """``trials`` scaled from the demonstrator's to the robot's size (METHOD §3.4)."""
+    """``trials`` scaled from the demonstrator's to the robot's size (docs/method.md §3.4)."""
     return scale_to_robot(trials, robot_dimensions(robot))

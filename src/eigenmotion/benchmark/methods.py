@@ -9,7 +9,7 @@ elevation model fitted on the same training trials.
 What each method may use of the held-out trial:
 
 * EM variants, MJ, DMP, ProMP: the start and goal of the wrist and of the shoulder, the duration.
-* VSDH (METHOD §9, the paper's baseline): additionally the start elbow (to pose the arm at the
+* VSDH (docs/method.md §9.1, the paper's baseline): additionally the start elbow (to pose the arm at the
   start by inverse kinematics: a robot knows its own posture) and the final elbow, which the paper
   gives VSDH as an elbow spring (``VSDH-no-elbow`` runs without it).
 
@@ -236,10 +236,11 @@ class VSDHMethod:
 
     def _arm(self, side: str, lengths: tuple[float, float]) -> Any:
         from eigenmotion.robot.arm import build_arm_model
+        from eigenmotion.robot.mjcf import ArmParams
 
         key = (side, round(lengths[0], 4), round(lengths[1], 4))
         if key not in self._arms:
-            self._arms[key] = build_arm_model(key[1], key[2], side, n_dof=4)
+            self._arms[key] = build_arm_model(ArmParams(key[1], key[2], side, n_dof=4))
         return self._arms[key]
 
     def predict(self, task: ReachTask) -> Prediction:

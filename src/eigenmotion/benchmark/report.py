@@ -36,7 +36,7 @@ VSDH_NOTE = (
     "VSDH on a person's arm: a fixed-base 4-DOF arm (3 shoulder joints and the elbow) with the "
     "participant's median segment lengths and no joint limits, started in the held-out trial's "
     "start posture (inverse kinematics of its start elbow and wrist) and pulled by springs to "
-    "the rigid arm's best fit of its final elbow and wrist (METHOD §9 gives VSDH the final "
+    "the rigid arm's best fit of its final elbow and wrist (docs/method.md §9.4 gives VSDH the final "
     "elbow; VSDH-no-elbow has the wrist spring only). The arm runs in the shoulder frame; its "
     "base follows the minimum-jerk path between the known start and end shoulders (people lean "
     "and squat, a fixed base cannot), and the human points' offsets from the rigid arm at start "
@@ -193,7 +193,7 @@ def _vsdh_elbow_note(summary: Mapping[str, Any]) -> list[str]:
             continue
         line = (
             f"- {protocol}: VSDH is given the held-out trial's final elbow as a spring target "
-            "(METHOD §9), the other methods are not"
+            "(docs/method.md §9.4), the other methods are not"
         )
         free = block["methods"].get("VSDH-no-elbow", {}).get("elbow_position_rms_m")
         if free is not None:

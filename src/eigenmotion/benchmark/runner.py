@@ -7,7 +7,7 @@ it (:mod:`.measure`), then write the report (:mod:`.report`).
 
 Nothing is tuned on the test trials: every model is fitted on the training trials only, with the
 library's defaults (npc = 4, 8 neighbours, kernel hyper-parameters by leave-one-out on the
-training trials); VSDH uses the test duration and its final elbow, as METHOD §9 prescribes.
+training trials); VSDH uses the test duration and its final elbow, as docs/method.md §9.4 prescribes.
 
 Work is cut into units (an arm and a group of held-out trials, with every protocol's splits on
 them) that run in this process or, with ``jobs > 1``, in worker processes; progress goes to a

@@ -7,10 +7,10 @@ generated :class:`~eigenmotion.types.Trajectory` reports exactly zero velocity t
 positions at interior via times (linear interpolation between grid frames).
 
 The solver finds the coefficient change of smallest weighted norm ``½ Δαᵀ W Δα`` that meets the
-rows (METHOD eq. 8 with a prior). When the components cannot meet them (ill-conditioned boundary
+rows (eq. 8 with a prior). When the components cannot meet them (ill-conditioned boundary
 rows, e.g. all demonstrations share a start, or more rows than components), the badly conditioned
 directions are dropped and the remaining error is removed by the lowest-degree polynomial that
-meets every row — for the two position rows alone that is the linear blend of METHOD §4 — so the
+meets every row — for the two position rows alone that is the linear blend of docs/method.md §4 — so the
 constraints always hold exactly.
 """
 
@@ -42,6 +42,13 @@ class ConstraintSpec:
     zero_end_velocity: bool = False
     via_times: tuple[float, ...] = ()
 
+    def __post_init__(self) -> None:
+        times = self.via_times
+        if any(not 0.0 < t < 1.0 for t in times):
+            raise InputError(f"via times must lie strictly inside (0, 1), got {times}")
+        if len(set(times)) != len(times):
+            raise InputError(f"via times must be distinct, got {times}")
+
     @staticmethod
     def make(
         zero_start_velocity: bool = False,
@@ -49,10 +56,6 @@ class ConstraintSpec:
         via_times: Sequence[float] | np.ndarray | None = None,
     ) -> ConstraintSpec:
         times = () if via_times is None else tuple(float(t) for t in np.ravel(via_times))
-        if any(not 0.0 < t < 1.0 for t in times):
-            raise InputError(f"via times must lie strictly inside (0, 1), got {times}")
-        if len(set(times)) != len(times):
-            raise InputError(f"via times must be distinct, got {times}")
         return ConstraintSpec(bool(zero_start_velocity), bool(zero_end_velocity), times)
 
     @property
@@ -136,7 +139,7 @@ def build_solver(
         rows: ``(m, f)`` constraint rows.
         active: ``(m,)`` bool, the rows the components should meet (rows that the prior already
             meets by construction, like the ends of a residual representation, are inactive).
-        weighting: ``"uniform"`` (W = I, METHOD eq. 8) or ``"eigenvalue"`` (W = diag(1/λ)).
+        weighting: ``"uniform"`` (W = I, eq. 8) or ``"eigenvalue"`` (W = diag(1/λ)).
         max_condition: largest allowed condition number of ``C W⁻¹ Cᵀ``; directions beyond it
             are dropped and handled by the polynomial correction.
     """

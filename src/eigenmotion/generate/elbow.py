@@ -1,4 +1,4 @@
-"""Elbow elevation angle (EEA): definition, elbow reconstruction and response-surface model (METHOD §6).
+"""Elbow elevation angle (EEA): definition, elbow reconstruction and response-surface model (docs/method.md §6).
 
 The elbow of a two-link arm lies on a circle about the shoulder-wrist axis ``n``. The EEA is the
 angle on that circle measured from its lowest point ``u`` (the direction of gravity projected
@@ -26,6 +26,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from eigenmotion.errors import InputError
+from eigenmotion.generate.hand import hand_centre
 from eigenmotion.generate.rotations import frame_from_axes, normalise
 from eigenmotion.types import SIDES, Trajectory, TrialSet
 
@@ -131,11 +132,11 @@ class ElbowOptions:
         orientation: include the hand orientation (roll, pitch, yaw of the hand triangle) as
             regressors; ``None`` = whenever the data has thumb, middle and pinky.
         wrist: the arm's end point: ``"wrist"`` (the ``*_wrist`` point), ``"hand"`` (hand centre
-            ``(T + Pk)/2``, METHOD §6 last resort) or ``"auto"`` (wrist if present, else hand).
+            ``(T + Pk)/2``, docs/method.md §6 last resort) or ``"auto"`` (wrist if present, else hand).
         normalise: divide hand positions by the arm length ``l_u + l_f`` before the fit.
         ridge: ridge term on the standardised regressors (0 = ordinary least squares);
             ``None`` (default) chooses it from :data:`RIDGE_CHOICES` together with the order.
-        order: polynomial order of the response surface (2 = METHOD's quadratic); ``None``
+        order: polynomial order of the response surface (2 = the paper's quadratic); ``None``
             (default) chooses 1, 2 or 3 (with the ridge) by 5-fold cross-validation over the
             training trials.
     """
@@ -173,9 +174,7 @@ def _end_point_name(names: Sequence[str], side: str, wrist: str) -> str:
 def _end_point(positions: np.ndarray, names: Sequence[str], side: str, kind: str) -> np.ndarray:
     if kind == "wrist":
         return positions[..., names.index(f"{side}_wrist"), :]
-    thumb = positions[..., names.index(f"{side}_thumb"), :]
-    pinky = positions[..., names.index(f"{side}_pinky"), :]
-    return 0.5 * (thumb + pinky)
+    return hand_centre(positions, names, side)
 
 
 def hand_rotation(positions: np.ndarray, names: Sequence[str], side: str) -> np.ndarray:
@@ -184,9 +183,9 @@ def hand_rotation(positions: np.ndarray, names: Sequence[str], side: str) -> np.
     t = positions[..., names.index(f"{side}_thumb"), :]
     m = positions[..., names.index(f"{side}_middle"), :]
     k = positions[..., names.index(f"{side}_pinky"), :]
+    h = hand_centre(positions, names, side)
     if side == "r":
-        t, m, k = t * MIRROR, m * MIRROR, k * MIRROR
-    h = 0.5 * (t + k)
+        t, m, k, h = t * MIRROR, m * MIRROR, k * MIRROR, h * MIRROR
     return frame_from_axes(m - h, np.cross(t - k, m - h))  # y = palm normal direction
 
 

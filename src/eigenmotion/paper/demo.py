@@ -142,7 +142,7 @@ def run_demo(
     options = options or DemoOptions()
     config = options.experiments
     params = task_params or TaskParams()
-    ball = params.plant.ball
+    ball = params.world.ball
     steps = 6 if options.video else 5
     prog = _Progress(steps) if progress is None else None
     say = prog if prog is not None else progress
@@ -172,7 +172,7 @@ def run_demo(
             f"(ball {2 * ball.radius:.2f} m, {ball.mass:.2f} kg)"
         )
         t = time.perf_counter()
-        targets = task_targets(robot, reach, move, ball=ball, npc=config.npc)
+        targets = task_targets(robot, reach, move, world=params.world, npc=config.npc)
         task = run_task(robot, targets, params)
         timings["task"] = time.perf_counter() - t
         say(
@@ -222,7 +222,8 @@ def _render(
     from eigenmotion.robot.scene import build_scene
     from eigenmotion.viz.video import RenderingUnavailable, render_task
 
-    model = build_scene(robot, params.plant.ball, params.plant.scene)
+    world = params.world
+    model = build_scene(robot, world.ball, world.scene)
     log = task.log
     last = [0]
 

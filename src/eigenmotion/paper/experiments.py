@@ -1,4 +1,4 @@
-"""The paper's experiments (METHOD §10) on a data set of both-hand reaches and ball moves.
+"""The paper's experiments (docs/method.md §10.1) on a data set of both-hand reaches and ball moves.
 
 * Reaching (Tables II-III, Figs. 8-9): the eigenmotion is fitted on the 8 corner targets of the
   3x3x3 grid and tested on the centre target. Hands: EM (the paper's closed form), EM-VDM (the
@@ -11,7 +11,7 @@
 
 Every motion is compared on normalised time with the RMS of the Euclidean error of the left hand
 centre ``(l_thumb + l_pinky) / 2`` or the left elbow (:mod:`eigenmotion.evaluate.metrics`).
-All data are robot-scaled (METHOD §3.4) before use.
+All data are robot-scaled (docs/method.md §3.4) before use.
 """
 
 from __future__ import annotations
@@ -36,6 +36,7 @@ from eigenmotion.generate import (
     explained_variance_table,
     minimum_jerk_trajectory,
 )
+from eigenmotion.generate.hand import hand_centre as generic_hand_centre
 from eigenmotion.generate.hand import measure_wrist_offsets, wrists_from_hands
 from eigenmotion.robot.model import RobotModel, rest_pose
 from eigenmotion.sim.targets import EM_POINTS
@@ -59,21 +60,23 @@ class ExperimentConfig:
         npc: principal components (the paper: 4).
         vdm_gains, vdm_options: the VDM that follows the generated targets (EM-VDM, EEA-VDM):
             by default the task's reach gains (stiff springs, damper on the velocity error).
-        paper_vdm_gains, paper_vdm_options: METHOD §12's soft VDM, reported as an extra row.
-        vsdh: VSDH parameters (ζ = 0.8, C = C₀); k is found by the 1-D sweep of METHOD §9.
+        paper_vdm_gains, paper_vdm_options: the paper-sized soft VDM (docs/method.md §7.7), reported as an extra row.
+        vsdh: VSDH parameters (ζ = 0.8, C = C₀); k is found by the 1-D sweep of docs/method.md §9.1.
     """
 
-    npc: int = 4
-    vdm_gains: VDMGains = field(default_factory=lambda: VDMGains(k_p=150.0, k_d=6.0, alpha=0.0))
-    vdm_options: VDMOptions = field(default_factory=lambda: VDMOptions(damper="relative"))
-    paper_vdm_gains: VDMGains = field(default_factory=lambda: VDMGains.paper(alpha=0.0))
-    paper_vdm_options: VDMOptions = field(default_factory=VDMOptions)
+    npc: int = EigenMotionOptions.npc
+    vdm_gains: VDMGains = field(default_factory=VDMGains.stiff)
+    vdm_options: VDMOptions = field(
+        default_factory=lambda: VDMOptions(alpha=0.0, damper="relative")
+    )
+    paper_vdm_gains: VDMGains = field(default_factory=VDMGains.paper)
+    paper_vdm_options: VDMOptions = field(default_factory=lambda: VDMOptions(alpha=0.0))
     vsdh: VSDHParams = field(default_factory=VSDHParams)
 
 
 def hand_centre(traj: Trajectory, side: str = "l") -> np.ndarray:
     """Hand centre ``(T + Pk) / 2`` of one side, ``(f, 3)`` m."""
-    return 0.5 * (traj.point(f"{side}_thumb") + traj.point(f"{side}_pinky"))
+    return generic_hand_centre(traj.positions, traj.point_names, side)
 
 
 @dataclass(frozen=True, eq=False)
@@ -267,19 +270,16 @@ def moving_experiment(
     em_vdm = _track(robot, q0, em.select(springs), config.vdm_gains, config.vdm_options)
     progress("moving: VSDH following the eigenmotion hands (no elbow spring)")
     v = config.vsdh
-    vsdh_gains = VDMGains(
-        k_p=vsdh_stiffness,
-        k_d=v.zeta * np.sqrt(vsdh_stiffness),
-        alpha=0.0,
-        joint_damping=v.joint_damping,
-    )
+    vsdh_gains = VDMGains(k_p=vsdh_stiffness, k_d=v.zeta * np.sqrt(vsdh_stiffness))
     no_elbow = tuple(n for n in springs if not n.endswith("_elbow"))
     vsdh = _track(
         robot,
         q0,
         em.select(springs),
         vsdh_gains,
-        VDMOptions(inertia_scale=v.inertia_scale, dt=v.dt),
+        VDMOptions(
+            alpha=0.0, joint_damping=v.joint_damping, inertia_scale=v.inertia_scale, dt=v.dt
+        ),
         springs=no_elbow,
     )
     trajectories = {"HM": hm, "EEA": em, "EEA-VDM": em_vdm, "VSDH": vsdh}

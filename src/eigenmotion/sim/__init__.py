@@ -4,8 +4,6 @@ its targets."""
 from eigenmotion.sim.plant import Plant, PlantParams, ServoGains
 from eigenmotion.sim.targets import grasp_pose, minimum_jerk_targets, task_targets
 from eigenmotion.sim.task import (
-    SQUEEZE_RADIUS,
-    STIFF_SQUEEZE_RADIUS,
     GraspRamp,
     TaskCriteria,
     TaskParams,
@@ -17,6 +15,7 @@ from eigenmotion.sim.task import (
     run_task,
     stiff_task_params,
 )
+from eigenmotion.sim.world import SQUEEZE_RADIUS, STIFF_SQUEEZE_RADIUS, TaskWorld
 
 __all__ = [
     "SQUEEZE_RADIUS",
@@ -29,6 +28,7 @@ __all__ = [
     "TaskParams",
     "TaskResult",
     "TaskTargets",
+    "TaskWorld",
     "evaluate_task",
     "grasp_hold_gains",
     "grasp_pose",

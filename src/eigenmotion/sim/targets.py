@@ -24,11 +24,12 @@ from eigenmotion.generate import (
     hands_from_object,
 )
 from eigenmotion.generate.baselines import minimum_jerk_profile
+from eigenmotion.generate.eigenmotion import EigenMotionOptions
 from eigenmotion.generate.elbow import elbow_elevation_angle, elbow_position
 from eigenmotion.generate.hand import wrists_from_hands
 from eigenmotion.robot.model import RobotModel, hand_pose, point_positions, rest_pose
-from eigenmotion.robot.scene import BallParams
-from eigenmotion.sim.task import SQUEEZE_RADIUS, GraspRamp, TaskTargets
+from eigenmotion.sim.task import GraspRamp, TaskTargets
+from eigenmotion.sim.world import TaskWorld
 from eigenmotion.types import HAND_POINTS, POINTS_OF_INTEREST, Trajectory, TrialSet
 
 #: The eight generated points of the paper (NOP = 24): hand triangles and shoulders.
@@ -65,20 +66,21 @@ def task_targets(
     robot: RobotModel,
     reach_trials: TrialSet,
     move_trials: TrialSet,
-    ball: BallParams | None = None,
+    world: TaskWorld | None = None,
     clearance: float = 0.05,
-    squeeze_radius: float = SQUEEZE_RADIUS,
-    npc: int = 4,
+    npc: int = EigenMotionOptions.npc,
 ) -> TaskTargets:
     """Reach and move targets for the task from robot-scaled demonstrations (library defaults).
 
     Reach: eigenmotion fitted on every reaching trial, from the robot's rest points to the hands
     ``clearance`` off the ball's sides (fingers forward, thumbs up), duration from the learned
     duration model; move: the object-frame eigenmotion of the moving trials from and back to the
-    hold pose with the hands rebuilt at ``squeeze_radius``. Elbows by the elbow elevation model
-    with the robot's link lengths and wrists.
+    hold pose with the hands rebuilt at the world's squeeze radius r_o. Elbows by the elbow
+    elevation model with the robot's link lengths and wrists. ``world`` (default
+    :class:`TaskWorld`) is the one the task will simulate: its ball and r_o.
     """
-    ball = ball or BallParams()
+    world = world or TaskWorld()
+    ball, squeeze_radius = world.ball, world.squeeze_radius
     rest_q = rest_pose(robot)
     rest = point_positions(robot, robot.create_data(), rest_q, EM_POINTS)
     pre, pre_names = grasp_pose(robot, ball.position, ball.radius + clearance)
@@ -102,11 +104,10 @@ def task_targets(
 
 def minimum_jerk_targets(
     robot: RobotModel,
-    ball: BallParams | None = None,
+    world: TaskWorld | None = None,
     reach_duration: float = 1.5,
     move_duration: float = 3.0,
     clearance: float = 0.05,
-    squeeze_radius: float = SQUEEZE_RADIUS,
     move_amplitude: tuple[float, float, float] = (0.0, 0.08, 0.10),
     grasp_eea: float = np.deg2rad(25.0),
     bulge: float = 0.04,
@@ -121,9 +122,11 @@ def minimum_jerk_targets(
     hand points follow rigidly; elbows from the link lengths with the elbow elevation angle going
     from its rest value to ``grasp_eea``; shoulders fixed. Move: the ball centre traces the closed
     loop ``(a_x sin 2πs, a_y sin 2πs, a_z (1 − cos 2πs) / 2)`` (s minimum jerk in time, up first)
-    with hands rebuilt at ``squeeze_radius`` and the same elbow angle.
+    with hands rebuilt at the world's squeeze radius r_o and the same elbow angle. ``world``
+    (default :class:`TaskWorld`) gives the ball and r_o.
     """
-    ball = ball or BallParams()
+    world = world or TaskWorld()
+    ball, squeeze_radius = world.ball, world.squeeze_radius
     names = tuple(n for n in POINTS_OF_INTEREST if n in robot.point_names)
     if len(names) != 10 or not robot.hand_points or set(robot.hands) != {"l", "r"}:
         raise InputError("minimum_jerk_targets needs a two-handed robot with the ten points")
