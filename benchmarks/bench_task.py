@@ -1,6 +1,6 @@
 """Real-time factor of the whole reach -> grasp -> hold -> move -> hold simulation.
 
-Prints ``name: value`` lines (target, issue 4: at least 5x faster than real time) for the default
+Prints ``name: value`` lines (target: at least 5x faster than real time) for the default
 task: minimum-jerk targets, the paper's r_o = 0.05 m and the default hold gains.
 
     .venv/bin/python benchmarks/bench_task.py [--repeat N]

@@ -1,6 +1,6 @@
 """Speed of one VDM RK4 step (15 DOF, ten point springs, two wrist wrenches) vs Pinocchio's aba.
 
-Prints ``name: value`` lines. Target (issue 4): one step at most 8x ``aba`` on the same model.
+Prints ``name: value`` lines. Target: one step at most 8x ``aba`` on the same model.
 
     .venv/bin/python benchmarks/bench_vdm.py [--repeat N]
 """

@@ -1,4 +1,4 @@
-"""Tests of eigenmotion generation (METHOD §4): boundary values, closed form, variants, I/O."""
+"""Tests of eigenmotion generation (docs/method.md §4): boundary values, closed form, variants, I/O."""
 
 from __future__ import annotations
 

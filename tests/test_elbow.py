@@ -1,4 +1,4 @@
-"""Tests of the elbow elevation angle (METHOD §6): geometry, degenerate cases, response surface."""
+"""Tests of the elbow elevation angle (docs/method.md §6): geometry, degenerate cases, response surface."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Tests of the held-object transform (METHOD §5) and eigenmotion on the 12 object parameters."""
+"""Tests of the held-object transform (docs/method.md §5) and eigenmotion on the 12 object parameters."""
 
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ NAMES = (*HAND_POINT_NAMES, "l_shoulder", "r_shoulder")
 
 
 def valid_offsets(rng: np.random.Generator) -> HandOffsets:
-    """Offsets consistent with METHOD §5: h = (T + Pk)/2 and mean middle direction along +x."""
+    """Offsets consistent with docs/method.md §5: h = (T + Pk)/2 and mean middle direction along +x."""
 
     def hand(mid_x: float) -> np.ndarray:
         t = rng.normal(0, 0.03, 3)

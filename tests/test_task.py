@@ -58,7 +58,7 @@ def _held_radius(targets: TaskTargets) -> float:
 @pytest.mark.slow
 def test_default_is_the_papers_squeeze(robot, result):
     """The default commands the paper's r_o = 0.05 m: hands 0.10 m inside the 0.15 m ball, and
-    the grip comes from that penetration through α F_FT (about 7 N, issue 4)."""
+    the grip comes from that penetration through α F_FT (docs/method.md §8)."""
     targets = minimum_jerk_targets(robot)
     names = list(targets.move.point_names)
     assert _held_radius(targets) == pytest.approx(0.05)
@@ -68,7 +68,7 @@ def test_default_is_the_papers_squeeze(robot, result):
     gains = TaskParams().hold_gains
     k_p, _ = gains.spring_gains(names)
     stiffness = {n: k for n, k in zip(names, k_p, strict=True)}
-    # METHOD's 45 N/m per hand, centred on the hand centre (thumb and pinky, no middle finger).
+    # The paper-sized 45 N/m per hand, centred on the hand centre (thumb and pinky, no middle finger).
     assert stiffness["l_thumb"] + stiffness["l_middle"] + stiffness["l_pinky"] == pytest.approx(
         45.0
     )
@@ -82,7 +82,7 @@ def test_default_is_the_papers_squeeze(robot, result):
 
 @pytest.mark.slow
 def test_method_uniform_gains_twist_the_hands(robot):
-    """METHOD's uniform 15 N/m on all three hand points at r_o = 0.05 m: the stiffness centre sits
+    """The paper-sized uniform 15 N/m on all three hand points at r_o = 0.05 m: the stiffness centre sits
     2 cm ahead of the palm contact, the hands twist and the ball slides between them (the measured
     reason for :func:`grasp_hold_gains`)."""
     targets = minimum_jerk_targets(robot, world=TaskWorld(squeeze_radius=0.05))
@@ -229,7 +229,7 @@ def test_task_with_generated_targets(robot):
 @pytest.mark.slow
 def test_payload_compensation_removes_the_sag(robot):
     """Without removing the held ball's weight from the fed-back wrenches the soft hold springs
-    let it sag (METHOD §7 feeds the whole F/T reading back); with it the ball sits higher and
+    let it sag (docs/method.md §7 feeds the whole F/T reading back); with it the ball sits higher and
     follows its path closer."""
     targets = minimum_jerk_targets(robot)
     off = run_task(robot, targets, TaskParams(payload_compensation=False))

@@ -1,4 +1,4 @@
-"""VDM controller (METHOD eqs. 9-12): statics, energy, RK4 accuracy, limits, force feedback."""
+"""VDM controller (eqs. 9-12, docs/method.md §7): statics, energy, RK4 accuracy, limits, force feedback."""
 
 from __future__ import annotations
 

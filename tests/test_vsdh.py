@@ -1,4 +1,4 @@
-"""VSDH baseline (METHOD §9) on the upper body and on a single human-sized arm."""
+"""VSDH baseline (docs/method.md §9.1) on the upper body and on a single human-sized arm."""
 
 from __future__ import annotations
 
