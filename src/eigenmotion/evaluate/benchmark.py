@@ -37,7 +37,7 @@ import os
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -123,6 +123,7 @@ class SplitResult:
         eea_angle_error_deg: RMS elbow elevation angle error on the true shoulder and wrist, deg.
         eea_elbow_position_rms_m: elbow error of the elbow model on the true shoulder and wrist, m.
         info: method -> method-specific numbers (warnings, VSDH stiffness, failure flag).
+        curves: the human and predicted curves (when kept, for ``paths.npz``).
     """
 
     arm: str
@@ -139,6 +140,7 @@ class SplitResult:
     distance_m: float = float("nan")
     duration_s: float = float("nan")
     errors: tuple[str, ...] = ()
+    curves: SplitCurves | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -281,7 +283,8 @@ def run_split(
         "elbow": truth[:, ELBOW],
         "wrist": truth[:, WRIST],
     }
-    return result, SplitCurves(truth_curves, curves, task.duration)
+    kept = SplitCurves(truth_curves, curves, task.duration)
+    return replace(result, curves=kept), kept
 
 
 @dataclass(frozen=True, eq=False)
@@ -301,7 +304,7 @@ def _label_key(label: str) -> tuple[int, str]:
 
 def _run_unit(unit: _Unit) -> list[SplitResult]:
     lengths = arm_lengths(unit.arm)
-    return [run_split(unit.arm, s, unit.methods, lengths)[0] for s in unit.splits]
+    return [run_split(unit.arm, s, unit.methods, lengths, True)[0] for s in unit.splits]
 
 
 def _units(

@@ -33,6 +33,7 @@ from eigenmotion.evaluate.benchmark_data import ArmTrials, arm_lengths, load_arm
 from eigenmotion.evaluate.methods import BASELINES, make_methods
 from eigenmotion.evaluate.protocols import PROTOCOL_DESCRIPTIONS, Split
 from eigenmotion.evaluate.report import ResultDir, fmt, table, write_json, write_text
+from eigenmotion.viz.scene_data import PATHS_FILE, save_benchmark_paths
 
 #: Methods drawn in the single-trial figures (the paper variants would crowd them).
 FIGURE_METHODS = ("EM", "EM-knn8", "MJ", "VSDH", "DMP", "ProMP")
@@ -531,7 +532,8 @@ def run_benchmark(
     command: str = "",
 ) -> dict[str, Any]:
     """Load the recordings, run the benchmark and write ``out/benchmark.json``, ``benchmark.md``,
-    ``tests.csv`` (every test's measures) and ``out/figures/*.png``.
+    ``tests.csv`` (every test's measures), ``paths.npz`` (every test's curves, for the viewer) and
+    ``out/figures/*.png``.
 
     Args:
         paths: files or folders of the format.
@@ -581,6 +583,7 @@ def run_benchmark(
         if command:
             doc["command"] = command
         write_text(result_dir.path / "tests.csv", results_table(results))
+        save_benchmark_paths(result_dir.path / PATHS_FILE, results)
         write_json(result_dir.path / "benchmark.json", doc)
         write_text(result_dir.path / "benchmark.md", markdown(doc))
     return doc

@@ -1,7 +1,7 @@
 """``eigenmotion demo``: the paper's experiments end to end on the embedded (synthetic) data set.
 
 Writes ``metrics.json`` (the contract keys of ARCHITECTURE.md plus extras), ``report.md``,
-``figures/*.png`` and ``task.mp4`` into a result folder that appears only when complete.
+``figures/*.png``, ``scene.npz`` (for ``eigenmotion view``) and ``task.mp4`` into a result folder that appears only when complete.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from eigenmotion.evaluate.demo_report import write_figures, write_report
 from eigenmotion.evaluate.report import ResultDir, write_json
 from eigenmotion.robot.model import RobotModel, default_robot
 from eigenmotion.sim.task import TaskParams, TaskResult, run_task
+from eigenmotion.viz.scene_data import SCENE_FILE, save_demo_scene
 
 
 @dataclass(frozen=True)
@@ -170,6 +171,8 @@ def run_demo(
         step("figures and report")
         t = time.perf_counter()
         figures = write_figures(result.path / "figures", reaching, moving, task, targets)
+        ball_radius = (task_params or TaskParams()).plant.ball.radius
+        save_demo_scene(result.path / SCENE_FILE, robot, task, reaching, ball_radius)
         timings["figures"] = time.perf_counter() - t
 
         video_note = "not rendered (--no-video)"
