@@ -210,8 +210,14 @@ def _add_benchmark(subparsers: Any) -> None:
     add_benchmark_verb(subparsers)
 
 
+def _add_view(subparsers: Any) -> None:
+    from eigenmotion.viewer.cli import add_view_verb
+
+    add_view_verb(subparsers)
+
+
 #: Functions adding further verbs (``register(subparsers)``); each sets ``func``.
-_EXTRA_VERBS: list[Callable[[Any], None]] = [_add_benchmark]
+_EXTRA_VERBS: list[Callable[[Any], None]] = [_add_benchmark, _add_view]
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -583,7 +583,7 @@ def run_benchmark(
         if command:
             doc["command"] = command
         write_text(result_dir.path / "tests.csv", results_table(results))
-        save_benchmark_paths(result_dir.path / PATHS_FILE, results)
+        save_benchmark_paths(result_dir.path / PATHS_FILE, results, FIGURE_METHODS)
         write_json(result_dir.path / "benchmark.json", doc)
         write_text(result_dir.path / "benchmark.md", markdown(doc))
     return doc
