@@ -156,3 +156,24 @@ def test_video_renders_a_short_log(tmp_path: Path) -> None:
     frames = [np.frombuffer(f, np.uint8).reshape(240, 320, 3) for f in reader]
     assert meta["size"] == (320, 240) and len(frames) == 7
     assert np.abs(frames[0].astype(int) - frames[-1].astype(int)).mean() > 0.1
+
+
+def test_scene_for_the_viewer_replays_the_task(demo: tuple[Path, dict], robot) -> None:
+    """scene.npz holds the task as simulated: q(t) through forward kinematics gives the logged
+    points of the robot, and the reaching test's curves start where the human's start."""
+    from eigenmotion.robot.model import point_positions
+    from eigenmotion.viewer.content import load_content
+
+    out, _ = demo
+    content = load_content(out, robot)
+    m, data = content.motion, robot.create_data()
+    with np.load(out / "scene.npz", allow_pickle=False) as z:
+        logged = z["points"]
+    for k in range(0, len(m.times), max(len(m.times) // 20, 1)):
+        np.testing.assert_allclose(
+            point_positions(robot, data, m.q[k], m.target_names), logged[k], atol=1e-9
+        )
+    (reach,) = content.path_sets["reaching"].values()
+    hm = reach.paths["HM"]
+    for name in ("EM", "MJ"):
+        np.testing.assert_allclose(reach.paths[name][0, 0], hm[0, 0], atol=1e-6)
