@@ -157,5 +157,5 @@ def test_demo_scene_round_trip(robot, tmp_path: Path) -> None:
 
 def test_result_folders_without_motion_data_are_named(robot, tmp_path: Path) -> None:
     (tmp_path / "metrics.json").write_text("{}")
-    with pytest.raises(InputError, match="without scene.npz"):
+    with pytest.raises(InputError, match=r"without scene\.npz"):
         load_content(tmp_path, robot)

@@ -3,6 +3,7 @@ and controls, the command line's errors, and the page in a real headless browser
 
 from __future__ import annotations
 
+import itertools
 import socket
 import time
 from pathlib import Path
@@ -89,10 +90,10 @@ def test_trajectory_that_does_not_fit_the_robot(robot, tmp_path: Path) -> None:
 
 
 def test_paths_that_are_none_of_the_three_kinds(robot, tmp_path: Path) -> None:
-    with pytest.raises(InputError, match="not a trajectory.npz, a demo result folder"):
+    with pytest.raises(InputError, match=r"not a trajectory\.npz, a demo result folder"):
         load_content(tmp_path, robot)
     (tmp_path / "notes.txt").write_text("hi")
-    with pytest.raises(InputError, match="expected a trajectory .npz or a result folder"):
+    with pytest.raises(InputError, match=r"expected a trajectory \.npz or a result folder"):
         load_content(tmp_path / "notes.txt", robot)
     with pytest.raises(InputError, match="no such file"):
         load_content(tmp_path / "missing", robot)
@@ -234,15 +235,14 @@ def test_play_advances_time_and_loops(viewer) -> None:
         time.sleep(0.05)
     viewer.controls.toggle()
     assert max(seen) > 1.0 and viewer.controls.play.label == "Play"
-    assert any(b < a for a, b in zip(seen, seen[1:], strict=False)), "it loops back to 0"
+    assert any(b < a for a, b in itertools.pairwise(seen)), "it loops back to 0"
 
 
 def test_benchmark_folder_picks_participant_and_test(robot, tmp_path: Path) -> None:
     pytest.importorskip("viser")
     from eigenmotion.viewer.app import Viewer, ViewerOptions
-    from test_scene_data import _curves, _result
-
     from eigenmotion.viz.scene_data import save_benchmark_paths
+    from test_scene_data import _curves, _result
 
     rng = np.random.default_rng(4)
     results = [_result(p, lab, _curves(rng, ("EM", "MJ"))) for p in ("p1", "p2") for lab in "12"]

@@ -18,6 +18,7 @@ import numpy as np
 
 from eigenmotion.errors import InputError
 from eigenmotion.robot.model import RobotModel
+from eigenmotion.robot.scene import SceneParams
 from eigenmotion.viewer.content import ViewContent, path_extent
 from eigenmotion.viewer.controls import Controls
 from eigenmotion.viewer.robot_geometry import robot_geometry
@@ -110,8 +111,12 @@ class Viewer:
             self.motion_nodes = MotionNodes(
                 self.server, robot, robot_geometry(robot), content.motion
             )
-            centre, radius = 0.5 * (centre + np.array([0.15, 0.0, 0.1])), max(radius, 0.6)
-        floor = centre[2] - radius if content.motion is None else -0.2
+            self.motion_nodes.robot.set_q(content.motion.q[0])
+            bodies = [h.position for h in self.motion_nodes.robot.frames.values()]
+            lo = np.minimum(np.min(bodies, axis=0), centre - radius / 2)
+            hi = np.maximum(np.max(bodies, axis=0), centre + radius / 2)
+            centre, radius = 0.5 * (lo + hi), max(0.5 * float(np.linalg.norm(hi - lo)), 0.8)
+        floor = centre[2] - radius if content.motion is None else SceneParams().floor_height
         sc.add_grid(
             "/grid",
             width=3.0,
@@ -125,7 +130,7 @@ class Viewer:
         sc.add_light_directional("/sun", intensity=1.2, position=(2.0, 1.0, 3.0))
         camera = self.server.initial_camera
         camera.look_at = centre
-        camera.position = centre + radius * np.array([1.7, 1.1, 0.8])
+        camera.position = centre + radius * np.array([1.6, 1.15, 0.75])
         camera.up = (0.0, 0.0, 1.0)
 
     def select_test(self, group: str | None, test: str | None) -> None:

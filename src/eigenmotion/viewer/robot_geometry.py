@@ -22,8 +22,8 @@ class Shape:
 
     Attributes:
         name: the geom name (``geom<i>`` when unnamed).
-        body: index into :attr:`RobotGeometry.bodies`.
-        vertices: ``(V, 3)`` m, in the body frame.
+        body: index into :attr:`RobotGeometry.bodies` (-1: fixed in the world).
+        vertices: ``(V, 3)`` m, in the body frame (the world frame when fixed).
         faces: ``(F, 3)`` vertex indices.
         rgb: ``(3,)`` colour, 0..255.
         kind: ``box``, ``capsule``, ``cylinder``, ``sphere`` or ``ellipsoid``.
@@ -114,3 +114,33 @@ def body_poses(
         wxyz[i] = [xyzw[3], xyzw[0], xyzw[1], xyzw[2]]
         pos[i] = placement.translation
     return wxyz, pos
+
+
+def task_scene_shapes(
+    robot: RobotModel, ball_position: np.ndarray, ball_radius: float
+) -> tuple[tuple[Shape, ...], float]:
+    """The task scene's fixed shapes around the robot (the ball's stand and its supports) in
+    world coordinates, for a ball starting at ``ball_position`` ``(3,)`` m, and the floor's z, m.
+
+    Built from the same MuJoCo scene the task runs in (:func:`~eigenmotion.robot.scene.build_scene`).
+    """
+    import mujoco
+
+    from eigenmotion.robot.scene import BallParams, SceneParams, build_scene
+
+    position = tuple(float(x) for x in ball_position)
+    model = build_scene(robot, BallParams(radius=ball_radius, position=position))
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    robot_bodies = {f.name for f in robot.pin_model.frames if f.type == pin.FrameType.BODY}
+    shapes = []
+    for g in range(model.ngeom):
+        body = model.body(model.geom_bodyid[g]).name
+        kind = mujoco.mjtGeom(model.geom_type[g]).name.removeprefix("mjGEOM_").lower()
+        if body in robot_bodies or body in ("world", "ball") or kind not in _KINDS:
+            continue
+        vertices, faces = _mesh(kind, np.asarray(model.geom_size[g], float))
+        vertices = vertices @ data.geom_xmat[g].reshape(3, 3).T + data.geom_xpos[g]
+        rgb = tuple(round(float(255 * c)) for c in model.geom_rgba[g][:3])
+        shapes.append(Shape(model.geom(g).name or f"geom{g}", -1, vertices, faces, rgb, kind))
+    return tuple(shapes), SceneParams().floor_height

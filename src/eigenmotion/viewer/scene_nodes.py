@@ -2,7 +2,8 @@
 
 Node names (viser scene tree): ``/robot/<body>`` (a frame per body, posed by forward kinematics)
 with the body's shapes below it, ``/points/robot/*`` and ``/points/targets/*`` (spheres),
-``/springs`` (line segments from the robot's points to their targets), ``/ball``, and
+``/springs`` (line segments from the robot's points to their targets), ``/ball`` and
+``/stand`` (the task scene's ball stand), and
 ``/paths/<method>/...`` (a curve per point, a marker at the current time, and the arm as a
 stick figure when the paths have shoulder, elbow and wrist).
 """
@@ -14,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from eigenmotion.robot.model import RobotModel, point_positions
-from eigenmotion.viewer.robot_geometry import RobotGeometry, body_poses
+from eigenmotion.viewer.robot_geometry import RobotGeometry, body_poses, task_scene_shapes
 from eigenmotion.viewer.trajectory_file import Motion
 from eigenmotion.viz.scene_data import PathSet
 
@@ -108,8 +109,13 @@ class MotionNodes:
         self.springs = sc.add_line_segments(
             "/springs", zeros, SPRING_RGB, thickness=0.004, visible=bool(self.names)
         )
-        self.ball = None
+        self.ball, self.stand = None, []
         if motion.ball_position is not None:
+            shapes, _ = task_scene_shapes(robot, motion.ball_position[0], motion.ball_radius)
+            self.stand = [
+                sc.add_mesh_simple(f"/stand/{s.name}", s.vertices, s.faces, color=s.rgb)
+                for s in shapes
+            ]
             self.ball = sc.add_icosphere(
                 "/ball", motion.ball_radius, BALL_RGB, subdivisions=4, opacity=0.9
             )
@@ -141,7 +147,8 @@ class MotionNodes:
         elif part == "frames":
             self.robot.show_frames(visible)
         elif part == "ball" and self.ball is not None:
-            self.ball.visible = visible
+            for h in [self.ball, *self.stand]:
+                h.visible = visible
         else:
             handles = {"points": self.points, "targets": self.targets, "springs": [self.springs]}
             for h in handles.get(part, []):
