@@ -129,8 +129,11 @@ class Viewer:
         )
         sc.add_light_directional("/sun", intensity=1.2, position=(2.0, 1.0, 3.0))
         camera = self.server.initial_camera
-        camera.look_at = centre
-        camera.position = centre + radius * np.array([1.6, 1.15, 0.75])
+        view = np.array([1.3, 0.95, 0.6])  # from the front left, above
+        right = np.cross(-view, [0.0, 0.0, 1.0])
+        look = centre + 0.3 * radius * right / np.linalg.norm(right)  # clear of the controls
+        camera.look_at = look
+        camera.position = look + radius * view
         camera.up = (0.0, 0.0, 1.0)
 
     def select_test(self, group: str | None, test: str | None) -> None:
