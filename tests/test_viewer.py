@@ -15,6 +15,7 @@ import pytest
 from eigenmotion.cli import main
 from eigenmotion.errors import DataFormatError, InputError
 from eigenmotion.robot.model import point_positions
+from eigenmotion.robot.scene import build_scene
 from eigenmotion.viewer.content import load_content
 from eigenmotion.viewer.robot_geometry import body_poses, robot_geometry
 from eigenmotion.viewer.scene_nodes import sample
@@ -332,3 +333,43 @@ def test_page_in_a_headless_browser(robot, viewer, tmp_path: Path) -> None:
             assert shot.stat().st_size > 10_000
         finally:
             browser.close()
+
+
+def test_mujoco_viewer_plays_q_in_the_task_scene(robot, trajectory: Path, monkeypatch) -> None:
+    """With a display, ``--mujoco`` poses the task scene at q(t); the window is faked here."""
+    import mujoco
+    import mujoco.viewer
+
+    from eigenmotion.viewer import mujoco_view
+
+    frames: list[np.ndarray] = []
+
+    class Window:
+        def __init__(self, model, data) -> None:
+            self.model, self.data = model, data
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc) -> None:
+            pass
+
+        def is_running(self) -> bool:
+            return len(frames) < 5
+
+        def sync(self) -> None:
+            frames.append(self.data.qpos.copy())
+
+    monkeypatch.setenv("DISPLAY", ":99")
+    monkeypatch.setattr(mujoco.viewer, "launch_passive", lambda m, d: Window(m, d))
+    content = load_content(trajectory, robot)
+    assert mujoco_view.view_in_mujoco(content, robot) == 0
+    assert len(frames) == 5
+    model = build_scene(robot)  # the same joints and ball as the viewer's scene
+    adr = [model.jnt_qposadr[model.joint(j).id] for j in robot.joint_names]
+    _, q = _motion_q(robot)
+    lo, hi = q.min(axis=0) - 1e-9, q.max(axis=0) + 1e-9
+    for qpos in frames:  # every frame is a pose of the motion (between its extremes)
+        assert np.all((qpos[adr] >= lo) & (qpos[adr] <= hi))
+    ball = model.jnt_qposadr[model.body("ball").jntadr[0]]
+    np.testing.assert_allclose(frames[-1][ball : ball + 3], [0.4, 0.0, 0.2])
