@@ -101,12 +101,8 @@ class Viewer:
         self.server.gui.configure_theme(
             control_width="medium", show_logo=False, show_share_button=False
         )
-        first = next((t for g in content.path_sets.values() for t in g.values()), None)
-        centre, radius = path_extent(
-            content
-            if content.motion is not None or first is None
-            else ViewContent("benchmark", content.source, None, {"": {"": first}})
-        )
+        first = [next(iter(g.values())) for g in content.path_sets.values()][:1]
+        centre, radius = path_extent(content.motion, first)
         if content.motion is not None:
             self.motion_nodes = MotionNodes(
                 self.server, robot, robot_geometry(robot), content.motion

@@ -10,6 +10,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -17,7 +18,12 @@ import numpy as np
 
 from eigenmotion.errors import InputError
 from eigenmotion.robot.model import RobotModel
-from eigenmotion.viewer.trajectory_file import TRAJECTORY_FILE, Motion, read_trajectory
+from eigenmotion.viewer.trajectory_file import (
+    DEFAULT_BALL_RADIUS,
+    TRAJECTORY_FILE,
+    Motion,
+    read_trajectory,
+)
 from eigenmotion.viz.scene_data import (
     PATHS_FILE,
     SCENE_FILE,
@@ -65,7 +71,7 @@ def _demo(folder: Path, robot: RobotModel) -> ViewContent:
         targets=data["targets"],
         ball_position=data.get("ball_position"),
         ball_quat=data.get("ball_quat"),
-        ball_radius=float(data["ball_radius"]) if "ball_radius" in data else 0.15,
+        ball_radius=float(data.get("ball_radius", DEFAULT_BALL_RADIUS)),
     ).for_robot(robot)
     reach = load_demo_reach(data)
     return ViewContent("demo", folder, motion, {"reaching": {reach.title: reach}})
@@ -106,14 +112,15 @@ def load_content(path: str | Path, robot: RobotModel) -> ViewContent:
     )
 
 
-def path_extent(content: ViewContent) -> tuple[np.ndarray, float]:
-    """Centre ``(3,)`` m and radius m of everything drawn (for the camera)."""
+def path_extent(
+    motion: Motion | None, path_sets: Iterable[PathSet] = ()
+) -> tuple[np.ndarray, float]:
+    """Centre ``(3,)`` m and radius m of the motion's targets and the path sets' curves."""
     chunks = []
-    if content.motion is not None and content.motion.targets is not None:
-        chunks.append(content.motion.targets.reshape(-1, 3))
-    for group in content.path_sets.values():
-        for ps in group.values():
-            chunks += [p.reshape(-1, 3) for p in ps.paths.values()]
+    if motion is not None and motion.targets is not None:
+        chunks.append(motion.targets.reshape(-1, 3))
+    for ps in path_sets:
+        chunks += [p.reshape(-1, 3) for p in ps.paths.values()]
     pts = np.concatenate(chunks) if chunks else np.zeros((1, 3))
     pts = pts[np.all(np.isfinite(pts), axis=1)]
     if not len(pts):

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from eigenmotion.viewer.app import Viewer
+    from eigenmotion.viewer.content import ViewContent
 
 TIME_STEP = 0.001
 MOTION_PARTS = (
@@ -136,9 +137,9 @@ class Controls:
             self.viewer.path_nodes.show(method, visible)
 
 
-def _all_methods(content: object) -> list[str]:
+def _all_methods(content: ViewContent) -> list[str]:
     seen: dict[str, None] = {}
-    for group in getattr(content, "path_sets", {}).values():
+    for group in content.path_sets.values():
         for ps in group.values():
             seen.update(dict.fromkeys(ps.paths))
     return list(seen)
