@@ -288,6 +288,7 @@ def _wait(condition, timeout: float = 30.0, what: str = "") -> None:
         time.sleep(0.1)
 
 
+@pytest.mark.slow
 def test_page_in_a_headless_browser(robot, viewer, tmp_path: Path) -> None:
     """The page loads, the browser holds the robot (its rendering changes when the robot is
     hidden), the time slider moved from the page poses the robot, and a screenshot is saved."""
