@@ -8,16 +8,14 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from eigenmotion.benchmark.data import ArmTrials
+from eigenmotion.benchmark.measure import SplitCurves, SplitResult
+from eigenmotion.benchmark.options import BenchmarkOptions
+from eigenmotion.benchmark.runner import run_tests
 from eigenmotion.errors import DataFormatError, InputError
-from eigenmotion.evaluate.benchmark import (
-    BenchmarkOptions,
-    SplitCurves,
-    SplitResult,
-    run_tests,
-)
-from eigenmotion.evaluate.benchmark_data import ArmTrials
 from eigenmotion.generate.baselines import minimum_jerk_profile
 from eigenmotion.robot.arm import build_arm_model
+from eigenmotion.robot.mjcf import ArmParams
 from eigenmotion.robot.model import point_positions
 from eigenmotion.types import TrialSet, normalised_time
 from eigenmotion.viewer.content import load_content
@@ -81,7 +79,7 @@ def test_benchmark_paths_reject_bad_files(tmp_path: Path) -> None:
 
 def _rigid_arm_trials(n: int = 10) -> ArmTrials:
     """Reaches of an exact 4-DOF arm (joint-space minimum jerk to random postures)."""
-    arm = build_arm_model(0.30, 0.26, "r", n_dof=4)
+    arm = build_arm_model(ArmParams(0.30, 0.26, "r", n_dof=4))
     rng, data = np.random.default_rng(3), arm.create_data()
     q0 = np.array([0.1, 0.2, 0.0, 0.4])
     m = minimum_jerk_profile(normalised_time(F))

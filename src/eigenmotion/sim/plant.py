@@ -1,5 +1,5 @@
 """The simulated robot: MuJoCo with gravity and contacts, stiff independent joint servos and wrist
-force/torque sensors (METHOD §7 step 6).
+force/torque sensors (docs/method.md §7 step 6).
 
 Each joint is an independent PD position servo tracking the VDM set-points,
 
@@ -33,11 +33,12 @@ import pinocchio as pin
 
 from eigenmotion.errors import InputError
 from eigenmotion.robot.model import RobotModel
-from eigenmotion.robot.scene import BallParams, SceneParams, build_scene
+from eigenmotion.robot.scene import build_scene
+from eigenmotion.sim.world import TaskWorld
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """3-vector cross product (``np.cross`` costs ~10 µs per call on small vectors)."""
+    """3-vector cross product (``np.cross`` is slow on single small vectors)."""
     return np.array(
         [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
     )
@@ -45,7 +46,7 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class ServoGains:
-    """Independent joint servo gains (METHOD §7 step 6).
+    """Independent joint servo gains (docs/method.md §7 step 6).
 
     Attributes:
         k_p: position gain, N·m/rad; k_d: velocity gain, N·m·s/rad.
@@ -65,7 +66,6 @@ class PlantParams:
 
     Attributes:
         servo: joint servo gains.
-        ball, scene: the scene (ball size/mass/position, stand, physics time step).
         substeps: physics steps per control step (2 with ``scene.timestep = 0.5 ms`` runs the
             physics at 2 kHz under a 1 kHz controller).
         ft_compensation: ``"dynamic"`` (hand weight + inertial wrench), ``"static"`` (weight
@@ -75,8 +75,6 @@ class PlantParams:
     """
 
     servo: ServoGains = field(default_factory=ServoGains)
-    ball: BallParams = field(default_factory=BallParams)
-    scene: SceneParams = field(default_factory=SceneParams)
     substeps: int = 1
     ft_compensation: str = "dynamic"
     sensor_bias: tuple[tuple[float, ...], ...] = ()
@@ -98,12 +96,16 @@ class Plant:
         robot: the robot model (MJCF-described, with hands and wrist F/T sensors for the F/T
             readings).
         params: plant options.
+        world: the ball, stand and physics options of the scene (default :class:`TaskWorld`).
     """
 
-    def __init__(self, robot: RobotModel, params: PlantParams | None = None) -> None:
+    def __init__(
+        self, robot: RobotModel, params: PlantParams | None = None, world: TaskWorld | None = None
+    ) -> None:
         self.robot = robot
         self.params = params or PlantParams()
-        self.model = build_scene(robot, self.params.ball, self.params.scene)
+        self.world = world or TaskWorld()
+        self.model = build_scene(robot, self.world.ball, self.world.scene)
         self.data = mujoco.MjData(self.model)
         m = self.model
         jid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in robot.joint_names]
@@ -154,7 +156,7 @@ class Plant:
         self._q_meas = np.zeros(robot.nv)
         self._v_meas = np.zeros(robot.nv)
         self._a_meas = np.zeros(robot.nv)
-        self._ball_rest = np.array(self.params.ball.position, dtype=float)
+        self._ball_rest = np.array(self.world.ball.position, dtype=float)
 
     # -- state ---------------------------------------------------------------------------------
     @property

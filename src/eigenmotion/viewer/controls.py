@@ -7,11 +7,26 @@ per method of the paths (those not in the file's ``shown`` start hidden). Test (
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
-if TYPE_CHECKING:
-    from eigenmotion.viewer.app import Viewer
-    from eigenmotion.viewer.content import ViewContent
+from eigenmotion.viewer.content import ViewContent
+from eigenmotion.viewer.scene_nodes import MotionNodes, PathNodes
+
+
+class Viewed(Protocol):
+    """What the controls drive (:class:`~eigenmotion.viewer.app.Viewer`)."""
+
+    server: Any
+    content: ViewContent
+    motion_nodes: MotionNodes | None
+    path_nodes: PathNodes | None
+
+    def duration(self) -> float: ...
+
+    def set_time(self, t: float) -> None: ...
+
+    def select_test(self, group: str | None, test: str | None) -> None: ...
+
 
 TIME_STEP = 0.001
 MOTION_PARTS = (
@@ -25,7 +40,7 @@ MOTION_PARTS = (
 
 
 class Controls:
-    """GUI handles of one :class:`~eigenmotion.viewer.app.Viewer`.
+    """GUI handles of one viewer.
 
     Attributes:
         time: the time slider, s. play: the play / pause button. speed: the speed slider.
@@ -34,7 +49,7 @@ class Controls:
         playing: whether playback runs.
     """
 
-    def __init__(self, viewer: Viewer) -> None:
+    def __init__(self, viewer: Viewed) -> None:
         self.viewer = viewer
         gui, content = viewer.server.gui, viewer.content
         self.playing = False

@@ -8,11 +8,11 @@ from typing import Any
 import numpy as np
 
 from eigenmotion.control.vdm import VDMGains
-from eigenmotion.evaluate import experiments as ex
 from eigenmotion.evaluate.report import fmt, table, write_text
+from eigenmotion.generate.hand import hand_centre
+from eigenmotion.paper import experiments as ex
 from eigenmotion.sim.task import (
     PHASES,
-    SQUEEZE_RADIUS,
     TaskCriteria,
     TaskParams,
     TaskResult,
@@ -31,9 +31,7 @@ def _curves(
 
 
 def _log_hand(log_points: np.ndarray, names: tuple[str, ...], side: str) -> np.ndarray:
-    return 0.5 * (
-        log_points[:, names.index(f"{side}_thumb")] + log_points[:, names.index(f"{side}_pinky")]
-    )
+    return hand_centre(log_points, names, side)
 
 
 def write_figures(
@@ -148,30 +146,31 @@ def _ev_rows(ev: dict[str, float], groups: list[tuple[str, list[str]]]) -> list[
 
 
 def _gains(g: VDMGains) -> str:
-    text = f"k_p {g.k_p:g} N/m, k_d {g.k_d:g} N·s/m, α {g.alpha:g}"
+    text = f"k_p {g.k_p:g} N/m, k_d {g.k_d:g} N·s/m"
     if g.point_k_p:
         per = ", ".join(f"{n} {v:g}" for n, v in sorted(g.point_k_p.items()))
         text += f"; per-point k_p (N/m): {per}"
     return text
 
 
-def _parameter_lines(params: TaskParams, squeeze_radius: float, vsdh_k: float) -> list[str]:
-    ball = params.plant.ball
+def _parameter_lines(params: TaskParams, vsdh_k: float, npc: int) -> list[str]:
+    ball, squeeze_radius = params.world.ball, params.world.squeeze_radius
     servo = params.plant.servo
     return [
-        "- PCA: 4 components per coordinate, 101 frames. Elbow elevation model: response surface "
+        f"- PCA: {npc} components per coordinate, 101 frames. Elbow elevation model: response surface "
         "on the hand position and orientation (rotation vector) relative to the shoulder, order "
         "chosen by cross-validation over the training trials.",
-        f"- VDM (METHOD §7): nominal model = robot inertia x {params.vdm_options.inertia_scale:g}, "
+        f"- VDM (docs/method.md §7): nominal model = robot inertia x {params.vdm_options.inertia_scale:g}, "
         f"no gravity, RK4 at {1 / params.vdm_options.dt:g} Hz, ten translational springs, damper "
-        f"on {'the velocity error' if params.vdm_options.damper == 'relative' else 'the point velocity'}.",
+        f"on {'the velocity error' if params.vdm_options.damper == 'relative' else 'the point velocity'}"
+        f", α {params.vdm_options.alpha:g}.",
         f"- Reach gains: {_gains(params.reach_gains)}.",
         f"- Hold gains (after a {params.gain_blend_time:g} s blend at grasp onset): "
         f"{_gains(params.hold_gains)}.",
         f"- Grasp: commanded radius r_o ramped to {squeeze_radius:g} m on the {ball.radius:g} m, "
         f"{ball.mass:g} kg ball (friction {ball.friction:g}); hold {params.hold_time:g} s before "
         "and after the move.",
-        f"- Plant: MuJoCo at {1 / params.plant.scene.timestep:g} Hz, independent PD joint servos "
+        f"- Plant: MuJoCo at {1 / params.world.scene.timestep:g} Hz, independent PD joint servos "
         f"(k_p {servo.k_p:g} N·m/rad, k_d {servo.k_d:g} N·m·s/rad, gravity feed-forward "
         f"{'on' if servo.gravity_feedforward else 'off'}), wrist F/T with the hand's weight and "
         f"motion removed ({params.plant.ft_compensation} compensation).",
@@ -193,7 +192,6 @@ def write_report(
     options: Any,
     video_note: str,
     task_params: TaskParams | None = None,
-    squeeze_radius: float = SQUEEZE_RADIUS,
 ) -> Path:
     """report.md: tables like the paper's Tables I-IV, the task, figures, parameters, wall times."""
     root = path.parent
@@ -222,15 +220,16 @@ def write_report(
         "works and reproduce the paper's comparisons qualitatively. Human-likeness on real "
         "recordings is measured by `eigenmotion benchmark`.",
         "",
-        f"eigenmotion {m['version']}, seed {options.seed}. Protocol (METHOD §10): the reaching "
+        f"eigenmotion {m['version']}, seed {options.seed}. Protocol (docs/method.md §10.1): the reaching "
         f"model is trained on the 8 corner targets of the 3x3x3 grid (labels "
         f"{', '.join(reaching.train_labels)}) and tested on the centre target "
         f"({reaching.test_label}); every method gets the test trial's start, goal and duration. "
         "Errors are RMS over normalised time (101 frames) of the left hand centre "
         "(thumb + pinky) / 2 or the left elbow against the held-out human-like trial (HM). All "
-        "data are scaled to the robot (METHOD §3.4).",
+        "data are scaled to the robot (docs/method.md §3.4).",
         "",
-        "## Table I - variance explained by 4 principal components (%)",
+        f"## Table I - variance explained by {m['explained_variance']['npc']} principal "
+        "components (%)",
         "",
         table(
             ["trajectory", "mean over x, y, z", "min"],
@@ -262,7 +261,7 @@ def write_report(
         "EM is the paper's closed form (eqs. 1-8, uniform weighting); *EM (library default)* is the "
         "residual representation with kernel-conditioned coefficients. EM-VDM is the VDM following "
         "the EM + EEA targets with the task's reach gains (ideal servo); *EM-VDM (paper gains)* uses "
-        f"METHOD §12's soft springs (15 N/m). VSDH: springs from start to the final points of HM "
+        f"the paper-sized soft springs (docs/method.md §7.7) (15 N/m). VSDH: springs from start to the final points of HM "
         f"(all ten points), k = {reaching.vsdh_stiffness:.1f} N/m by the 95 %-at-T sweep. MJ: "
         "straight minimum-jerk hand path.",
         "",
@@ -347,7 +346,11 @@ def write_report(
         "",
         "## Parameters",
         "",
-        *_parameter_lines(task_params or TaskParams(), squeeze_radius, reaching.vsdh_stiffness),
+        *_parameter_lines(
+            task_params or TaskParams(),
+            reaching.vsdh_stiffness,
+            m["explained_variance"]["npc"],
+        ),
         "",
         "## Notes",
         "",
