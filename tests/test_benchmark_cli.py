@@ -86,6 +86,12 @@ def test_csv_recording_through_the_verb(arm, tmp_path: Path) -> None:
     assert set(doc["protocols"]) == {"leave-one-segment-out", "nearest-8"}
     assert doc["protocols"]["leave-one-segment-out"]["n_tests"] == 16
     assert "figures" not in doc
+    # every test's curves for the viewer: the participant, each test, the methods run
+    from eigenmotion.viz.scene_data import load_benchmark_paths
+
+    paths = load_benchmark_paths(out / "paths.npz")
+    assert list(paths) == ["subject/r"] and len(paths["subject/r"]) == 32
+    assert list(next(iter(paths["subject/r"].values())).paths) == ["human", "EM", "MJ", "ProMP"]
 
 
 def test_quick_without_a_grid_reads_each_file_once(
