@@ -44,7 +44,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     metrics = run_demo(out, DemoOptions(seed=args.seed, video=not args.no_video, force=args.force))
     task = metrics["task"]
     print(
-        f"results in {out}: metrics.json, report.md, figures/"
+        f"results in {out}: metrics.json, report.md, figures/, scene.npz"
         + ("" if args.no_video else ", task.mp4")
     )
     print(
@@ -89,7 +89,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Fit the eigenmotion on the synthetic demonstrator's reaches and ball moves, "
         "compare EM, EM-VDM, VSDH and minimum jerk (Tables I-IV, Figs. 8-10), run the "
         "reach -> grasp -> move task in MuJoCo (Fig. 11) and write metrics.json, report.md, "
-        "figures/ and task.mp4.",
+        "figures/, scene.npz (for eigenmotion view) and task.mp4.",
     )
     p.add_argument("--out", help="result folder (default: a new ./eigenmotion-demo[-N])")
     p.add_argument("--no-video", action="store_true", help="skip rendering task.mp4")
