@@ -20,7 +20,7 @@ paths. Measures against the held-out human trial, on normalised time (f frames),
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -68,6 +68,7 @@ class SplitResult:
         eea_angle_error_deg: RMS elbow elevation angle error on the true shoulder and wrist, deg.
         eea_elbow_position_rms_m: elbow error of the elbow model on the true shoulder and wrist, m.
         info: method -> method-specific numbers (warnings, VSDH stiffness, failure flag).
+        curves: the human and predicted curves (when kept, for ``paths.npz``).
     """
 
     arm: str
@@ -84,6 +85,7 @@ class SplitResult:
     distance_m: float = float("nan")
     duration_s: float = float("nan")
     errors: tuple[str, ...] = ()
+    curves: SplitCurves | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -205,4 +207,5 @@ def run_split(
         "elbow": truth[:, ELBOW],
         "wrist": truth[:, WRIST],
     }
-    return result, SplitCurves(truth_curves, curves, task.duration)
+    kept = SplitCurves(truth_curves, curves, task.duration)
+    return replace(result, curves=kept), kept

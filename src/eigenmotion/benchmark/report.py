@@ -29,6 +29,7 @@ from eigenmotion.benchmark.summary import (
     summarise,
 )
 from eigenmotion.evaluate.report import fmt, table, write_json, write_text
+from eigenmotion.viz.scene_data import PATHS_FILE, save_benchmark_paths
 
 #: Methods drawn in the single-trial figures (the paper variants would crowd them).
 FIGURE_METHODS = ("EM", "EM-knn8", "MJ", "VSDH", "DMP", "ProMP")
@@ -519,8 +520,9 @@ def write_report(
     progress: Progress | None = None,
     command: str = "",
 ) -> dict[str, Any]:
-    """Write ``benchmark.json``, ``benchmark.md``, ``tests.csv`` and ``figures/*.png`` into
-    ``folder``; returns the ``benchmark.json`` document.
+    """Write ``benchmark.json``, ``benchmark.md``, ``tests.csv``, ``paths.npz`` (every test's
+    curves, for ``eigenmotion view``) and ``figures/*.png`` into ``folder``; returns the
+    ``benchmark.json`` document.
 
     Args:
         folder: the (temporary) result folder.
@@ -541,6 +543,7 @@ def write_report(
     if command:
         doc["command"] = command
     write_text(folder / "tests.csv", results_table(results))
+    save_benchmark_paths(folder / PATHS_FILE, results, FIGURE_METHODS)
     write_json(folder / "benchmark.json", doc)
     write_text(folder / "benchmark.md", markdown(doc))
     return doc

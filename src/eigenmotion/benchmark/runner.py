@@ -84,7 +84,7 @@ def _label_key(label: str) -> tuple[int, str]:
 
 def _run_unit(unit: _Unit) -> list[SplitResult]:
     lengths = arm_lengths(unit.arm)
-    return [run_split(unit.arm, s, unit.methods, lengths)[0] for s in unit.splits]
+    return [run_split(unit.arm, s, unit.methods, lengths, True)[0] for s in unit.splits]
 
 
 def _units(

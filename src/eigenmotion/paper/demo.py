@@ -1,7 +1,8 @@
 """``eigenmotion demo``: the paper's experiments end to end on the embedded (synthetic) data set.
 
-Writes ``metrics.json`` (the contract keys plus extras), ``report.md``,
-``figures/*.png`` and ``task.mp4`` into a result folder that appears only when complete.
+Writes ``metrics.json`` (the contract keys plus extras), ``report.md``, ``figures/*.png``,
+``scene.npz`` (for ``eigenmotion view``) and ``task.mp4`` into a result folder that appears only
+when complete.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from eigenmotion.prepare import robot_scaled
 from eigenmotion.robot.model import RobotModel, default_robot
 from eigenmotion.sim.targets import task_targets
 from eigenmotion.sim.task import TaskParams, TaskResult, run_task
+from eigenmotion.viz.scene_data import SCENE_FILE, save_demo_scene
 
 
 @dataclass(frozen=True)
@@ -184,6 +186,7 @@ def run_demo(
         step("figures and report")
         t = time.perf_counter()
         figures = write_figures(result.path / "figures", reaching, moving, task, targets)
+        save_demo_scene(result.path / SCENE_FILE, robot, task, reaching, ball.radius)
         timings["figures"] = time.perf_counter() - t
 
         video_note = "not rendered (video off)"
