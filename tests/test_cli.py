@@ -84,7 +84,7 @@ def test_inspect_real_roag(roag_files: list[Path], capsys: pytest.CaptureFixture
         (["inspect", "--format", "roag", "/no/such/file.csv"], "/no/such/file.csv: no such file"),
         (["inspect", "--format", "nope", "x"], "invalid choice"),
         (["inspect", "--format", "csv", "x.csv"], "--format csv needs --columns and --frame-rate"),
-        (["inspect", "--format", "bvh", "--frame-rate", "-3", "x"], "must be > 0"),
+        (["inspect", "--format", "bvh", "--frame-rate", "-3", "x"], "must be a finite number > 0"),
         (["inspect", "--format", "roag", "--point-map", "a=b", "x"], "fixed layout"),
         (["benchmark", "--format", "roag", "--data", "/no/such/dir"], "/no/such/dir"),
         (["benchmark", "--format", "roag", "--data", "x", "--jobs", "0"], "must be >= 1"),

@@ -177,19 +177,17 @@ def test_default_map_fk_matches_scipy(tmp_path):
     rec = read_bvh(path)
     ref = reference_fk(root, values)
     expected = {
-        "l_middle": "LeftHandIndex1_End",
         "l_elbow": "LeftForeArm",
         "l_shoulder": "LeftArm",
-        "r_middle": "RightHandIndex1_End",
         "r_elbow": "RightForeArm",
         "r_shoulder": "RightArm",
         "l_wrist": "LeftHand",
         "r_wrist": "RightHand",
     }
-    assert rec.point_names == tuple(expected)  # CMU has no thumb / pinky
+    assert rec.point_names == tuple(expected)  # CMU's fingers are not measured
     for point, joint in expected.items():
         np.testing.assert_allclose(rec.point(point), to_ours(ref[joint], 0.01), atol=1e-9, rtol=0)
-    assert rec.positions.shape == (7, 8, 3)
+    assert rec.positions.shape == (7, 6, 3)
     assert rec.frame_rate == pytest.approx(1 / 0.008333)
     assert rec.source == str(path)
     assert rec.dataset == "bvh:walk01 (units cm, guessed)"
@@ -311,7 +309,7 @@ def test_two_end_sites_of_one_joint(tmp_path):
 
 @pytest.mark.parametrize("unit", ["m", "cm", "mm", "inch", "cmu"])
 def test_explicit_units_scale_positions(tmp_path, unit):
-    root = cmu_like()
+    root = cmu_like(0.01 if unit == "m" else 1.0)
     values = random_values(root, 3, np.random.default_rng(4))
     path = write_bvh(tmp_path / "u.bvh", root, values)
     rec = read_bvh(path, units=unit)

@@ -87,7 +87,7 @@ def test_read_recording_dispatches_to_c3d(tmp_path):
 
 @pytest.mark.parametrize(("units", "scale"), [("mm", 1e-3), ("cm", 1e-2), ("m", 1.0)])
 def test_units_to_metres(tmp_path, units, scale):
-    xyz = markers(4, len(PIG), 2)
+    xyz = markers(4, len(PIG), 2) / (64.0 if units == "m" else 1.0)  # within 100 m, exact
     path = write_c3d(tmp_path / "u.c3d", PIG, xyz, units=units)
     rec = read_c3d(path)
     np.testing.assert_allclose(rec.point("l_elbow"), xyz[:, 1] * scale, rtol=1e-15, atol=0)
@@ -152,7 +152,9 @@ def test_explicit_map_with_mean_of_markers_and_prefix(tmp_path):
 def test_explicit_map_missing_markers_are_named(tmp_path):
     path = write_c3d(tmp_path / "miss.c3d", PIG, markers(2, len(PIG), 7))
     with pytest.raises(DataFormatError, match=r"miss\.c3d: marker\(s\) \['LWRX', 'RTHM'\]"):
-        read_c3d(path, point_map={"l_shoulder": "LSHO", "l_wrist": ["LWRA", "LWRX"], "r_x": "RTHM"})
+        read_c3d(
+            path, point_map={"l_shoulder": "LSHO", "l_wrist": ["LWRA", "LWRX"], "r_thumb": "RTHM"}
+        )
     with pytest.raises(InputError, match="marker name"):
         read_c3d(path, point_map={"l_shoulder": 3})
     with pytest.raises(InputError, match="marker name"):

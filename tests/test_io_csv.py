@@ -30,7 +30,7 @@ def table(n: int, seed: int) -> tuple[list[str], np.ndarray]:
     """Header with a shuffled column order and an extra column; values (n, 7)."""
     header = ["ex", "sy", "label", "sx", "ez", "ey", "sz"]
     rng = np.random.default_rng(seed)
-    return header, rng.uniform(-1000, 1000, (n, len(header)))
+    return header, rng.uniform(-90, 90, (n, len(header)))
 
 
 def col(header: list[str], values: np.ndarray, name: str) -> np.ndarray:
@@ -59,7 +59,7 @@ def test_round_trip_order_and_metadata(tmp_path):
 @settings(max_examples=40, deadline=None)
 @given(
     st.lists(
-        st.lists(st.floats(-1e6, 1e6, allow_nan=False), min_size=3, max_size=3),
+        st.lists(st.floats(-100, 100, allow_nan=False), min_size=3, max_size=3),
         min_size=1,
         max_size=20,
     )
@@ -150,8 +150,10 @@ def good(tmp_path: Path, name: str = "good.csv") -> Path:
 
 def test_missing_columns_are_named(tmp_path):
     path = good(tmp_path, "cols.csv")
-    with pytest.raises(DataFormatError, match=r"cols\.csv: column\(s\) \['wx', 'wz'\] not in"):
-        read_csv(path, {**COLUMNS, "r_wrist": ("wx", "sy", "wz")}, frame_rate=10)
+    with pytest.raises(
+        DataFormatError, match=r"cols\.csv: column\(s\) \['wx', 'wy', 'wz'\] not in"
+    ):
+        read_csv(path, {**COLUMNS, "r_wrist": ("wx", "wy", "wz")}, frame_rate=10)
     with pytest.raises(DataFormatError, match=r"\['frame'\] not in"):
         read_csv(path, COLUMNS, frame_rate=10, label_column="frame")
 
@@ -252,7 +254,7 @@ def test_parse_column_map():
         "r_shoulder": ("sx", "sy", "sz"),
         "r_elbow": ("h_Elbow_x", "h_Elbow_y", "h_Elbow_z"),
     }
-    assert list(parse_column_map("b=1,2,3;a=4,5,6")) == ["b", "a"]
+    assert list(parse_column_map("r_wrist=1,2,3;l_wrist=4,5,6")) == ["r_wrist", "l_wrist"]
 
 
 @pytest.mark.parametrize(
@@ -266,6 +268,9 @@ def test_parse_column_map():
         ("r_shoulder=a,b,c,d", "needs 3 column names"),
         ("r_shoulder=a,,c", "needs 3 column names"),
         ("r_elbow=a,b,c;r_elbow=d,e,f", "given twice"),
+        ("r_wrist=wx,wx,wx", r"column\(s\) \['wx'\] used more than once"),
+        ("r_wrist=a,b,c;r_elbow=c,d,e", r"\['c'\] used more than once"),
+        ("nose=a,b,c", r"unknown point name\(s\) \['nose'\]"),
     ],
 )
 def test_parse_column_map_errors(spec, message):

@@ -50,8 +50,13 @@ def test_axes_of_a_known_frame(tmp_path: Path) -> None:
         ("", "empty file"),
         ("\n\n", "no data rows"),
         ("1 2 3\n", "expected 18 numbers, got 3"),
-        (" ".join(["1"] * 17 + ["x"]) + "\n", "non-numeric"),
-        (" ".join(["1"] * 17 + ["nan"]) + "\n", "non-finite"),
+        (" ".join(["1"] * 17 + ["x"]) + "\n", "value 18 'x' is not a number"),
+        (" ".join(["1"] * 17 + ["inf"]) + "\n", "value 18 'inf' is not finite"),
+        (
+            " ".join(["1"] * 17 + ["nan"]) + "\n",
+            r"no finite samples for point\(s\) \['r_shoulder'\]",
+        ),
+        (" ".join(["1"] * 17 + ["1e35"]) + "\n", "beyond 100 m"),
     ],
 )
 def test_malformed(tmp_path: Path, text: str, message: str) -> None:

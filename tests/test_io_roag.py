@@ -81,10 +81,15 @@ def test_synthetic_file_units_and_targets(tmp_path: Path) -> None:
         ("", "empty file"),
         (HEADER + "\n", "header only"),
         ("a,b,c\n1,2,3\n", "missing column"),
-        (HEADER + "\n" + "1," * 9 + "x", "non-numeric"),
-        (HEADER + "\n" + "1," * 9 + "nan", "non-finite"),
+        (HEADER + "\n" + "1," * 9 + "x", "'x' is not a number"),
+        (HEADER + "\n" + "1," * 9 + "nan", "interval_label nan is not a target number"),
+        (HEADER + "\n" + "1," * 9 + "inf", "'inf' is not finite"),
         (HEADER + "\n" + "1," * 8 + "1", "fields"),
-        (HEADER + "\n" + "1," * 9 + "1.5", "positive integers"),
+        (HEADER + "\n" + "1," * 9 + "1.5", "is not a target number 1..49"),
+        (HEADER + "\n" + "1," * 9 + "1e300", "1e.300 is not a target number"),
+        (HEADER + "\n" + "1," * 9 + "0", "0 is not a target number"),
+        (HEADER + "\n" + "1e38," * 9 + "1", "beyond 100 m"),
+        (HEADER + "\n" + "nan," * 9 + "1", "no finite samples"),
     ],
 )
 def test_malformed_files(tmp_path: Path, text: str, message: str) -> None:

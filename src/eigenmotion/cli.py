@@ -8,13 +8,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
 from eigenmotion import __version__
-from eigenmotion.errors import InputError
+from eigenmotion.errors import InputError, one_line
 
 EXIT_USAGE = 2
 
@@ -79,14 +81,24 @@ def reader_options(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def positive_float(value: str) -> float:
-    """argparse type: a number > 0."""
+    """argparse type: a finite number > 0."""
     try:
         x = float(value)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number, got {value!r}") from None
-    if not x > 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {value}")
+    if not (math.isfinite(x) and x > 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {value}")
     return x
+
+
+def frame_rate(value: str) -> float:
+    """argparse type: a frame rate in (0, 10 kHz]."""
+    from eigenmotion.validate import check_frame_rate
+
+    try:
+        return check_frame_rate(positive_float(value), "--frame-rate")
+    except InputError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
 
 
 def add_reader_arguments(p: argparse.ArgumentParser) -> None:
@@ -95,7 +107,7 @@ def add_reader_arguments(p: argparse.ArgumentParser) -> None:
 
     p.add_argument("--format", required=True, choices=FORMATS, help="file format")
     p.add_argument(
-        "--frame-rate", type=positive_float, help="sampling rate, Hz (csv; roag/openpose override)"
+        "--frame-rate", type=frame_rate, help="sampling rate, Hz (csv; roag/openpose override)"
     )
     p.add_argument(
         "--units",
@@ -214,8 +226,23 @@ def _add_benchmark(subparsers: Any) -> None:
 _EXTRA_VERBS: list[Callable[[Any], None]] = [_add_benchmark]
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``eigenmotion`` console script; returns the exit status."""
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: Any = None,
+    line: str | None = None,
+) -> None:
+    """Warnings on the command line: one line each, ``eigenmotion: warning: ...``."""
+    print(f"eigenmotion: warning: {one_line(str(message))}", file=sys.stderr)
+
+
+def _error(message: str) -> None:
+    print(f"eigenmotion: error: {one_line(message)}", file=sys.stderr)
+
+
+def _run(argv: Sequence[str] | None) -> int:
     from eigenmotion.viz.video import choose_gl_backend
 
     choose_gl_backend()  # before anything imports mujoco
@@ -224,10 +251,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.verb is None:
         parser.print_help()
         return EXIT_USAGE
+    return int(args.func(args) or 0)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``eigenmotion`` console script; returns the exit status.
+
+    Bad input (:class:`InputError`) and a full disk or unwritable folder (:class:`OSError`) give
+    one line and status 2; Ctrl-C, at any time, one line and status 130.
+    """
+    warnings.showwarning = _show_warning
     try:
-        return int(args.func(args) or 0)
+        return _run(argv)
     except InputError as exc:
-        print(f"eigenmotion: error: {exc}", file=sys.stderr)
+        _error(str(exc))
+        return EXIT_USAGE
+    except OSError as exc:
+        where = f" {exc.filename}" if exc.filename else ""
+        _error(f"{one_line(where.strip()) or 'output'}: {exc.strerror or exc}")
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("eigenmotion: interrupted", file=sys.stderr)

@@ -9,6 +9,14 @@ from __future__ import annotations
 from os import PathLike
 
 
+def one_line(text: str) -> str:
+    """``text`` printable on one line: control characters, newlines and undecodable bytes
+    (surrogate escapes) are written as Python escapes (``\\n``, ``\\x00``, ``\\udcff``)."""
+    if all(c.isprintable() for c in text):
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 class EigenmotionError(Exception):
     """Base class of every error raised by eigenmotion."""
 
@@ -28,11 +36,29 @@ class DataFormatError(InputError):
     def __init__(self, path: str | PathLike[str], problem: str) -> None:
         self.path = str(path)
         self.problem = problem
-        super().__init__(f"{self.path}: {problem}")
+        super().__init__(f"{one_line(self.path)}: {one_line(problem)}")
+
+
+class GapError(InputError):
+    """Samples are missing over a run too long (or too close to an end) to be filled.
+
+    Attributes:
+        point: the point's name.
+        frames: ``(first, last)`` frame of the gap, inclusive.
+    """
+
+    def __init__(self, message: str, point: str, frames: tuple[int, int]) -> None:
+        self.point = point
+        self.frames = frames
+        super().__init__(message)
 
 
 class DivergenceError(EigenmotionError):
     """A numerical integration left its valid range (non-finite state or runaway energy)."""
+
+
+class GapWarning(UserWarning):
+    """Part of the data was skipped because samples are missing (a gap too long to fill)."""
 
 
 class ConditioningWarning(UserWarning):

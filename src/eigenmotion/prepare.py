@@ -8,6 +8,7 @@ and label. Geometric scaling (§3.4) removes the difference between human and ro
 from __future__ import annotations
 
 import itertools
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
@@ -15,8 +16,9 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.signal import savgol_filter
 
-from eigenmotion.errors import InputError
+from eigenmotion.errors import GapError, GapWarning, InputError
 from eigenmotion.types import DEFAULT_FRAMES, SIDES, Recording, TrialSet
+from eigenmotion.validate import integer
 
 
 @dataclass(frozen=True)
@@ -28,8 +30,9 @@ class PrepareOptions:
         smooth: apply a Savitzky-Golay smoother before resampling.
         smooth_window: smoother window, samples (odd).
         smooth_order: smoother polynomial order.
-        max_gap: longest run of missing samples (NaN) that is interpolated, samples; longer gaps are
-            an error naming the trial and the frame range.
+        max_gap: longest run of missing samples (NaN) that is interpolated, samples; a trial with
+            a longer gap, or a gap at its start or end, is skipped with a :class:`GapWarning`
+            naming the file, the trial and the frames.
         min_samples: trials shorter than this are an error (too short to resample).
     """
 
@@ -41,8 +44,11 @@ class PrepareOptions:
     min_samples: int = 8
 
     def __post_init__(self) -> None:
-        if self.n_frames < 2:
-            raise InputError(f"n_frames must be >= 2, got {self.n_frames}")
+        integer(self.n_frames, "n_frames", 2, 100_000)
+        integer(self.smooth_window, "smooth_window", 1, 10_001)
+        integer(self.smooth_order, "smooth_order", 0, 10)
+        integer(self.max_gap, "max_gap", 0)
+        integer(self.min_samples, "min_samples", 2)
         if self.smooth_window % 2 == 0 or self.smooth_window <= self.smooth_order:
             raise InputError("smooth_window must be odd and larger than smooth_order")
 
@@ -57,7 +63,13 @@ def _nan_runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(edges[::2], edges[1::2], strict=True))
 
 
-def fill_gaps(positions: np.ndarray, max_gap: int, name: str = "trial") -> np.ndarray:
+def fill_gaps(
+    positions: np.ndarray,
+    max_gap: int,
+    name: str = "trial",
+    point_names: Sequence[str] | None = None,
+    first_frame: int = 0,
+) -> np.ndarray:
     """Interpolate short runs of missing samples.
 
     Args:
@@ -65,10 +77,12 @@ def fill_gaps(positions: np.ndarray, max_gap: int, name: str = "trial") -> np.nd
         max_gap: longest run of missing samples that is filled (cubic spline through the valid
             samples; linear where fewer than four are valid).
         name: used in the error message.
+        point_names: the ``P`` point names for the message (default: their indices).
+        first_frame: frame number of ``positions[0]`` in its recording, for the message.
     Returns:
         A filled copy.
     Raises:
-        InputError: a gap is longer than ``max_gap`` or touches the start or end of the trial.
+        GapError: a gap is longer than ``max_gap`` or touches the start or end of the trial.
     """
     out = np.array(positions, dtype=float, copy=True)
     t = np.arange(out.shape[0])
@@ -78,12 +92,14 @@ def fill_gaps(positions: np.ndarray, max_gap: int, name: str = "trial") -> np.nd
             continue
         for a, b in _nan_runs(missing):
             if b - a > max_gap or a == 0 or b == out.shape[0]:
-                where = "at the start" if a == 0 else "at the end" if b == out.shape[0] else ""
-                raise InputError(
-                    f"{name}: point {p} is missing in frames {a}-{b - 1} "
-                    f"({b - a} samples {where}; at most {max_gap} interior samples are filled)".replace(
-                        " )", ")"
-                    )
+                where = " at the start" if a == 0 else " at the end" if b == out.shape[0] else ""
+                point = str(p) if point_names is None else point_names[p]
+                first, last = first_frame + int(a), first_frame + int(b) - 1
+                raise GapError(
+                    f"{name}: point {point} is missing in frames {first}-{last} "
+                    f"({b - a} samples{where}; at most {max_gap} interior samples are filled)",
+                    point,
+                    (first, last),
                 )
         valid = ~missing
         if valid.sum() >= 4:
@@ -103,14 +119,41 @@ def smooth(positions: np.ndarray, window: int = 9, order: int = 3) -> np.ndarray
     return savgol_filter(positions, w, order, axis=0, mode="interp")
 
 
+def bridge_gaps(positions: np.ndarray) -> np.ndarray:
+    """Every missing sample of ``(T, P, 3)`` replaced by linear interpolation between the nearest
+    valid samples (the first / last valid sample held at the ends), for speed estimates only.
+
+    Raises:
+        InputError: a point has no valid sample.
+    """
+    out = np.array(positions, dtype=float, copy=True)
+    t = np.arange(out.shape[0])
+    for p in range(out.shape[1]):
+        valid = np.isfinite(out[:, p]).all(axis=1)
+        if valid.all():
+            continue
+        if not valid.any():
+            raise InputError(f"point {p} has no valid sample")
+        for k in range(3):
+            out[~valid, p, k] = np.interp(t[~valid], t[valid], out[valid, p, k])
+    return out
+
+
 def sampled_velocities(recording: Recording, window: int = 9, order: int = 3) -> np.ndarray:
-    """Velocities of a raw recording by a Savitzky-Golay derivative, ``(T, P, 3)`` m/s."""
+    """Velocities of a raw recording by a Savitzky-Golay derivative, ``(T, P, 3)`` m/s.
+
+    Missing samples are bridged linearly first (:func:`bridge_gaps`), so a gap gives a smooth
+    velocity rather than NaN.
+    """
     n = recording.n_samples
+    positions = bridge_gaps(recording.positions)
     w = min(window, n if n % 2 else n - 1)
     if w <= order:
-        return np.gradient(recording.positions, 1.0 / recording.frame_rate, axis=0)
+        return (
+            np.gradient(positions, 1.0 / recording.frame_rate, axis=0) if n > 1 else 0 * positions
+        )
     return savgol_filter(
-        recording.positions,
+        positions,
         w,
         order,
         deriv=1,
@@ -179,7 +222,12 @@ def speed_segments(
     """
     opt = options or SpeedSegmentation()
     p = _speed_point(recording, opt.point)
-    vel = sampled_velocities(recording.select([recording.point_names[p]]))[:, 0]
+    name = recording.point_names[p]
+    if not np.isfinite(recording.positions[:, p]).all(axis=-1).any():
+        raise InputError(
+            f"{recording.source or recording.dataset}: segmentation point {name} has no valid sample"
+        )
+    vel = sampled_velocities(recording.select([name]))[:, 0]
     speed = np.linalg.norm(vel, axis=1)
     moving = speed > opt.threshold
     runs = _nan_runs(moving)
@@ -223,7 +271,7 @@ def _trial(
         raise InputError(
             f"{name}: only {seg.shape[0]} samples (at least {options.min_samples} are needed)"
         )
-    seg = fill_gaps(seg, options.max_gap, name)
+    seg = fill_gaps(seg, options.max_gap, name, recording.point_names, start)
     if options.smooth:
         seg = smooth(seg, options.smooth_window, options.smooth_order)
     return resample(seg, options.n_frames), (seg.shape[0] - 1) / recording.frame_rate
@@ -235,6 +283,7 @@ def trials_from_segments(
     options: PrepareOptions | None = None,
     labels: Sequence[str] | None = None,
     target_point: str | None = None,
+    skip_gaps: bool = True,
 ) -> TrialSet:
     """Cut, clean and time-normalise segments of a recording.
 
@@ -245,8 +294,12 @@ def trials_from_segments(
         labels: one label per segment; default ``"<source>#<k>"``.
         target_point: the point whose last sample is the trial's target; default: the wrist (or
             middle finger) of the first side present, else the last point.
+        skip_gaps: a trial whose gaps cannot be filled is left out with a :class:`GapWarning`
+            (False: the :class:`GapError` is raised).
     Returns:
-        The :class:`TrialSet`.
+        The :class:`TrialSet` of the kept trials, in segment order.
+    Raises:
+        InputError: no segments, or every trial was skipped.
     """
     opt = options or PrepareOptions()
     if not segments:
@@ -259,18 +312,33 @@ def trials_from_segments(
         if labels is not None
         else [f"{recording.dataset}#{k}" for k in range(len(segments))]
     )
-    pos, dur, tgt = [], [], []
+    pos, dur, tgt, kept = [], [], [], []
+    skipped: list[str] = []
     for (a, b), lab in zip(segments, labels, strict=True):
-        p, d = _trial(recording, a, b, opt, f"{recording.source or recording.dataset} trial {lab}")
+        name = f"{recording.source or recording.dataset} trial {lab}"
+        try:
+            p, d = _trial(recording, a, b, opt, name)
+        except GapError as err:
+            if not skip_gaps:
+                raise
+            warnings.warn(f"skipped {err}", GapWarning, stacklevel=2)
+            skipped.append(str(err))
+            continue
         pos.append(p)
         dur.append(d)
         tgt.append(p[-1, tp])
+        kept.append(lab)
+    if not pos:
+        raise InputError(
+            f"{recording.source or recording.dataset}: every trial has gaps too long to fill "
+            f"({len(skipped)} skipped; first: {skipped[0]})"
+        )
     return TrialSet(
         positions=np.stack(pos),
         point_names=recording.point_names,
         durations=np.asarray(dur),
         targets=np.stack(tgt),
-        labels=tuple(labels),
+        labels=tuple(kept),
         dataset=recording.dataset,
         synthetic=recording.synthetic,
     )
@@ -301,7 +369,7 @@ def trials_from_labels(recording: Recording, options: PrepareOptions | None = No
     )
     if recording.targets:
         tgt = np.array(
-            [recording.targets.get(k, trials.targets[i]) for i, (k, _, _) in enumerate(runs)]
+            [recording.targets.get(int(k), trials.targets[i]) for i, k in enumerate(trials.labels)]
         )
         trials = replace(trials, targets=tgt)
     return trials
@@ -327,7 +395,9 @@ def trials_from_recordings(
 ) -> TrialSet:
     """One trial per recording (each recording already holds exactly one movement)."""
     sets = [
-        trials_from_segments(r, [(0, r.n_samples)], options, labels=[r.dataset or str(i)])
+        trials_from_segments(
+            r, [(0, r.n_samples)], options, labels=[r.dataset or str(i)], skip_gaps=False
+        )
         for i, r in enumerate(recordings)
     ]
     out = TrialSet.concatenate(sets)

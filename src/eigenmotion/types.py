@@ -18,6 +18,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from eigenmotion.errors import InputError
+from eigenmotion.validate import MAX_COORDINATE, MAX_DURATION, check_frame_rate, max_abs
 
 SIDES = ("l", "r")
 HAND_POINTS = ("thumb", "middle", "pinky")
@@ -115,8 +116,22 @@ class Recording:
             if labels.shape != (pos.shape[0],):
                 raise InputError(f"{self.source or 'recording'}: labels must be ({pos.shape[0]},)")
             object.__setattr__(self, "labels", labels)
-        if not self.frame_rate > 0:
-            raise InputError(f"{self.source or 'recording'}: frame rate must be > 0 Hz")
+        try:
+            rate = check_frame_rate(self.frame_rate, "frame rate")
+        except InputError as err:
+            raise InputError(f"{self.source or 'recording'}: {err}") from None
+        object.__setattr__(self, "frame_rate", rate)
+        if (pos.shape[0] - 1) / rate > MAX_DURATION:
+            raise InputError(
+                f"{self.source or 'recording'}: {pos.shape[0]} samples at {rate:g} Hz last "
+                f"{(pos.shape[0] - 1) / rate:.3g} s, more than {MAX_DURATION:g} s (check the "
+                "frame rate)"
+            )
+        if max_abs(pos) > MAX_COORDINATE:
+            raise InputError(
+                f"{self.source or 'recording'}: positions must be NaN (missing) or within "
+                f"{MAX_COORDINATE:g} m of the origin"
+            )
 
     @property
     def n_samples(self) -> int:

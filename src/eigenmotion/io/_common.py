@@ -1,7 +1,16 @@
-"""Helpers shared by the readers: file checks and point-map handling."""
+"""Helpers shared by the readers: file checks, plausibility limits and point-map handling.
+
+Limits every reader applies (no human recording exceeds them): coordinates within
+:data:`MAX_COORDINATE` m of the origin and frame rates in (0, :data:`MAX_FRAME_RATE`] Hz. Files
+larger than :func:`max_file_bytes` are refused before they are read (set the environment variable
+``EIGENMOTION_MAX_FILE_MB`` to change the limit).
+"""
 
 from __future__ import annotations
 
+import errno
+import math
+import os
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
@@ -9,22 +18,99 @@ import numpy as np
 
 from eigenmotion.errors import DataFormatError, InputError
 from eigenmotion.types import HAND_POINTS
+from eigenmotion.validate import MAX_COORDINATE, MAX_FRAME_RATE, check_frame_rate, max_abs
+
+#: Default largest file a reader accepts, MB (10^6 bytes).
+DEFAULT_MAX_FILE_MB = 1024.0
+MAX_FILE_ENV = "EIGENMOTION_MAX_FILE_MB"
+
+__all__ = ["MAX_COORDINATE", "MAX_FRAME_RATE", "check_frame_rate"]
+
+
+def max_file_bytes() -> int:
+    """Largest file size a reader accepts, bytes: ``$EIGENMOTION_MAX_FILE_MB`` MB, default 1024.
+
+    Raises:
+        InputError: the variable is set but is not a number > 0.
+    """
+    text = os.environ.get(MAX_FILE_ENV, "").strip()
+    if not text:
+        return int(DEFAULT_MAX_FILE_MB * 1e6)
+    try:
+        mb = float(text)
+    except ValueError:
+        mb = math.nan
+    if not (math.isfinite(mb) and mb > 0):
+        raise InputError(f"{MAX_FILE_ENV} must be a number of MB > 0, got {text!r}")
+    return int(mb * 1e6)
 
 
 def check_file(path: str | Path) -> Path:
-    """Return ``path`` as a :class:`Path` if it is a readable, non-empty file.
+    """Return ``path`` as a :class:`Path` if it is a readable, non-empty file within the size limit.
 
     Raises:
-        DataFormatError: the file does not exist, is a directory or is empty.
+        DataFormatError: the file does not exist, is a directory, is empty, is larger than
+            :func:`max_file_bytes`, or its path cannot be followed (symlink loop, permissions).
     """
     p = Path(path)
-    if not p.exists():
-        raise DataFormatError(p, "no such file")
+    try:
+        st = p.stat()
+    except OSError as err:
+        if err.errno == errno.ELOOP:
+            raise DataFormatError(p, "symbolic link loop") from None
+        if err.errno in (errno.ENOENT, errno.ENOTDIR):
+            raise DataFormatError(p, "no such file") from None
+        raise DataFormatError(p, f"cannot read ({os.strerror(err.errno or 0)})") from None
+    except ValueError as err:  # embedded NUL byte
+        raise DataFormatError(p, f"bad path ({err})") from None
     if p.is_dir():
         raise DataFormatError(p, "is a directory, expected a file")
-    if p.stat().st_size == 0:
+    if st.st_size == 0:
         raise DataFormatError(p, "empty file")
+    limit = max_file_bytes()
+    if st.st_size > limit:
+        raise DataFormatError(
+            p,
+            f"file is {st.st_size / 1e6:.1f} MB, above the {limit / 1e6:g} MB limit "
+            f"(set {MAX_FILE_ENV} to raise it)",
+        )
+    if not os.access(p, os.R_OK):
+        raise DataFormatError(p, "cannot read (permission denied)")
     return p
+
+
+def check_positions(path: str | Path, positions: np.ndarray, names: Sequence[str]) -> None:
+    """Raise unless every sample of ``positions`` ``(T, P, 3)`` (m) is missing (NaN) or plausible.
+
+    Raises:
+        DataFormatError: an infinite coordinate or one beyond :data:`MAX_COORDINATE` m; the
+            message gives the point and the sample index.
+    """
+    if max_abs(positions) <= MAX_COORDINATE:
+        return
+    with np.errstate(invalid="ignore"):
+        bad = np.isinf(positions) | (np.abs(positions) > MAX_COORDINATE)
+    if bad.any():
+        t, i, k = (int(v) for v in np.argwhere(bad)[0])
+        raise DataFormatError(
+            path,
+            f"point {names[i]} at sample {t}: coordinate {positions[t, i, k]:.4g} m is beyond "
+            f"{MAX_COORDINATE:g} m (not a human recording; check the units)",
+        )
+
+
+def to_frame(positions: np.ndarray, matrix: np.ndarray) -> np.ndarray:
+    """``positions @ matrix.T`` for ``(..., 3)`` positions (an einsum: no BLAS threads, fast for
+    long recordings on a busy machine)."""
+    return np.einsum("...j,ij->...i", positions, np.asarray(matrix, dtype=float))
+
+
+def reader_frame_rate(path: str | Path, value: float, what: str = "frame rate") -> float:
+    """A frame rate stated by a file, checked against (0, :data:`MAX_FRAME_RATE`] Hz."""
+    try:
+        return check_frame_rate(value, what)
+    except InputError as err:
+        raise DataFormatError(path, str(err)) from None
 
 
 def merge_point_map(
@@ -32,6 +118,21 @@ def merge_point_map(
 ) -> dict[str, str]:
     """Point map ``our point name -> source name``: ``override`` replaces ``default`` if given."""
     return dict(default if override is None else override)
+
+
+def check_point_names(points: Iterable[str], argument: str = "point_map") -> None:
+    """Raise unless every key of a user's point map is one of our point names.
+
+    Raises:
+        InputError: names a key that is not in :data:`~eigenmotion.types.KNOWN_POINTS`.
+    """
+    from eigenmotion.types import KNOWN_POINTS
+
+    unknown = [p for p in points if p not in KNOWN_POINTS]
+    if unknown:
+        raise InputError(
+            f"{argument}: unknown point name(s) {unknown}; ours are {', '.join(KNOWN_POINTS)}"
+        )
 
 
 def require_finite(path: str | Path, positions: np.ndarray, names: tuple[str, ...]) -> None:

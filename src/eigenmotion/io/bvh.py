@@ -36,15 +36,21 @@ Axes: ``up_axis`` and ``forward_axis`` name the BVH axes (``"x"``, ``"-y"`` ...)
 
 from __future__ import annotations
 
-import math
-from collections.abc import Iterable, Iterator, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 
 from eigenmotion.errors import DataFormatError, InputError
-from eigenmotion.io._common import axes_matrix, check_file, find_name, require_arm
+from eigenmotion.io._common import (
+    axes_matrix,
+    check_point_names,
+    check_positions,
+    find_name,
+    require_arm,
+    to_frame,
+)
+from eigenmotion.io.bvh_file import CHANNELS, BvhJoint, BvhMotion, BvhSkeleton, parse_bvh
 from eigenmotion.types import Recording
 
 #: Length of one unit in metres.
@@ -56,7 +62,6 @@ UNIT_SCALE: dict[str, float] = {
     "cmu": 0.0254 / 0.45,
 }
 UNITS = ("auto", *UNIT_SCALE)
-CHANNELS = tuple(f"{a}{kind}" for kind in ("position", "rotation") for a in "XYZ")
 _AXIS = {"X": 0, "Y": 1, "Z": 2}
 #: Upper-arm length divided into a body height (or arm span), for the unit guess without arms.
 _BODY_TO_UPPER_ARM = 5.7
@@ -73,14 +78,9 @@ def _sided(side: str, candidates: dict[str, tuple[str, ...]]) -> dict[str, tuple
 _CANDIDATES = {
     # Mixamo-like hands; CMU and Xsens/AnyBody have no thumb or pinky joint.
     "thumb": ("{S}HandThumb1",),
-    # Mixamo; CMU (index finger End Site / joint); Xsens/AnyBody (End Site of the hand).
-    "middle": (
-        "{S}HandMiddle1",
-        "{S}HandIndex1_End",
-        "{S}HandIndex1",
-        "{S}Hand_End",
-        "{S}Wrist_End",
-    ),
+    # Mixamo; Xsens/AnyBody (End Site of the hand). CMU's finger joints (LeftHandIndex1, LThumb)
+    # are not measured (added for editing), so CMU files give shoulder, elbow and wrist only.
+    "middle": ("{S}HandMiddle1", "{S}Hand_End", "{S}Wrist_End"),
     "pinky": ("{S}HandPinky1",),
     "elbow": ("{S}ForeArm", "{S}Elbow", "{S}LowerArm"),
     # CMU/Mixamo LeftArm, Xsens MVN LeftUpperArm; AnyBody LeftShoulder (a clavicle joint in CMU,
@@ -95,318 +95,6 @@ DEFAULT_POINT_MAP: dict[str, tuple[str, ...]] = {
     "l_wrist": ("LeftHand", "LeftWrist"),
     "r_wrist": ("RightHand", "RightWrist"),
 }
-
-
-# ----------------------------------------------------------------------------------------------
-# Model: the skeleton; data: the channel values.
-
-
-@dataclass(frozen=True)
-class BvhJoint:
-    """One joint or End Site of a BVH hierarchy.
-
-    Attributes:
-        name: joint name; End Sites are ``<Parent>_End``.
-        parent: index of the parent joint, -1 for a root.
-        offset: ``(3,)`` offset from the parent, file units and axes.
-        channels: channel names in file order (``()`` for End Sites and fixed joints).
-        first_channel: column of the first channel in a frame row.
-        end_site: whether this is an End Site.
-    """
-
-    name: str
-    parent: int
-    offset: np.ndarray
-    channels: tuple[str, ...]
-    first_channel: int
-    end_site: bool = False
-
-
-@dataclass(frozen=True)
-class BvhSkeleton:
-    """A BVH hierarchy: joints in file order (every parent before its children)."""
-
-    joints: tuple[BvhJoint, ...]
-
-    @property
-    def names(self) -> tuple[str, ...]:
-        return tuple(j.name for j in self.joints)
-
-    @property
-    def n_channels(self) -> int:
-        return sum(len(j.channels) for j in self.joints)
-
-
-@dataclass(frozen=True)
-class BvhMotion:
-    """The MOTION section.
-
-    Attributes:
-        values: ``(T, C)`` channel values per frame: file units and degrees.
-        frame_time: seconds per frame.
-    """
-
-    values: np.ndarray
-    frame_time: float
-
-
-# ----------------------------------------------------------------------------------------------
-# Parsing
-
-
-class _Tokens:
-    """Whitespace tokens of the HIERARCHY section with their 1-based line numbers."""
-
-    def __init__(self, path: Path, lines: Iterable[tuple[int, str]]) -> None:
-        self.path = path
-        self._items = [(tok, n) for n, line in lines for tok in line.split()]
-        self._i = 0
-        self.last_line = self._items[-1][1] if self._items else 1
-
-    def peek(self) -> str | None:
-        return self._items[self._i][0] if self._i < len(self._items) else None
-
-    def next(self, what: str) -> tuple[str, int]:
-        if self._i >= len(self._items):
-            raise DataFormatError(self.path, f"unexpected end of HIERARCHY, expected {what}")
-        item = self._items[self._i]
-        self._i += 1
-        return item
-
-    def expect(self, word: str) -> int:
-        tok, line = self.next(repr(word))
-        if tok != word:
-            raise DataFormatError(self.path, f"line {line}: expected {word!r}, got {tok!r}")
-        return line
-
-    def number(self, what: str) -> float:
-        tok, line = self.next(what)
-        try:
-            value = float(tok)
-        except ValueError:
-            raise DataFormatError(
-                self.path, f"line {line}: {what} {tok!r} is not a number"
-            ) from None
-        if not math.isfinite(value):
-            raise DataFormatError(self.path, f"line {line}: {what} {tok!r} is not finite")
-        return value
-
-
-class _HierarchyParser:
-    def __init__(self, tokens: _Tokens) -> None:
-        self.t = tokens
-        self.path = tokens.path
-        self.joints: list[BvhJoint] = []
-        self.n_channels = 0
-
-    def parse(self) -> BvhSkeleton:
-        tok, line = self.t.next("'HIERARCHY'")
-        if tok != "HIERARCHY":
-            raise DataFormatError(self.path, f"line {line}: no HIERARCHY section (found {tok!r})")
-        if self.t.peek() != "ROOT":
-            tok, line = self.t.next("'ROOT'")
-            raise DataFormatError(self.path, f"line {line}: expected 'ROOT', got {tok!r}")
-        while self.t.peek() == "ROOT":
-            self.t.next("'ROOT'")
-            self._joint(parent=-1)
-        if self.t.peek() is not None:
-            tok, line = self.t.next("")
-            hint = " (unbalanced braces)" if tok in "{}" else ""
-            raise DataFormatError(self.path, f"line {line}: unexpected {tok!r}{hint}")
-        names = [j.name for j in self.joints]
-        dup = sorted({n for n in names if names.count(n) > 1})
-        if dup:
-            raise DataFormatError(self.path, f"duplicate joint name(s) {dup}")
-        return BvhSkeleton(tuple(self.joints))
-
-    def _joint(self, parent: int) -> None:
-        name, line = self.t.next("a joint name")
-        if name in ("{", "}"):
-            raise DataFormatError(self.path, f"line {line}: joint without a name")
-        open_line = self.t.expect("{")
-        index = len(self.joints)
-        self.joints.append(BvhJoint(name, parent, np.zeros(3), (), self.n_channels))
-        offset: np.ndarray | None = None
-        channels: tuple[str, ...] | None = None
-        n_ends = 0
-        while True:
-            if self.t.peek() is None:
-                raise DataFormatError(
-                    self.path,
-                    f"unbalanced braces: joint {name!r} opened at line {open_line} is never closed",
-                )
-            tok, line = self.t.next("")
-            if tok == "}":
-                break
-            if tok == "OFFSET":
-                if offset is not None:
-                    raise DataFormatError(self.path, f"line {line}: second OFFSET in {name!r}")
-                offset = self._offset()
-            elif tok == "CHANNELS":
-                if channels is not None:
-                    raise DataFormatError(self.path, f"line {line}: second CHANNELS in {name!r}")
-                if len(self.joints) != index + 1:
-                    raise DataFormatError(
-                        self.path, f"line {line}: CHANNELS of {name!r} after its child joints"
-                    )
-                channels = self._channels(line)
-            elif tok == "JOINT":
-                self._joint(parent=index)
-            elif tok == "End":
-                n_ends += 1
-                self._end_site(index, name, n_ends)
-            else:
-                raise DataFormatError(self.path, f"line {line}: unexpected {tok!r} in {name!r}")
-        if offset is None:
-            raise DataFormatError(self.path, f"joint {name!r} (line {open_line}) has no OFFSET")
-        self.joints[index] = BvhJoint(
-            name, parent, offset, channels or (), self.joints[index].first_channel
-        )
-
-    def _offset(self) -> np.ndarray:
-        return np.array([self.t.number("OFFSET value") for _ in range(3)])
-
-    def _channels(self, line: int) -> tuple[str, ...]:
-        tok, _ = self.t.next("the channel count")
-        try:
-            count = int(tok)
-        except ValueError:
-            count = -1
-        if count < 0 or count > 6:
-            raise DataFormatError(
-                self.path, f"line {line}: bad CHANNELS count {tok!r} (expected 0 to 6)"
-            )
-        names = []
-        for _ in range(count):
-            if self.t.peek() in (None, "{", "}", "JOINT", "End", "OFFSET", "CHANNELS"):
-                raise DataFormatError(
-                    self.path, f"line {line}: CHANNELS count {count} but {len(names)} channel names"
-                )
-            name, n = self.t.next("a channel name")
-            if name not in CHANNELS:
-                raise DataFormatError(
-                    self.path, f"line {n}: unknown channel {name!r} (expected one of {CHANNELS})"
-                )
-            if name in names:
-                raise DataFormatError(self.path, f"line {n}: channel {name!r} repeated")
-            names.append(name)
-        if self.t.peek() in CHANNELS:
-            raise DataFormatError(
-                self.path, f"line {line}: CHANNELS count {count} but more channel names follow"
-            )
-        self.n_channels += count
-        return tuple(names)
-
-    def _end_site(self, parent: int, parent_name: str, n: int) -> None:
-        self.t.expect("Site")
-        open_line = self.t.expect("{")
-        offset: np.ndarray | None = None
-        while True:
-            if self.t.peek() is None:
-                raise DataFormatError(
-                    self.path,
-                    f"unbalanced braces: End Site of {parent_name!r} opened at line "
-                    f"{open_line} is never closed",
-                )
-            tok, line = self.t.next("")
-            if tok == "}":
-                break
-            if tok == "OFFSET" and offset is None:
-                offset = self._offset()
-            else:
-                raise DataFormatError(
-                    self.path, f"line {line}: unexpected {tok!r} in End Site of {parent_name!r}"
-                )
-        if offset is None:
-            raise DataFormatError(self.path, f"line {open_line}: End Site without OFFSET")
-        name = f"{parent_name}_End" if n == 1 else f"{parent_name}_End{n}"
-        self.joints.append(BvhJoint(name, parent, offset, (), self.n_channels, end_site=True))
-
-
-def _motion_header(path: Path, lines: Iterator[tuple[int, str]], key: str) -> tuple[str, int]:
-    for n, line in lines:
-        text = line.strip()
-        if not text:
-            continue
-        if not text.startswith(key):
-            raise DataFormatError(path, f"line {n}: expected {key!r}, got {text[:40]!r}")
-        return text[len(key) :].strip(), n
-    raise DataFormatError(path, f"MOTION section has no {key!r} line")
-
-
-def _parse_motion(path: Path, lines: list[tuple[int, str]], n_channels: int) -> BvhMotion:
-    it = iter(lines)
-    text, n = _motion_header(path, it, "Frames:")
-    try:
-        n_frames = int(text)
-    except ValueError:
-        raise DataFormatError(path, f"line {n}: 'Frames:' {text!r} is not an integer") from None
-    if n_frames <= 0:
-        raise DataFormatError(path, f"line {n}: no frames (Frames: {text})")
-    text, n = _motion_header(path, it, "Frame Time:")
-    try:
-        frame_time = float(text)
-    except ValueError:
-        raise DataFormatError(path, f"line {n}: 'Frame Time:' {text!r} is not a number") from None
-    if not (math.isfinite(frame_time) and frame_time > 0):
-        raise DataFormatError(path, f"line {n}: 'Frame Time:' must be > 0 s, got {text!r}")
-    rows = [(n, line.split()) for n, line in it if line.strip()]
-    if len(rows) < n_frames:
-        raise DataFormatError(
-            path, f"truncated: 'Frames:' says {n_frames} frames, the file has {len(rows)}"
-        )
-    if len(rows) > n_frames:
-        raise DataFormatError(
-            path, f"line {rows[n_frames][0]}: {len(rows)} frame rows but 'Frames:' says {n_frames}"
-        )
-    for n, values in rows:
-        if len(values) != n_channels:
-            raise DataFormatError(
-                path, f"line {n}: expected {n_channels} channel values, got {len(values)}"
-            )
-    try:
-        values = np.array([v for _, row in rows for v in row], dtype=float)
-    except ValueError:
-        values = None
-    if values is None or not np.isfinite(values).all():
-        _raise_bad_value(path, rows)
-    return BvhMotion(values.reshape(n_frames, n_channels), frame_time)
-
-
-def _raise_bad_value(path: Path, rows: list[tuple[int, list[str]]]) -> None:
-    for n, row in rows:
-        for k, text in enumerate(row, start=1):
-            try:
-                value = float(text)
-            except ValueError:
-                raise DataFormatError(
-                    path, f"line {n}: value {k} {text!r} is not a number"
-                ) from None
-            if not math.isfinite(value):
-                raise DataFormatError(path, f"line {n}: value {k} {text!r} is not finite")
-    raise AssertionError("unreachable: a bad value was detected but not found")
-
-
-def parse_bvh(path: str | Path) -> tuple[BvhSkeleton, BvhMotion]:
-    """Parse a BVH file into its skeleton (model) and channel values (data).
-
-    Raises:
-        DataFormatError: the file is empty or malformed; the message names the file and, where it
-            helps, the line.
-    """
-    p = check_file(path)
-    text = p.read_bytes().decode("utf-8", errors="replace")
-    lines = list(enumerate(text.splitlines(), start=1))
-    if not any(line.strip() for _, line in lines):
-        raise DataFormatError(p, "empty file (only white space)")
-    motion_at = next((i for i, (_, line) in enumerate(lines) if line.strip() == "MOTION"), None)
-    hierarchy = lines if motion_at is None else lines[:motion_at]
-    skeleton = _HierarchyParser(_Tokens(p, hierarchy)).parse()
-    if motion_at is None:
-        raise DataFormatError(p, "no MOTION section")
-    if skeleton.n_channels == 0:
-        raise DataFormatError(p, "the hierarchy has no channels")
-    return skeleton, _parse_motion(p, lines[motion_at + 1 :], skeleton.n_channels)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -448,29 +136,61 @@ def local_transforms(joint: BvhJoint, values: np.ndarray) -> tuple[np.ndarray, n
     return translation, rotation
 
 
-def forward_kinematics(skeleton: BvhSkeleton, motion: BvhMotion) -> np.ndarray:
-    """Positions of every joint and End Site, ``(T, J, 3)``, in file units and file axes."""
+def _needed(skeleton: BvhSkeleton, joints: Sequence[int]) -> list[int]:
+    """``joints`` and all their ancestors, in file order (parents first)."""
+    needed: set[int] = set()
+    for j in joints:
+        while j >= 0 and j not in needed:
+            needed.add(j)
+            j = skeleton.joints[j].parent
+    return sorted(needed)
+
+
+#: Joint-frames per forward-kinematics chunk (bounds the memory of the rotations).
+_FK_CHUNK = 1 << 18
+
+
+def forward_kinematics(
+    skeleton: BvhSkeleton, motion: BvhMotion, joints: Sequence[int] | None = None
+) -> np.ndarray:
+    """Positions of joints and End Sites, ``(T, J, 3)``, in file units and file axes.
+
+    Args:
+        skeleton: the hierarchy.
+        motion: the channel values.
+        joints: indices of the joints wanted (default all), in the order of the result's axis 1.
+            Only these and their ancestors are computed, in chunks of frames.
+    """
+    wanted = list(range(len(skeleton.joints))) if joints is None else list(joints)
+    order = _needed(skeleton, wanted)
     n = motion.values.shape[0]
-    positions = np.empty((n, len(skeleton.joints), 3))
-    rotations: list[np.ndarray | None] = []  # global rotation per joint, None = identity
-    for j, joint in enumerate(skeleton.joints):
-        translation, rotation = local_transforms(joint, motion.values)
-        if joint.parent < 0:
-            positions[:, j] = translation
-            rotations.append(rotation)
-            continue
-        parent_rotation = rotations[joint.parent]
-        if parent_rotation is None:
-            positions[:, j] = positions[:, joint.parent] + translation
-        else:
-            positions[:, j] = positions[:, joint.parent] + np.einsum(
-                "tij,tj->ti", parent_rotation, translation
-            )
-        if parent_rotation is None or rotation is None:
-            rotations.append(rotation if parent_rotation is None else parent_rotation)
-        else:
-            rotations.append(parent_rotation @ rotation)
-    return positions
+    out = np.empty((n, len(wanted), 3))
+    step = max(1, _FK_CHUNK // max(1, len(order)))
+    with np.errstate(over="ignore", invalid="ignore"):
+        for a in range(0, n, step):
+            values = motion.values[a : a + step]
+            positions: dict[int, np.ndarray] = {}
+            rotations: dict[int, np.ndarray | None] = {}  # global rotation, None = identity
+            for j in order:
+                joint = skeleton.joints[j]
+                translation, rotation = local_transforms(joint, values)
+                if joint.parent < 0:
+                    positions[j], rotations[j] = translation, rotation
+                    continue
+                parent_rotation = rotations[joint.parent]
+                if parent_rotation is None:
+                    positions[j] = positions[joint.parent] + translation
+                    rotations[j] = rotation
+                else:
+                    positions[j] = positions[joint.parent] + np.einsum(
+                        "tij,tj->ti", parent_rotation, translation
+                    )
+                    rotations[j] = (
+                        parent_rotation if rotation is None else parent_rotation @ rotation
+                    )
+            for k, j in enumerate(wanted):
+                out[a : a + step, k] = positions[j]
+    return out
 
 
 # ----------------------------------------------------------------------------------------------
@@ -554,25 +274,35 @@ def read_bvh(
     if units not in UNITS:
         raise InputError(f"units must be one of {', '.join(UNITS)}, got {units!r}")
     rotation = axes_matrix(up_axis, forward_axis)
+    if point_map is not None:
+        check_point_names(point_map)
     skeleton, motion = parse_bvh(path)
     p = Path(path)
     indices = _resolve(p, skeleton.names, point_map)
-    positions = forward_kinematics(skeleton, motion)
+    points = tuple(indices)
+    positions = forward_kinematics(skeleton, motion, list(indices.values()))
+    if not np.isfinite(positions).all():
+        raise DataFormatError(p, "joint positions overflow: offsets or position channels too large")
     guessed = units == "auto"
     if guessed:
         pairs = [
-            (indices[f"{s}_shoulder"], indices[f"{s}_elbow"])
+            (points.index(f"{s}_shoulder"), points.index(f"{s}_elbow"))
             for s in ("l", "r")
             if f"{s}_shoulder" in indices and f"{s}_elbow" in indices
         ]
+        first = (
+            positions if pairs else forward_kinematics(skeleton, BvhMotion(motion.values[:1], 1.0))
+        )
         try:
-            units = guess_units(positions, pairs)
+            units = guess_units(first, pairs)
         except InputError as err:
             raise DataFormatError(p, str(err)) from None
-    selected = positions[:, list(indices.values())] * UNIT_SCALE[units]
+    selected = to_frame(positions, rotation * UNIT_SCALE[units])
+    del positions
+    check_positions(p, selected, points)
     return Recording(
-        positions=selected @ rotation.T,
-        point_names=tuple(indices),
+        positions=selected,
+        point_names=points,
         frame_rate=1.0 / motion.frame_time,
         source=str(path),
         dataset=f"bvh:{p.stem} (units {units}{', guessed' if guessed else ''})",

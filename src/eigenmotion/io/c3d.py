@@ -23,7 +23,17 @@ from typing import Any
 import numpy as np
 
 from eigenmotion.errors import DataFormatError, InputError
-from eigenmotion.io._common import axes_matrix, check_file, find_name, require_arm
+from eigenmotion.io._common import (
+    axes_matrix,
+    check_file,
+    check_point_names,
+    check_positions,
+    find_name,
+    reader_frame_rate,
+    require_arm,
+    to_frame,
+)
+from eigenmotion.io.c3d_guard import C3dContent, check_structure, read_in_child
 from eigenmotion.types import Recording
 
 #: Length of one C3D ``POINT:UNITS`` unit in metres.
@@ -52,16 +62,6 @@ DEFAULT_POINT_MAP: dict[str, tuple[Markers, ...]] = {
 }
 
 
-def _open(path: Path) -> Any:
-    import ezc3d
-
-    try:
-        return ezc3d.c3d(str(path))
-    except Exception as err:  # ezc3d raises OSError, RuntimeError, ValueError ...
-        reason = str(err).splitlines()[0][:120] if str(err) else type(err).__name__
-        raise DataFormatError(path, f"not a readable C3D file ({reason})") from None
-
-
 def _declared_frames(path: Path) -> int | None:
     """Frame count stated by the raw C3D header (words 4 and 5), or None if it cannot be read."""
     with path.open("rb") as f:
@@ -75,49 +75,28 @@ def _declared_frames(path: Path) -> int | None:
     return last - first + 1 if last >= first >= 1 else None
 
 
-def _parameter(c3d: Any, name: str) -> list[Any]:
-    point = c3d["parameters"]["POINT"]
-    return list(point[name]["value"]) if name in point else []
-
-
-def _labels(c3d: Any) -> list[str]:
-    labels = _parameter(c3d, "LABELS")
-    point = c3d["parameters"]["POINT"]
-    k = 2
-    while f"LABELS{k}" in point:  # more than 255 markers
-        labels += _parameter(c3d, f"LABELS{k}")
-        k += 1
-    return [str(label).strip() for label in labels]
-
-
-def _units(path: Path, c3d: Any, units: str | None) -> float:
+def _units(path: Path, stated: str, units: str | None) -> float:
     if units is not None:
         if units not in UNIT_SCALE:
             raise InputError(f"units must be one of {', '.join(UNIT_SCALE)}, got {units!r}")
         return UNIT_SCALE[units]
-    stated = _parameter(c3d, "UNITS")
-    text = str(stated[0]).strip().lower() if stated else ""
+    text = stated.strip().lower()
     if text not in UNIT_SCALE:
         raise DataFormatError(
-            path, f"POINT:UNITS is {text!r}, expected one of {', '.join(UNIT_SCALE)}; pass units="
+            path,
+            f"POINT:UNITS is {text[:20]!r}, expected one of {', '.join(UNIT_SCALE)}; pass units=",
         )
     return UNIT_SCALE[text]
 
 
-def _frame_rate(path: Path, c3d: Any) -> float:
-    rate = _parameter(c3d, "RATE")
-    value = float(rate[0]) if rate else float(c3d["header"]["points"]["frame_rate"])
-    if not (np.isfinite(value) and value > 0):
-        raise DataFormatError(path, f"POINT:RATE is {value} Hz, expected > 0")
-    return value
-
-
-def marker_positions(path: Path, c3d: Any) -> np.ndarray:
+def marker_positions(path: Path, content: C3dContent) -> np.ndarray:
     """Marker positions ``(T, M, 3)`` in file units and lab axes; missing samples NaN."""
-    points = np.asarray(c3d["data"]["points"], dtype=float)
+    points = content.points
+    if points.ndim != 3 or points.shape[0] < 3:
+        raise DataFormatError(path, f"marker data of shape {points.shape}, expected (4, M, T)")
     xyz = points[:3].transpose(2, 1, 0).copy()
     missing = np.isnan(xyz).any(axis=-1) | (xyz == 0.0).all(axis=-1)
-    residuals = c3d["data"].get("meta_points", {}).get("residuals")
+    residuals = content.residuals
     if residuals is not None and np.shape(residuals)[1:] == points.shape[1:]:
         missing |= (np.asarray(residuals)[0] < 0).T
     xyz[missing] = np.nan
@@ -202,10 +181,13 @@ def read_c3d(
         InputError: bad axes, units or ``point_map``.
     """
     rotation = axes_matrix(up_axis, forward_axis)
+    if point_map is not None:
+        check_point_names(point_map)
     p = check_file(path)
-    c3d = _open(p)
-    labels = _labels(c3d)
-    xyz = marker_positions(p, c3d)
+    check_structure(p)
+    content = read_in_child(p)
+    labels = list(content.labels)
+    xyz = marker_positions(p, content)
     n_frames, n_markers = xyz.shape[:2]
     if n_markers == 0:
         raise DataFormatError(p, "no markers (3-D points)")
@@ -218,16 +200,19 @@ def read_c3d(
         )
     if len(labels) != n_markers:
         raise DataFormatError(p, f"{len(labels)} POINT:LABELS for {n_markers} markers")
-    scale = _units(p, c3d, units)
-    rate = _frame_rate(p, c3d)
+    if np.isinf(xyz).any():
+        raise DataFormatError(p, "infinite marker coordinate")
+    scale = _units(p, content.units, units)
+    rate = reader_frame_rate(p, content.rate, "POINT:RATE")
     tracks = (
         _resolve_default(p, labels, xyz)
         if point_map is None
         else _resolve_explicit(p, labels, xyz, point_map)
     )
-    positions = np.stack(list(tracks.values()), axis=1) * scale
+    positions = to_frame(np.stack(list(tracks.values()), axis=1), rotation * scale)
+    check_positions(p, positions, tuple(tracks))
     return Recording(
-        positions=positions @ rotation.T,
+        positions=positions,
         point_names=tuple(tracks),
         frame_rate=rate,
         source=str(path),

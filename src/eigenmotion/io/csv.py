@@ -11,16 +11,26 @@ from __future__ import annotations
 
 import csv
 import math
-import numbers
-from collections.abc import Mapping, Sequence
+import re
+from collections import Counter
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
+from typing import TextIO
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from eigenmotion.errors import DataFormatError, InputError
-from eigenmotion.io._common import check_file, require_finite
+from eigenmotion.io._common import (
+    check_file,
+    check_point_names,
+    check_positions,
+    require_finite,
+    to_frame,
+)
+from eigenmotion.io._table import loadtxt, no_infinity, read_table
 from eigenmotion.types import Recording
+from eigenmotion.validate import check_frame_rate, integer
 
 #: Length of one unit in metres.
 UNIT_SCALE: dict[str, float] = {"m": 1.0, "cm": 0.01, "mm": 0.001}
@@ -53,12 +63,16 @@ def parse_column_map(spec: str) -> dict[str, tuple[str, str, str]]:
         if point in out:
             raise InputError(f"column map: point {point!r} given twice")
         out[point] = (names[0], names[1], names[2])
+    _check_columns(out, "column map")
     return out
 
 
-def _check_columns(columns: Mapping[str, Sequence[str]]) -> dict[str, tuple[str, ...]]:
-    if not columns:
-        raise InputError("columns is empty: map at least one point to three column names")
+def _check_columns(
+    columns: Mapping[str, Sequence[str]], argument: str = "columns"
+) -> dict[str, tuple[str, ...]]:
+    """Our point -> three distinct column names; every point ours, no column used twice."""
+    if not isinstance(columns, Mapping) or not columns:
+        raise InputError(f"{argument} is empty: map at least one point to three column names")
     out = {}
     for point, names in columns.items():
         if (
@@ -67,8 +81,13 @@ def _check_columns(columns: Mapping[str, Sequence[str]]) -> dict[str, tuple[str,
             or len(names) != 3
             or not all(isinstance(n, str) and n for n in names)
         ):
-            raise InputError(f"columns[{point!r}] must be three column names (x, y, z)")
+            raise InputError(f"{argument}[{point!r}] must be three column names (x, y, z)")
         out[point] = tuple(names)
+    check_point_names(out, argument)
+    used = [n for names in out.values() for n in names]
+    repeated = sorted({n for n in used if used.count(n) > 1})
+    if repeated:
+        raise InputError(f"{argument}: column(s) {repeated} used more than once")
     return out
 
 
@@ -82,14 +101,14 @@ def _check_axes(axes: ArrayLike | None) -> np.ndarray:
 
 
 def _check_arguments(frame_rate: float, units: str, skip_rows: int) -> None:
-    if isinstance(frame_rate, bool) or not isinstance(frame_rate, numbers.Real):
-        raise InputError(f"frame_rate must be a number of Hz, got {frame_rate!r}")
-    if not (math.isfinite(frame_rate) and frame_rate > 0):
-        raise InputError(f"frame_rate must be > 0 Hz, got {frame_rate}")
+    check_frame_rate(frame_rate)
     if units not in UNIT_SCALE:
         raise InputError(f"units must be one of {', '.join(UNIT_SCALE)}, got {units!r}")
-    if isinstance(skip_rows, bool) or not isinstance(skip_rows, int) or skip_rows < 0:
-        raise InputError(f"skip_rows must be an integer >= 0, got {skip_rows!r}")
+    integer(skip_rows, "skip_rows", 0)
+
+
+#: Largest magnitude of a segment label (labels are stored as 32-bit integers).
+MAX_LABEL = 2**31 - 1
 
 
 def _number(path: Path, line: int, column: str, cell: str) -> float:
@@ -99,59 +118,110 @@ def _number(path: Path, line: int, column: str, cell: str) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise DataFormatError(
-            path, f"line {line}, column {column!r}: {cell!r} is not a number"
-        ) from None
-    if math.isinf(value):
-        raise DataFormatError(path, f"line {line}, column {column!r}: {cell!r} is not finite")
+        value = None
+    if value is None or math.isinf(value):
+        what = "is not a number" if value is None else "is not finite"
+        raise DataFormatError(path, f"line {line}, column {column!r}: {cell[:24]!r} {what}")
     return value
 
 
 def _label(path: Path, line: int, column: str, cell: str) -> int:
     text = cell.strip()
     try:
-        return int(text)
-    except ValueError:
-        pass
-    try:
         value = float(text)
     except ValueError:
         value = math.nan
-    if not (math.isfinite(value) and value.is_integer()):
+    if not (math.isfinite(value) and value.is_integer() and abs(value) <= MAX_LABEL):
         raise DataFormatError(
-            path, f"line {line}, column {column!r}: label {cell!r} is not an integer"
+            path, f"line {line}, column {column!r}: label {cell[:24]!r} is not an integer"
         )
     return int(value)
 
 
-def _read_rows(path: Path, delimiter: str, skip_rows: int) -> tuple[list[str], list]:
-    """Header cells and the data rows as (line number, cells)."""
-    try:
-        with path.open(newline="", encoding="utf-8-sig") as f:
-            reader = csv.reader(f, delimiter=delimiter)
-            rows = [(reader.line_num, row) for row in reader]
-    except UnicodeDecodeError:
-        raise DataFormatError(path, "not a UTF-8 text file") from None
-    except csv.Error as err:
-        raise DataFormatError(path, f"CSV syntax error: {err}") from None
-    rows = [(n, row) for n, row in rows[skip_rows:] if any(c.strip() for c in row)]
-    if not rows:
-        what = f"after skipping {skip_rows} rows" if skip_rows else "only blank lines"
-        raise DataFormatError(path, f"empty file ({what})")
-    (_, header), data = rows[0], rows[1:]
-    if not data:
-        raise DataFormatError(path, "header only: no data rows")
-    return [c.strip() for c in header], data
+def _header(
+    path: Path, lines: Iterator[str], delimiter: str, skip_rows: int
+) -> tuple[list[str], int]:
+    """The header cells and the line number after it (skipping ``skip_rows`` and blank lines)."""
+    n = 0
+    for line in lines:
+        n += 1
+        if n <= skip_rows or not line.strip():
+            continue
+        try:
+            header = next(csv.reader([line], delimiter=delimiter))
+        except (csv.Error, StopIteration) as err:
+            raise DataFormatError(
+                path, f"line {n}: CSV syntax error in the header ({err})"
+            ) from None
+        return [c.strip() for c in header], n + 1
+    what = f"after skipping {skip_rows} rows" if skip_rows else "only blank lines"
+    raise DataFormatError(path, f"empty file ({what})")
 
 
 def _column_index(path: Path, header: list[str], wanted: list[str]) -> dict[str, int]:
     missing = [c for c in dict.fromkeys(wanted) if c not in header]
     if missing:
-        raise DataFormatError(path, f"column(s) {missing} not in the header {header}")
-    repeated = [c for c in dict.fromkeys(wanted) if header.count(c) > 1]
+        raise DataFormatError(path, f"column(s) {missing[:8]} not in the header {header[:40]}")
+    counts = Counter(header)
+    repeated = [c for c in dict.fromkeys(wanted) if counts[c] > 1]
     if repeated:
         raise DataFormatError(path, f"column(s) {repeated} appear more than once in the header")
     return {c: header.index(c) for c in wanted}
+
+
+_EMPTY_CELL = {
+    d: re.compile(f"(^|{re.escape(d)})(?=[ \\t]*({re.escape(d)}|\\r?$))", re.M) for d in ",;\t|"
+}
+
+
+def _fast_rows(lines: list[str] | TextIO, delimiter: str, use: list[int]) -> np.ndarray | None:
+    """numpy parse of a chunk (or the whole file) without quotes (empty cells -> NaN), None where
+    it does not apply."""
+    if not isinstance(lines, list):
+        return loadtxt(lines, None, delimiter, use)
+    text = "".join(lines)
+    if '"' in text:
+        return None
+    a = loadtxt(lines, None, delimiter, use)
+    if a is None and delimiter in _EMPTY_CELL:
+        a = loadtxt(_EMPTY_CELL[delimiter].sub(r"\1nan", text).splitlines(), None, delimiter, use)
+    return a
+
+
+def _slow_rows(
+    path: Path,
+    first: int,
+    lines: list[str],
+    delimiter: str,
+    n_header: int,
+    names: list[str],
+    index: dict[str, int],
+    label_column: str | None,
+) -> np.ndarray:
+    """Line-by-line parse of a chunk with the csv module (quotes), precise errors."""
+    out = []
+    try:
+        reader = csv.reader(lines, delimiter=delimiter)
+        for row in reader:
+            line = first + reader.line_num - 1
+            if not any(c.strip() for c in row):
+                continue
+            if len(row) < n_header:
+                raise DataFormatError(
+                    path, f"line {line}: {len(row)} cells, the header has {n_header}"
+                )
+            values = [_number(path, line, c, row[index[c]]) for c in names]
+            if label_column:
+                values.append(float(_label(path, line, label_column, row[index[label_column]])))
+            out.append(values)
+    except csv.Error as err:
+        raise DataFormatError(path, f"CSV syntax error near line {first}: {err}") from None
+    return np.asarray(out, dtype=float).reshape(-1, len(names) + bool(label_column))
+
+
+def _labels_ok(a: np.ndarray, n_values: int) -> bool:
+    lab = a[:, n_values:]
+    return bool(np.all(np.isfinite(lab) & (lab == np.round(lab)) & (np.abs(lab) <= MAX_LABEL)))
 
 
 def read_csv(
@@ -189,21 +259,35 @@ def read_csv(
     if len(delimiter) != 1:
         raise InputError(f"delimiter must be one character, got {delimiter!r}")
     p = check_file(path)
-    header, data = _read_rows(p, delimiter, skip_rows)
     names = [c for cols in wanted.values() for c in cols]
-    index = _column_index(p, header, names + ([label_column] if label_column else []))
-    values = np.empty((len(data), len(names)))
-    labels = np.zeros(len(data), dtype=int) if label_column else None
-    for t, (line, row) in enumerate(data):
-        if len(row) < len(header):
-            raise DataFormatError(p, f"line {line}: {len(row)} cells, the header has {len(header)}")
-        values[t] = [_number(p, line, c, row[index[c]]) for c in names]
-        if labels is not None and label_column:
-            labels[t] = _label(p, line, label_column, row[index[label_column]])
-    positions = values.reshape(len(data), len(wanted), 3) * UNIT_SCALE[units]
-    positions[np.isnan(positions).any(axis=-1)] = np.nan
-    positions = positions @ matrix.T
+    try:
+        with p.open(newline="", encoding="utf-8-sig") as f:
+            header, first = _header(p, iter(f.readline, ""), delimiter, skip_rows)
+            index = _column_index(p, header, names + ([label_column] if label_column else []))
+            use = [index[c] for c in names] + ([index[label_column]] if label_column else [])
+            table = read_table(
+                f,
+                first,
+                lambda lines: _fast_rows(lines, delimiter, use),
+                lambda start, lines: _slow_rows(
+                    p, start, lines, delimiter, len(header), names, index, label_column
+                ),
+                len(use),
+                accept=lambda a: no_infinity(a[:, : len(names)]) and _labels_ok(a, len(names)),
+            )
+    except UnicodeDecodeError:
+        raise DataFormatError(p, "not a UTF-8 text file") from None
+    if not table.shape[0]:
+        raise DataFormatError(p, "header only: no data rows")
+    values = table[:, : len(names)]
+    labels = table[:, len(names)].astype(np.int64) if label_column else None
+    positions = values.reshape(-1, len(wanted), 3) * UNIT_SCALE[units]
+    del table, values
+    if np.isnan(positions).any():
+        positions[np.isnan(positions).any(axis=-1)] = np.nan
+    positions = to_frame(positions, matrix)
     point_names = tuple(wanted)
+    check_positions(p, positions, point_names)
     require_finite(p, positions, point_names)
     return Recording(
         positions=positions,

@@ -13,12 +13,15 @@ The frame rate is not documented anywhere; peak wrist speeds fit 100-120 Hz, so 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TextIO
 
 import numpy as np
 
 from eigenmotion.errors import DataFormatError
-from eigenmotion.io._common import check_file
+from eigenmotion.io._common import check_file, check_positions, require_finite, to_frame
+from eigenmotion.io._table import loadtxt, no_infinity, number, read_table
 from eigenmotion.types import DEFAULT_FRAMES, Recording, TrialSet
+from eigenmotion.validate import check_frame_rate
 
 #: Our point name -> ROAG column prefix.
 POINT_COLUMNS = {"r_shoulder": "h_Sh", "r_elbow": "h_Elbow", "r_wrist": "h_Wrist"}
@@ -35,46 +38,61 @@ def grid_position(label: int) -> tuple[int, int]:
     return (label - 1) // GRID_SIZE, (label - 1) % GRID_SIZE
 
 
-def _read_table(path: Path, required: list[str]) -> tuple[list[str], np.ndarray]:
-    with path.open("r", encoding="utf-8", errors="replace") as fh:
-        header = fh.readline().strip()
-        if not header:
-            raise DataFormatError(path, "empty file")
-        names = [h.strip() for h in header.split(",")]
-        missing = [c for c in required if c not in names]
-        if missing:
+def _header(path: Path, line: str, required: list[str]) -> list[str]:
+    names = [h.strip() for h in line.strip().split(",")]
+    if not line.strip():
+        raise DataFormatError(path, "empty file")
+    missing = [c for c in required if c not in names]
+    if missing:
+        raise DataFormatError(
+            path,
+            f"not a ROAG file: missing column(s) {', '.join(missing[:4])}"
+            + (f" and {len(missing) - 4} more" if len(missing) > 4 else ""),
+        )
+    repeated = [c for c in required if names.count(c) > 1]
+    if repeated:
+        raise DataFormatError(path, f"column(s) {repeated} appear more than once in the header")
+    return names
+
+
+def _parse_rows(
+    path: Path, first: int, lines: list[str], n_fields: int, use: list[int]
+) -> np.ndarray:
+    """Line-by-line parse of a chunk (the used columns): ``nan`` a gap, text or inf an error."""
+    rows = []
+    for lineno, line in enumerate(lines, start=first):
+        if not line.strip():
+            continue
+        fields = line.rstrip("\r\n").split(",")
+        if len(fields) != n_fields:
             raise DataFormatError(
-                path,
-                f"not a ROAG file: missing column(s) {', '.join(missing[:4])}"
-                + (f" and {len(missing) - 4} more" if len(missing) > 4 else ""),
+                path, f"line {lineno}: {len(fields)} fields, the header has {n_fields}"
             )
-        rows = []
-        for lineno, line in enumerate(fh, start=2):
-            if not line.strip():
-                continue
-            fields = line.rstrip("\n").split(",")
-            if len(fields) != len(names):
-                raise DataFormatError(
-                    path, f"line {lineno}: {len(fields)} fields, the header has {len(names)}"
-                )
-            try:
-                rows.append([float(v) for v in fields])
-            except ValueError:
-                bad = next(v for v in fields if not _is_float(v))
-                raise DataFormatError(
-                    path, f"line {lineno}: non-numeric value {bad[:20]!r}"
-                ) from None
-    if not rows:
-        raise DataFormatError(path, "header only, no samples")
-    return names, np.asarray(rows)
+        rows.append([number(path, lineno, fields[i].strip(), "value") for i in use])
+    return np.asarray(rows, dtype=float).reshape(-1, len(use))
 
 
-def _is_float(value: str) -> bool:
-    try:
-        float(value)
-    except ValueError:
-        return False
-    return True
+def _fast_rows(lines: list[str] | TextIO, n_fields: int, use: list[int]) -> np.ndarray | None:
+    """numpy parse of a chunk or the whole file: None (-> line by line) unless every row has
+    ``n_fields`` numbers."""
+    a = loadtxt(lines, n_fields, ",")
+    return None if a is None else a[:, use]
+
+
+def _labels(path: Path, lab: np.ndarray) -> np.ndarray:
+    bad = ~np.isfinite(lab) | (lab != np.round(lab)) | (lab < 1) | (lab > GRID_SIZE**2)
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        raise DataFormatError(
+            path,
+            f"sample {k}: {LABEL_COLUMN} {lab[k]:g} is not a target number 1..{GRID_SIZE**2}",
+        )
+    return lab.astype(int)
+
+
+def _last_finite(rows: np.ndarray) -> np.ndarray | None:
+    ok = np.flatnonzero(np.isfinite(rows).all(axis=-1))
+    return None if ok.size == 0 else rows[ok[-1]]
 
 
 def read_roag(path: str | Path, frame_rate: float = DEFAULT_FRAME_RATE) -> Recording:
@@ -82,35 +100,56 @@ def read_roag(path: str | Path, frame_rate: float = DEFAULT_FRAME_RATE) -> Recor
 
     Args:
         path: a ``p0*_h_complete_data.csv`` file.
-        frame_rate: sampling rate, Hz (undocumented in the source; 120 Hz assumed).
+        frame_rate: sampling rate, Hz (undocumented in the source; 120 Hz assumed), in (0, 10 kHz].
     Returns:
-        A :class:`Recording` with points ``r_shoulder r_elbow r_wrist`` in metres in our frame,
-        ``labels`` = the interval label of each sample (the target index 1..49) and ``targets`` per
-        label: the ``goal_*`` columns where present, else the last wrist sample of the interval.
+        A :class:`Recording` with points ``r_shoulder r_elbow r_wrist`` in metres in our frame
+        (NaN where a cell is ``nan`` or empty: a missing sample), ``labels`` = the interval label of
+        each sample (the target index 1..49) and ``targets`` per label: the last valid ``goal_*``
+        values of the interval where present, else its last valid wrist sample.
     Raises:
-        DataFormatError: missing columns, non-numeric or non-finite values, bad labels.
+        DataFormatError: missing columns, non-numeric or infinite values, coordinates beyond
+            100 m, labels that are not target numbers 1..49.
+        InputError: a frame rate outside (0, 10 kHz].
     """
+    frame_rate = check_frame_rate(frame_rate)
     p = check_file(path)
     cols = [f"{prefix}_{a}" for prefix in POINT_COLUMNS.values() for a in "xyz"]
-    names, table = _read_table(p, [*cols, LABEL_COLUMN])
-    bad_rows = np.nonzero(~np.isfinite(table).all(axis=1))[0]
-    if bad_rows.size:
-        raise DataFormatError(p, f"non-finite value on line {bad_rows[0] + 2}")
-    idx = [names.index(c) for c in [*cols, LABEL_COLUMN]]
-    lab = table[:, idx[-1]]
-    if np.any(lab != np.round(lab)) or np.any(lab < 1):
-        raise DataFormatError(p, f"{LABEL_COLUMN} must hold positive integers")
-    labels = lab.astype(int)
-    positions = table[:, idx[:-1]].reshape(-1, len(POINT_COLUMNS), 3) / 1000.0 @ LAB_TO_OURS.T
-    goal_idx = [names.index(c) for c in GOAL_COLUMNS] if set(GOAL_COLUMNS) <= set(names) else None
+    with p.open("r", encoding="utf-8", errors="replace") as fh:
+        names = _header(p, fh.readline(), [*cols, LABEL_COLUMN])
+        has_goal = set(GOAL_COLUMNS) <= set(names)
+        wanted = [*cols, LABEL_COLUMN, *(GOAL_COLUMNS if has_goal else ())]
+        use = [names.index(c) for c in wanted]
+        n = len(names)
+        table = read_table(
+            fh,
+            2,
+            lambda lines: _fast_rows(lines, n, use),
+            lambda first, lines: _parse_rows(p, first, lines, n, use),
+            len(use),
+            accept=no_infinity,
+        )
+    if not table.shape[0]:
+        raise DataFormatError(p, "header only, no samples")
+    labels = _labels(p, table[:, len(cols)])
+    positions = to_frame(table[:, : len(cols)].reshape(-1, len(POINT_COLUMNS), 3), LAB_TO_OURS)
+    positions /= 1000.0
+    if np.isnan(positions).any():
+        positions[np.isnan(positions).any(axis=-1)] = np.nan
+    goals = to_frame(table[:, len(cols) + 1 :], LAB_TO_OURS) / 1000.0 if has_goal else None
+    del table
+    check_positions(p, positions, tuple(POINT_COLUMNS))
+    if goals is not None:
+        check_positions(p, goals[:, None], ("goal",))
+    require_finite(p, positions, tuple(POINT_COLUMNS))
     wrist = list(POINT_COLUMNS).index("r_wrist")
     targets: dict[int, np.ndarray] = {}
     for label in np.unique(labels):
         rows = np.nonzero(labels == label)[0]
-        if goal_idx is not None:
-            targets[int(label)] = table[rows[-1], goal_idx] / 1000.0 @ LAB_TO_OURS.T
-        else:
-            targets[int(label)] = positions[rows[-1], wrist].copy()
+        target = None if goals is None else _last_finite(goals[rows])
+        if target is None:
+            target = _last_finite(positions[rows, wrist])
+        if target is not None:
+            targets[int(label)] = target.copy()
     return Recording(
         positions=positions,
         point_names=tuple(POINT_COLUMNS),
