@@ -56,6 +56,7 @@ from eigenmotion.generate.constraints import (
     constraint_rows,
 )
 from eigenmotion.generate.duration import DurationModel, fit_duration_model, movement_distance
+from eigenmotion.generate.model_file import check_eigenmotion, read_npz
 from eigenmotion.generate.pca import ParameterPCA, explained_variance, fit_pca
 from eigenmotion.generate.regression import KernelRidge, fit_kernel_ridge
 from eigenmotion.types import Trajectory, TrialSet, normalised_time
@@ -757,29 +758,12 @@ class EigenMotion:
         """Read a model written by :meth:`save`.
 
         Raises:
-            DataFormatError: missing file, not an eigenmotion model, or an unknown version.
+            DataFormatError: missing file, not an eigenmotion model, an unknown version, or
+                arrays that do not match the header (see :mod:`eigenmotion.generate.model_file`).
         """
         path = Path(path)
-        if not path.is_file():
-            raise DataFormatError(path, "no such file")
-        try:
-            with np.load(path, allow_pickle=False) as f:
-                data = {k: f[k] for k in f.files}
-        except (OSError, ValueError) as exc:
-            raise DataFormatError(path, f"not a readable .npz model ({exc})") from None
-        try:
-            header = json.loads(str(data["header"]))
-        except (KeyError, json.JSONDecodeError):
-            raise DataFormatError(path, "no JSON header: not an eigenmotion model") from None
-        if header.get("format") != "eigenmotion.EigenMotion":
-            raise DataFormatError(
-                path, f"not an eigenmotion model (format {header.get('format')!r})"
-            )
-        if header.get("version") != FORMAT_VERSION:
-            raise DataFormatError(
-                path,
-                f"model format version {header.get('version')}, this library reads {FORMAT_VERSION}",
-            )
+        header, raw = read_npz(path, "eigenmotion.EigenMotion", FORMAT_VERSION)
+        data = check_eigenmotion(path, header, raw)
         try:
             prior = None
             if header["prior"] is not None:
@@ -809,8 +793,8 @@ class EigenMotion:
                 duration_model=DurationModel(**header["duration_model"]),
                 dataset=header["dataset"],
             )
-        except (KeyError, TypeError) as exc:
-            raise DataFormatError(path, f"incomplete eigenmotion model (missing {exc})") from None
+        except (KeyError, TypeError, ValueError, InputError) as exc:
+            raise DataFormatError(path, f"inconsistent eigenmotion model ({exc})") from None
 
 
 def explained_variance_table(
