@@ -135,9 +135,9 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
 
 def _cmd_demo(args: argparse.Namespace) -> int:
     from eigenmotion.evaluate.demo import DemoOptions, run_demo
-    from eigenmotion.evaluate.report import default_out_dir
+    from eigenmotion.result_dir import out_path
 
-    out = Path(args.out) if args.out else default_out_dir("eigenmotion-demo")
+    out = out_path(args.out, "eigenmotion-demo")
     metrics = run_demo(out, DemoOptions(seed=args.seed, video=not args.no_video, force=args.force))
     task = metrics["task"]
     print(

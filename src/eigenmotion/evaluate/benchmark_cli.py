@@ -139,7 +139,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the verb for parsed ``args``; returns the exit status (0)."""
     from eigenmotion.evaluate.benchmark import BenchmarkOptions
     from eigenmotion.evaluate.benchmark_report import run_benchmark
-    from eigenmotion.evaluate.report import default_out_dir
+    from eigenmotion.result_dir import out_path
 
     if args.quick and args.targets:
         raise InputError("--quick and --targets: give one of them")
@@ -163,7 +163,7 @@ def run(args: argparse.Namespace) -> int:
                 f"--protocols: unknown {', '.join(unknown)}; choose from "
                 f"{', '.join(PROTOCOL_DESCRIPTIONS)}"
             )
-    out = args.out if args.out is not None else default_out_dir("benchmark")
+    out = out_path(args.out, "benchmark")
 
     def progress(message: str) -> None:
         if not args.quiet:

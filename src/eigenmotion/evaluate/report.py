@@ -5,13 +5,11 @@ from __future__ import annotations
 import json
 import math
 import os
-import shutil
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from eigenmotion.errors import InputError
+from eigenmotion.result_dir import ResultDir, default_out_dir
 
 
 def fmt(value: Any, digits: int = 3) -> str:
@@ -70,47 +68,5 @@ def write_text(path: str | Path, text: str) -> Path:
     return path
 
 
-def default_out_dir(stem: str, cwd: Path | None = None) -> Path:
-    """A new folder name in ``cwd``: ``stem``, else ``stem-2``, ``stem-3``, ..."""
-    base = (cwd or Path.cwd()) / stem
-    if not base.exists():
-        return base
-    k = 2
-    while (base.parent / f"{stem}-{k}").exists():
-        k += 1
-    return base.parent / f"{stem}-{k}"
-
-
-class ResultDir:
-    """A result folder written under a temporary name and renamed into place when complete.
-
-    Use as a context manager: files go into :attr:`path` (the temporary folder); on success the
-    folder is renamed to ``final`` (replacing an existing result only with ``force``); on error
-    the temporary folder is removed, so nothing half written is left.
-    """
-
-    def __init__(self, final: str | Path, force: bool = False) -> None:
-        self.final = Path(final).resolve()
-        self.force = force
-        if self.final.exists() and not force:
-            raise InputError(f"--out {final}: already exists (use --force to replace it)")
-        if self.final.exists() and not self.final.is_dir():
-            raise InputError(f"--out {final}: exists and is not a folder")
-        self.final.parent.mkdir(parents=True, exist_ok=True)
-        self.path = Path(tempfile.mkdtemp(prefix=f".{self.final.name}.", dir=self.final.parent))
-
-    def __enter__(self) -> ResultDir:
-        return self
-
-    def __exit__(self, exc_type: object, exc: object, tb: object) -> None:
-        if exc_type is not None:
-            shutil.rmtree(self.path, ignore_errors=True)
-            return
-        if self.final.exists():
-            old = self.final.with_name(f".{self.final.name}.old")
-            shutil.rmtree(old, ignore_errors=True)
-            os.replace(self.final, old)
-            os.replace(self.path, self.final)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(self.path, self.final)
+# The result folder (atomic, never replacing without force) has its own module.
+__all__ = ["ResultDir", "default_out_dir", "fmt", "json_ready", "table", "write_json", "write_text"]
