@@ -85,7 +85,7 @@ def test_degenerate_geometry_never_nan():
     elbow = elbow_position(s, far, 0.3, LU, LF, "r")
     n = far / np.linalg.norm(far)
     assert np.linalg.norm(np.cross(elbow, n)) < 0.02
-    with pytest.raises(InputError, match="link lengths"):
+    with pytest.raises(InputError, match=r"upper_arm \(m\) must be in \(0, 100\]"):
         elbow_position(s, far, 0.0, 0.0, LF, "l")
     with pytest.raises(InputError, match="side"):
         elbow_elevation_angle(s, s, far, "x")

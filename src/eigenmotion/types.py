@@ -19,6 +19,7 @@ from scipy.interpolate import CubicSpline
 
 from eigenmotion.errors import InputError
 from eigenmotion.validate import MAX_COORDINATE, MAX_DURATION, check_frame_rate, max_abs
+from eigenmotion.validate import duration as check_duration
 
 SIDES = ("l", "r")
 HAND_POINTS = ("thumb", "middle", "pinky")
@@ -175,8 +176,12 @@ class Trajectory:
             raise InputError(
                 f"trajectory positions must be (f >= 2, {len(self.point_names)}, 3), got {pos.shape}"
             )
-        if not self.duration > 0:
-            raise InputError(f"trajectory duration must be > 0 s, got {self.duration}")
+        object.__setattr__(self, "duration", check_duration(self.duration, "trajectory duration"))
+        if not np.isfinite(pos).all() or max_abs(pos) > MAX_COORDINATE:
+            raise InputError(
+                f"trajectory {self.dataset or ''} positions must be finite and within "
+                f"{MAX_COORDINATE:g} m of the origin".replace("  ", " ")
+            )
         object.__setattr__(self, "positions", pos)
 
     @property
@@ -264,9 +269,20 @@ class TrialSet:
                 f"trial positions must be (N, f, {len(self.point_names)}, 3), got {pos.shape}"
             )
         n = pos.shape[0]
+        if not np.isfinite(pos).all() or max_abs(pos) > MAX_COORDINATE:
+            raise InputError(
+                f"{self.dataset or 'trials'}: positions must be finite (fill gaps first) and "
+                f"within {MAX_COORDINATE:g} m of the origin"
+            )
         durations = np.asarray(self.durations, dtype=float).reshape(-1)
-        if durations.shape != (n,) or not np.all(durations > 0):
-            raise InputError(f"durations must be {n} positive numbers, got {durations}")
+        if (
+            durations.shape != (n,)
+            or not np.all(np.isfinite(durations) & (durations > 0))
+            or np.any(durations > MAX_DURATION)
+        ):
+            raise InputError(
+                f"durations must be {n} numbers in (0, {MAX_DURATION:g}] s, got {durations}"
+            )
         targets = (
             np.full((n, 3), np.nan)
             if self.targets is None

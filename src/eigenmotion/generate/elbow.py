@@ -28,6 +28,8 @@ from scipy.spatial.transform import Rotation
 from eigenmotion.errors import InputError
 from eigenmotion.generate.rotations import frame_from_axes, normalise
 from eigenmotion.types import SIDES, Trajectory, TrialSet
+from eigenmotion.validate import MAX_COORDINATE, array, integer, number, positive
+from eigenmotion.validate import positions as check_positions
 
 GRAVITY_DOWN = np.array([0.0, 0.0, -1.0])
 FALLBACK_DOWN = np.array([-1.0, 0.0, 0.0])
@@ -87,8 +89,11 @@ def elbow_position(
     ``|E - S| = upper_arm`` always; ``|W - E| = forearm`` whenever the wrist is reachable (else the
     distance is clamped as described in the module docstring).
     """
-    if not (upper_arm > 0 and forearm > 0):
-        raise InputError(f"link lengths must be > 0 m, got {upper_arm}, {forearm}")
+    upper_arm = positive(upper_arm, "upper_arm (m)", MAX_COORDINATE)
+    forearm = positive(forearm, "forearm (m)", MAX_COORDINATE)
+    shoulder = check_positions(shoulder, "shoulder")
+    wrist = check_positions(wrist, "wrist")
+    angle = array(angle, "angle (rad)")
     n, u, w, d = circle_frame(shoulder, wrist, side)
     lo = abs(upper_arm - forearm) + REACH_MARGIN
     hi = upper_arm + forearm - REACH_MARGIN
@@ -149,10 +154,10 @@ class ElbowOptions:
     def __post_init__(self) -> None:
         if self.wrist not in ("auto", "wrist", "hand"):
             raise InputError(f"wrist must be 'auto', 'wrist' or 'hand', got {self.wrist!r}")
-        if self.ridge is not None and self.ridge < 0:
-            raise InputError(f"ridge must be >= 0, got {self.ridge}")
-        if self.order is not None and self.order not in (1, 2, 3, 4):
-            raise InputError(f"order must be 1..4, got {self.order}")
+        if self.ridge is not None:
+            number(self.ridge, "ridge", 0.0, 1e12)
+        if self.order is not None:
+            integer(self.order, "order", 1, 4)
 
 
 def _has_hand(names: Sequence[str], side: str) -> bool:
@@ -347,7 +352,7 @@ class ElbowElevationModel:
         """
         side = _check_side(side)
         names = tuple(point_names)
-        pos = np.asarray(positions, dtype=float)
+        pos = check_positions(positions, "positions")
         lengths = self._lengths(side, upper_arm, forearm)
         reference = self.orientation_reference if self.orientation else None
         x = _inputs(pos, names, side, self.end_point, lengths, self.options.normalise, reference)
@@ -367,7 +372,7 @@ class ElbowElevationModel:
         Link lengths default to the training medians; pass the robot's to rebuild a robot arm.
         """
         names = tuple(point_names)
-        pos = np.asarray(positions, dtype=float)
+        pos = check_positions(positions, "positions")
         lu, lf = self._lengths(side, upper_arm, forearm)
         angle = self.predict_angle(pos, names, side, lu, lf)
         sh = pos[..., names.index(f"{side}_shoulder"), :]
@@ -420,8 +425,8 @@ class ElbowElevationModel:
     ) -> tuple[float, float]:
         base = self.link_lengths.get(side) or next(iter(self.link_lengths.values()))
         return (
-            base[0] if upper_arm is None else upper_arm,
-            base[1] if forearm is None else forearm,
+            base[0] if upper_arm is None else positive(upper_arm, "upper_arm (m)", MAX_COORDINATE),
+            base[1] if forearm is None else positive(forearm, "forearm (m)", MAX_COORDINATE),
         )
 
 
