@@ -107,7 +107,7 @@ def test_trial_sets_and_trajectories_refuse_garbage():
     for d in (math.inf, math.nan, 0.0, -1.0, 1e300):
         with pytest.raises(InputError, match="trajectory duration"):
             Trajectory(good[0], ("r_wrist",), d)
-    with pytest.raises(InputError, match="trajectory .*positions must be finite"):
+    with pytest.raises(InputError, match=r"trajectory .*positions must be finite"):
         Trajectory(good[0] + 1e200, ("r_wrist",), 1.0)
 
 
