@@ -98,9 +98,9 @@ def test_file_in_the_path_symlink_loop_and_empty_out(tmp_path):
     with pytest.raises(InputError, match="symbolic link loop"):
         ResultDir(tmp_path / "loop1" / "sub")
     for blank in ("", "  "):
-        with pytest.raises(InputError, match="--out is empty"):
+        with pytest.raises(InputError, match="`out_dir` is empty"):
             out_path(blank, "demo")
-        with pytest.raises(InputError, match="--out is empty"):
+        with pytest.raises(InputError, match="`out_dir` is empty"):
             ResultDir(blank)
 
 
@@ -145,7 +145,7 @@ def tmpfs(path: Path, options: str):
 
 def test_read_only_location(tmp_path):
     with tmpfs(tmp_path / "ro", "ro,size=1m") as ro:
-        with pytest.raises(InputError, match=r"--out .*ro/res: Read-only file system"):
+        with pytest.raises(InputError, match=r"`out_dir` .*ro/res: Read-only file system"):
             ResultDir(ro / "res")
 
 

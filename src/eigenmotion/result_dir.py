@@ -8,12 +8,12 @@ Guarantees:
   the final rename is atomic and refuses an existing target (Linux ``renameat2`` with
   ``RENAME_NOREPLACE``; elsewhere a check just before ``os.rename``). If the target appeared, the
   results go to the next free ``NAME-2``, ``NAME-3`` ... and the error says where.
-* A user's file is never deleted: ``--out`` naming a file is refused even with ``force``.
+* A user's file is never deleted: a target that is a file is refused even with ``force``.
 * Temporary folders of killed runs are cleaned by later runs: each holds a marker with its
   process id and host, and a folder whose process is gone is removed (a folder set aside while
   replacing a result is put back if the replacement never landed).
 * Every file-system problem (a file in the path, a read-only or full disk, no permission, a
-  symbolic link loop) is an :class:`~eigenmotion.errors.InputError` of one line naming ``--out``.
+  symbolic link loop) is an :class:`~eigenmotion.errors.InputError` of one line naming the result folder (``out_dir``, the ``--out`` flag).
 """
 
 from __future__ import annotations
@@ -47,11 +47,11 @@ def _os_problem(err: OSError) -> str:
 
 def out_error(out: str | Path, err: OSError) -> InputError:
     """The one-line error for a file-system problem with the result folder ``out``."""
-    return InputError(f"--out {out}: {_os_problem(err)}")
+    return InputError(f"`out_dir` {out}: {_os_problem(err)}")
 
 
 def out_path(value: str | None, stem: str) -> Path:
-    """The ``--out`` folder: ``value``, or a new ``./stem[-N]`` when not given.
+    """The result folder (``--out``): ``value``, or a new ``./stem[-N]`` when not given.
 
     Raises:
         InputError: ``value`` is empty or blank.
@@ -59,9 +59,9 @@ def out_path(value: str | None, stem: str) -> Path:
     if value is None:
         return default_out_dir(stem)
     if not value.strip():
-        raise InputError("--out is empty: give a folder name")
+        raise InputError("`out_dir` is empty: give a folder name")
     if "\x00" in value:
-        raise InputError(f"--out {value!r}: contains a NUL byte")
+        raise InputError(f"`out_dir` {value!r}: contains a NUL byte")
     return Path(value)
 
 
@@ -153,7 +153,7 @@ class ResultDir:
     def __init__(self, final: str | Path, force: bool = False) -> None:
         self.given = str(final)
         if not self.given.strip():
-            raise InputError("--out is empty: give a folder name")
+            raise InputError("`out_dir` is empty: give a folder name")
         self.force = force
         try:
             self.final = Path(os.path.abspath(final))
@@ -165,16 +165,18 @@ class ResultDir:
         except OSError as err:
             raise out_error(self.given, err) from None
         except (RuntimeError, ValueError) as err:  # embedded NUL, resolution loops
-            raise InputError(f"--out {self.given}: {err}") from None
+            raise InputError(f"`out_dir` {self.given}: {err}") from None
 
     def _check_target(self) -> None:
         if os.path.lexists(self.final):
             if not self.final.is_dir() or self.final.is_symlink():
                 raise InputError(
-                    f"--out {self.given}: exists and is not a folder (it is never replaced)"
+                    f"`out_dir` {self.given}: exists and is not a folder (it is never replaced)"
                 )
             if not self.force:
-                raise InputError(f"--out {self.given}: already exists (use --force to replace it)")
+                raise InputError(
+                    f"`out_dir` {self.given}: already exists (use `force` to replace it)"
+                )
         else:
             for parent in self.final.parents:
                 if os.path.lexists(parent):
@@ -183,7 +185,9 @@ class ResultDir:
                     except OSError as err:
                         raise out_error(self.given, err) from None
                     if not is_dir:
-                        raise InputError(f"--out {self.given}: {parent} is a file, not a folder")
+                        raise InputError(
+                            f"`out_dir` {self.given}: {parent} is a file, not a folder"
+                        )
                     break
 
     def __enter__(self) -> ResultDir:
@@ -229,8 +233,8 @@ class ResultDir:
         alternative = default_out_dir(self.final.name, self.final.parent)
         rename_no_replace(self.path, alternative)
         raise InputError(
-            f"--out {self.given}: appeared while the run was going and was not replaced "
-            f"(use --force to replace it); the results are in {alternative}"
+            f"`out_dir` {self.given}: appeared while the run was going and was not replaced "
+            f"(use `force` to replace it); the results are in {alternative}"
         )
 
 

@@ -1,6 +1,6 @@
 """Run the VDM along target trajectories with an ideal servo (joint angles = VDM set-points).
 
-This is the kinematic study of METHOD §7 step 6 ("or an ideal servo for kinematic studies"): the
+This is the kinematic study of docs/method.md §7 step 6 ("or an ideal servo for kinematic studies"): the
 motion the VDM itself produces, as in the paper's EM-VDM / EEA-VDM curves, without the plant.
 :func:`settle` uses the same springs to bring the robot to a posture (the VDM needs no inverse
 kinematics for that either).
@@ -33,8 +33,8 @@ def settle(
     if not targets:
         raise InputError("settle needs at least one target point")
     names = tuple(targets)
-    gains = gains or VDMGains(k_p=300.0, k_d=30.0, alpha=0.0)
-    vdm = make_vdm(robot, names, gains, options or VDMOptions())
+    gains = gains or VDMGains(k_p=300.0, k_d=30.0)
+    vdm = make_vdm(robot, names, gains, options or VDMOptions(alpha=0.0))
     data = make_data(vdm, q0)
     p_d = np.array([np.asarray(targets[n], dtype=float).reshape(3) for n in names])
     for _ in range(round(duration / vdm.options.dt)):

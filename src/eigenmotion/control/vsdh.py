@@ -1,4 +1,4 @@
-"""Virtual spring-damper hypothesis (VSDH) baseline, METHOD §9 (Arimoto & Sekimoto 2006).
+"""Virtual spring-damper hypothesis (VSDH) baseline, docs/method.md §9 (Arimoto & Sekimoto 2006).
 
 Point-to-point reaching without a trajectory or inverse kinematics:
 
@@ -37,13 +37,13 @@ from eigenmotion.types import Trajectory, normalised_time
 
 @dataclass(frozen=True)
 class VSDHParams:
-    """VSDH parameters (METHOD §12: ζ = 0.8, C = C₀, k by sweep).
+    """VSDH parameters (docs/method.md §12: ζ = 0.8, C = C₀, k by sweep).
 
     Attributes:
         k: task stiffness per point (k₀ when ramped), N/m.
         zeta: damping ratio-like factor: the point damper is ζ √k, N·s/m.
         ramp_rate: a of the ramped stiffness, 1/s; ``None`` for a constant k.
-        joint_damping: C, as :attr:`VDMGains.joint_damping`.
+        joint_damping: C, as :attr:`VDMOptions.joint_damping`.
         joint_limits: apply the VDM's one-sided joint-limit spring-damper (the robot's limits).
         inertia_scale: nominal inertia = robot inertia × this.
         dt: integration step (RK4), s.
@@ -129,20 +129,17 @@ def simulate_vsdh(
     if not duration > 0:
         raise InputError(f"VSDH duration must be > 0 s, got {duration}")
     names, p_f = _targets(final_targets)
-    gains = VDMGains(
-        k_p=params.k,
-        k_d=params.zeta * np.sqrt(params.k),
+    gains = VDMGains(k_p=params.k, k_d=params.zeta * np.sqrt(params.k))
+    options = VDMOptions(
         alpha=0.0,
         joint_damping=params.joint_damping,
         limit_stiffness=50.0 if params.joint_limits else 0.0,
         limit_damping=1.0 if params.joint_limits else 0.0,
+        inertia_scale=params.inertia_scale,
+        dt=params.dt,
+        max_kinetic_energy=1e6,
     )
-    model = make_vdm(
-        robot,
-        names,
-        gains,
-        VDMOptions(inertia_scale=params.inertia_scale, dt=params.dt, max_kinetic_energy=1e6),
-    )
+    model = make_vdm(robot, names, gains, options)
     data = make_data(model, q0)
     n_steps = round(duration / params.dt)
     qs = [data.q.copy()]
@@ -211,7 +208,7 @@ def tune_vsdh_stiffness(
     xtol: float = 1e-3,
 ) -> float:
     """The stiffness k (N/m) at which the hand covers ``fraction`` of its distance at
-    ``duration`` s (METHOD §9: 1-D sweep, 95 % at T_HM), by root finding on log k.
+    ``duration`` s (docs/method.md §9: 1-D sweep, 95 % at T_HM), by root finding on log k.
 
     Raises:
         InputError: no k in ``k_range`` brackets the requested fraction.

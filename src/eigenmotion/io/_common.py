@@ -116,8 +116,9 @@ def reader_frame_rate(path: str | Path, value: float, what: str = "frame rate") 
 def merge_point_map(
     default: Mapping[str, str], override: Mapping[str, str] | None
 ) -> dict[str, str]:
-    """Point map ``our point name -> source name``: ``override`` replaces ``default`` if given."""
-    return dict(default if override is None else override)
+    """Point map ``our point name -> source name``: ``default`` with the entries of ``override``
+    added or replacing the default's for the same point (``None``: the default)."""
+    return {**default, **(override or {})}
 
 
 def check_point_names(points: Iterable[str], argument: str = "point_map") -> None:

@@ -1,6 +1,6 @@
 """MJCF writers for the project's robots: the 15-DOF upper body after MAHRU and a single arm.
 
-The upper body (METHOD §11): a waist yaw joint and two 7-DOF arms, the right arm the mirror image
+The upper body (docs/method.md §11): a waist yaw joint and two 7-DOF arms, the right arm the mirror image
 of the left in the sagittal (x-z) plane. Joint order per arm: shoulder pitch (y), shoulder roll
 (x, outward positive), upper-arm yaw (along the link), elbow pitch (flexion positive), forearm yaw
 (along the link), wrist pitch (flexion/extension), wrist roll (deviation about the palm normal).
@@ -16,7 +16,7 @@ direction; at q = 0 it is R_y(90°) in the hand body. The palm's contact face li
 frame's y = 0 plane, on the -y side for the left hand and the +y side for the right hand, so the
 hand points (thumb, middle, pinky, all at y = 0) lie on the contact surface.
 
-Pinocchio pitfall (ENVIRONMENT.md): the root is wrapped in an identity ``base_mount`` body.
+Pinocchio pitfall: the root is wrapped in an identity ``base_mount`` body.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from eigenmotion.errors import InputError
+from eigenmotion.robot.mjcf_xml import sub_element
 
 ARM_JOINTS = (
     "shoulder_pitch",
@@ -47,7 +48,7 @@ LEFT_AXES = {
     "wrist_pitch": (1.0, 0.0, 0.0),
     "wrist_roll": (0.0, 1.0, 0.0),
 }
-#: Joint limits in degrees (METHOD §11).
+#: Joint limits in degrees (docs/method.md §11).
 LIMITS_DEG = {
     "waist": (-60.0, 60.0),
     "shoulder_pitch": (-180.0, 60.0),
@@ -70,7 +71,7 @@ class HandGeometry:
     Attributes:
         thumb, middle, pinky: point offsets ``(3,)`` in the hand frame.
         wrist: the wrist centre (F/T sensor) in the hand frame; ``-wrist`` is the hand-centre-to-
-            wrist offset r_wh of METHOD §6 with the opposite sign (W = h + R_hand @ wrist).
+            wrist offset r_wh of docs/method.md §6 with the opposite sign (W = h + R_hand @ wrist).
     """
 
     thumb: tuple[float, float, float] = (0.0, 0.0, 0.04)
@@ -85,7 +86,7 @@ class HandGeometry:
 
 @dataclass(frozen=True)
 class UpperBodyParams:
-    """Geometry, inertia and joint parameters of the upper body (METHOD §11 defaults).
+    """Geometry, inertia and joint parameters of the upper body (docs/method.md §11 defaults).
 
     Lengths in m, masses in kg, inertias in kg·m², damping in N·m·s/rad, armature in kg·m².
     ``link_mass`` is the small mass given to the massless intermediate joint links (shoulder,
@@ -111,18 +112,6 @@ class UpperBodyParams:
     waist_armature: float = 0.05
 
 
-def _fmt(values: object) -> str:
-    arr = np.atleast_1d(np.asarray(values, dtype=float))
-    return " ".join(repr(float(v)).removesuffix(".0") for v in arr)
-
-
-def _sub(parent: ET.Element, tag: str, **attrs: object) -> ET.Element:
-    el = ET.SubElement(parent, tag)
-    for k, v in attrs.items():
-        el.set(k, v if isinstance(v, str) else _fmt(v))
-    return el
-
-
 def _mirror_axis(axis: tuple[float, float, float], side: str) -> np.ndarray:
     a = np.asarray(axis, dtype=float)
     return (a if side == "l" else np.array([-a[0], a[1], -a[2]])) + 0.0  # no '-0'
@@ -136,14 +125,14 @@ def _rod_inertia(mass: float, length: float, radius: float) -> tuple[float, floa
 
 def _rod(body: ET.Element, geom: str, length: float, radius: float, mass: float) -> None:
     """A uniform rod link hanging along -z from the body origin: inertial and capsule geom."""
-    _sub(
+    sub_element(
         body,
         "inertial",
         pos=(0, 0, -length / 2),
         mass=mass,
         diaginertia=_rod_inertia(mass, length, radius),
     )
-    _sub(
+    sub_element(
         body,
         "geom",
         name=geom,
@@ -165,7 +154,7 @@ def _joint(
     armature: float,
 ) -> None:
     lo, hi = np.deg2rad(limits_deg)
-    _sub(
+    sub_element(
         body,
         "joint",
         name=name,
@@ -178,13 +167,31 @@ def _joint(
     )
 
 
+def _link(
+    parent: ET.Element,
+    body: str,
+    joint: str,
+    prefix: str,
+    axes: dict[str, np.ndarray],
+    p: UpperBodyParams,
+    pos: object = None,
+) -> ET.Element:
+    """Body ``{prefix}{body}`` under ``parent`` (at ``pos``) with the hinge ``{prefix}{joint}``."""
+    attrs = {"name": f"{prefix}{body}"} if pos is None else {"name": f"{prefix}{body}", "pos": pos}
+    link = sub_element(parent, "body", **attrs)
+    _joint(
+        link, f"{prefix}{joint}", axes[joint], LIMITS_DEG[joint], p.joint_damping, p.joint_armature
+    )
+    return link
+
+
 def _small_inertial(body: ET.Element, mass: float) -> None:
-    _sub(body, "inertial", pos=(0, 0, 0), mass=mass, diaginertia=(1e-5, 1e-5, 1e-5))
+    sub_element(body, "inertial", pos=(0, 0, 0), mass=mass, diaginertia=(1e-5, 1e-5, 1e-5))
 
 
 def _hand_sites(body: ET.Element, prefix: str, hand: HandGeometry, centre: np.ndarray) -> None:
     """Hand centre, thumb/middle/pinky and wrist sites of one hand body."""
-    _sub(
+    sub_element(
         body,
         "site",
         name=f"{prefix}hand",
@@ -194,7 +201,7 @@ def _hand_sites(body: ET.Element, prefix: str, hand: HandGeometry, centre: np.nd
         rgba=(1, 1, 0, 1),
     )
     for part, offset in hand.offsets().items():
-        _sub(
+        sub_element(
             body,
             "site",
             name=f"{prefix}{part}",
@@ -202,7 +209,7 @@ def _hand_sites(body: ET.Element, prefix: str, hand: HandGeometry, centre: np.nd
             size=(0.008,),
             rgba=(1, 0.3, 0.3, 1),
         )
-    _sub(
+    sub_element(
         body,
         "site",
         name=f"{prefix}wrist",
@@ -226,39 +233,14 @@ def _arm(
     axes = {k: _mirror_axis(v, side) for k, v in LEFT_AXES.items()}
     # The right palm faces +y in the hand frame, the left palm -y; the palm box lies behind it.
     back = 1.0 if side == "l" else -1.0
-    damping, armature = p.joint_damping, p.joint_armature
 
-    pitch = _sub(parent, "body", name=f"{prefix}shoulder_pitch_link", pos=shoulder)
-    _joint(
-        pitch,
-        f"{prefix}shoulder_pitch",
-        axes["shoulder_pitch"],
-        LIMITS_DEG["shoulder_pitch"],
-        damping,
-        armature,
-    )
+    pitch = _link(parent, "shoulder_pitch_link", "shoulder_pitch", prefix, axes, p, pos=shoulder)
     _small_inertial(pitch, p.link_mass)
-    roll = _sub(pitch, "body", name=f"{prefix}shoulder_roll_link")
-    _joint(
-        roll,
-        f"{prefix}shoulder_roll",
-        axes["shoulder_roll"],
-        LIMITS_DEG["shoulder_roll"],
-        damping,
-        armature,
-    )
+    roll = _link(pitch, "shoulder_roll_link", "shoulder_roll", prefix, axes, p)
     _small_inertial(roll, p.link_mass)
-    upper = _sub(roll, "body", name=f"{prefix}upper_arm")
-    _joint(
-        upper,
-        f"{prefix}upper_arm_yaw",
-        axes["upper_arm_yaw"],
-        LIMITS_DEG["upper_arm_yaw"],
-        damping,
-        armature,
-    )
+    upper = _link(roll, "upper_arm", "upper_arm_yaw", prefix, axes, p)
     _rod(upper, f"{prefix}upper_arm_geom", p.upper_arm, p.upper_arm_radius, p.upper_arm_mass)
-    _sub(
+    sub_element(
         upper,
         "site",
         name=f"{prefix}elbow",
@@ -267,15 +249,7 @@ def _arm(
         rgba=(0.2, 0.4, 1, 1),
     )
 
-    elbow = _sub(upper, "body", name=f"{prefix}elbow_link", pos=(0, 0, -p.upper_arm))
-    _joint(
-        elbow,
-        f"{prefix}elbow_pitch",
-        axes["elbow_pitch"],
-        LIMITS_DEG["elbow_pitch"],
-        damping,
-        armature,
-    )
+    elbow = _link(upper, "elbow_link", "elbow_pitch", prefix, axes, p, pos=(0, 0, -p.upper_arm))
     if n_dof == 4:
         _rod(
             elbow,
@@ -284,7 +258,7 @@ def _arm(
             p.forearm_radius,
             p.forearm_mass + p.hand_mass,
         )
-        _sub(
+        sub_element(
             elbow,
             "site",
             name=f"{prefix}wrist",
@@ -294,31 +268,12 @@ def _arm(
         )
         return
     _small_inertial(elbow, p.link_mass)
-    fore = _sub(elbow, "body", name=f"{prefix}forearm")
-    _joint(
-        fore,
-        f"{prefix}forearm_yaw",
-        axes["forearm_yaw"],
-        LIMITS_DEG["forearm_yaw"],
-        damping,
-        armature,
-    )
+    fore = _link(elbow, "forearm", "forearm_yaw", prefix, axes, p)
     _rod(fore, f"{prefix}forearm_geom", p.forearm, p.forearm_radius, p.forearm_mass)
 
-    wrist = _sub(fore, "body", name=f"{prefix}wrist_link", pos=(0, 0, -p.forearm))
-    _joint(
-        wrist,
-        f"{prefix}wrist_pitch",
-        axes["wrist_pitch"],
-        LIMITS_DEG["wrist_pitch"],
-        damping,
-        armature,
-    )
+    wrist = _link(fore, "wrist_link", "wrist_pitch", prefix, axes, p, pos=(0, 0, -p.forearm))
     _small_inertial(wrist, p.link_mass)
-    hand = _sub(wrist, "body", name=f"{prefix}hand_link")
-    _joint(
-        hand, f"{prefix}wrist_roll", axes["wrist_roll"], LIMITS_DEG["wrist_roll"], damping, armature
-    )
+    hand = _link(wrist, "hand_link", "wrist_roll", prefix, axes, p)
     # Hand + F/T sensor: a 0.14 x 0.02 x 0.09 m box (finger, palm-normal, thumb axes).
     centre = -_HAND_R @ np.asarray(p.hand.wrist)  # wrist site at the body origin
     box = np.array([0.14, 0.02, 0.09])
@@ -330,11 +285,11 @@ def _arm(
             [box[1] ** 2 + box[2] ** 2, box[0] ** 2 + box[2] ** 2, box[0] ** 2 + box[1] ** 2]
         )
     )
-    _sub(hand, "inertial", pos=centre, mass=m, diaginertia=np.abs(_HAND_R) @ i_hand)
+    sub_element(hand, "inertial", pos=centre, mass=m, diaginertia=np.abs(_HAND_R) @ i_hand)
     if with_hand:
         # Flat palm: contact face in the hand y = 0 plane, box behind it; x from -0.05 to 0.09.
         palm_centre = centre + _HAND_R @ np.array([0.02, back * 0.01, 0.0])
-        _sub(
+        sub_element(
             hand,
             "geom",
             name=f"{prefix}palm",
@@ -361,11 +316,11 @@ def upper_body_mjcf(
     """
     p = params or UpperBodyParams()
     root = ET.Element("mujoco", model=model_name)
-    _sub(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
-    world = _sub(root, "worldbody")
-    base = _sub(world, "body", name="base_mount")
-    _sub(base, "inertial", pos=(0, 0, -0.08), mass=5.0, diaginertia=(0.03, 0.02, 0.03))
-    _sub(
+    sub_element(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
+    world = sub_element(root, "worldbody")
+    base = sub_element(world, "body", name="base_mount")
+    sub_element(base, "inertial", pos=(0, 0, -0.08), mass=5.0, diaginertia=(0.03, 0.02, 0.03))
+    sub_element(
         base,
         "geom",
         name="pelvis",
@@ -376,9 +331,9 @@ def upper_body_mjcf(
         conaffinity="0",
         rgba=(0.3, 0.3, 0.35, 1),
     )
-    torso = _sub(base, "body", name="torso")
+    torso = sub_element(base, "body", name="torso")
     lo, hi = np.deg2rad(LIMITS_DEG["waist"])
-    _sub(
+    sub_element(
         torso,
         "joint",
         name="waist",
@@ -389,9 +344,9 @@ def upper_body_mjcf(
         armature=p.waist_armature,
         limited="true",
     )
-    _sub(torso, "inertial", pos=p.torso_com, mass=p.torso_mass, diaginertia=p.torso_inertia)
+    sub_element(torso, "inertial", pos=p.torso_com, mass=p.torso_mass, diaginertia=p.torso_inertia)
     h, w = p.shoulder_height, p.shoulder_half_width
-    _sub(
+    sub_element(
         torso,
         "geom",
         name="chest",
@@ -402,7 +357,7 @@ def upper_body_mjcf(
         conaffinity="0",
         rgba=(0.75, 0.78, 0.82, 1),
     )
-    _sub(
+    sub_element(
         torso,
         "geom",
         name="head",
@@ -415,7 +370,7 @@ def upper_body_mjcf(
     )
     for side, sign in (("l", 1.0), ("r", -1.0)):
         shoulder = np.array([0.0, sign * w, h])
-        _sub(
+        sub_element(
             torso,
             "site",
             name=f"{side}_shoulder",
@@ -424,54 +379,67 @@ def upper_body_mjcf(
             rgba=(0.2, 0.4, 1, 1),
         )
         _arm(torso, side, f"{side}_", shoulder, p)
-    sensors = _sub(root, "sensor")
+    sensors = sub_element(root, "sensor")
     for side in ("l", "r"):
-        _sub(sensors, "force", name=f"{side}_wrist_force", site=f"{side}_wrist")
-        _sub(sensors, "torque", name=f"{side}_wrist_torque", site=f"{side}_wrist")
+        sub_element(sensors, "force", name=f"{side}_wrist_force", site=f"{side}_wrist")
+        sub_element(sensors, "torque", name=f"{side}_wrist_torque", site=f"{side}_wrist")
     ET.indent(root)
     return ET.tostring(root, encoding="unicode") + "\n"
 
 
-def arm_mjcf(
-    l_upper: float,
-    l_fore: float,
-    side: str = "r",
-    n_dof: int = 7,
-    upper_arm_mass: float = 1.8,
-    forearm_mass: float = 1.2,
-    hand_mass: float = 0.5,
-) -> str:
-    """MJCF text of a single arm with its shoulder centre at the origin (e.g. a human arm).
+@dataclass(frozen=True)
+class ArmParams:
+    """A single arm with its shoulder centre at the origin (e.g. a participant's arm).
 
-    Sites ``{side}_shoulder``, ``{side}_elbow``, ``{side}_wrist`` (no hand points); with ``n_dof = 7`` the arm has the
-    upper body's joint structure and a hand body (no palm geometry), with ``n_dof = 4`` only the
-    shoulder joints and the elbow (the wrist site at the forearm end).
-
-    Args:
+    Attributes:
         l_upper: shoulder-elbow length, m (> 0).
         l_fore: elbow-wrist length, m (> 0).
         side: ``"l"`` or ``"r"`` (the right arm mirrors the left in y).
-        n_dof: 7 or 4.
+        n_dof: 7 (shoulder 3, elbow, forearm yaw, wrist 2) or 4 (shoulder 3, elbow).
+        upper_arm_mass, forearm_mass, hand_mass: segment masses, kg (uniform rods).
     """
-    if side not in ("l", "r"):
-        raise InputError(f"side must be 'l' or 'r', got {side!r}")
-    if n_dof not in (4, 7):
-        raise InputError(f"n_dof must be 4 or 7, got {n_dof}")
-    if not (l_upper > 0 and l_fore > 0):
-        raise InputError(f"arm lengths must be > 0 m, got l_upper={l_upper}, l_fore={l_fore}")
+
+    l_upper: float
+    l_fore: float
+    side: str = "r"
+    n_dof: int = 7
+    upper_arm_mass: float = 1.8
+    forearm_mass: float = 1.2
+    hand_mass: float = 0.5
+
+    def __post_init__(self) -> None:
+        if self.side not in ("l", "r"):
+            raise InputError(f"side must be 'l' or 'r', got {self.side!r}")
+        if self.n_dof not in (4, 7):
+            raise InputError(f"n_dof must be 4 or 7, got {self.n_dof}")
+        if not (self.l_upper > 0 and self.l_fore > 0):
+            raise InputError(
+                f"arm lengths must be > 0 m, got l_upper={self.l_upper}, l_fore={self.l_fore}"
+            )
+
+
+def arm_mjcf(arm: ArmParams) -> str:
+    """MJCF text of a single arm with its shoulder centre at the origin.
+
+    Sites ``{side}_shoulder``, ``{side}_elbow``, ``{side}_wrist`` (no hand points); with
+    ``n_dof = 7`` the arm has the upper body's joint structure and a hand body (no palm
+    geometry), with ``n_dof = 4`` only the shoulder joints and the elbow (the wrist site at the
+    forearm end).
+    """
+    side = arm.side
     p = UpperBodyParams(
-        upper_arm=float(l_upper),
-        forearm=float(l_fore),
-        upper_arm_mass=upper_arm_mass,
-        forearm_mass=forearm_mass,
-        hand_mass=hand_mass,
+        upper_arm=float(arm.l_upper),
+        forearm=float(arm.l_fore),
+        upper_arm_mass=arm.upper_arm_mass,
+        forearm_mass=arm.forearm_mass,
+        hand_mass=arm.hand_mass,
     )
     root = ET.Element("mujoco", model=f"arm_{side}")
-    _sub(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
-    world = _sub(root, "worldbody")
-    base = _sub(world, "body", name="base_mount")
+    sub_element(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
+    world = sub_element(root, "worldbody")
+    base = sub_element(world, "body", name="base_mount")
     _small_inertial(base, p.link_mass)
-    _sub(base, "site", name=f"{side}_shoulder", pos=(0, 0, 0), size=(0.015,))
-    _arm(base, side, f"{side}_", np.zeros(3), p, with_hand=False, n_dof=n_dof)
+    sub_element(base, "site", name=f"{side}_shoulder", pos=(0, 0, 0), size=(0.015,))
+    _arm(base, side, f"{side}_", np.zeros(3), p, with_hand=False, n_dof=arm.n_dof)
     ET.indent(root)
     return ET.tostring(root, encoding="unicode") + "\n"

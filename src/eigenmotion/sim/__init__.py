@@ -1,9 +1,9 @@
-"""Simulation: the MuJoCo plant (stiff joint servos, gravity, contacts, wrist F/T) and the task."""
+"""Simulation: the MuJoCo plant (stiff joint servos, gravity, contacts, wrist F/T), the task and
+its targets."""
 
 from eigenmotion.sim.plant import Plant, PlantParams, ServoGains
+from eigenmotion.sim.targets import grasp_pose, minimum_jerk_targets, task_targets
 from eigenmotion.sim.task import (
-    SQUEEZE_RADIUS,
-    STIFF_SQUEEZE_RADIUS,
     GraspRamp,
     TaskCriteria,
     TaskParams,
@@ -11,11 +11,11 @@ from eigenmotion.sim.task import (
     TaskTargets,
     evaluate_task,
     grasp_hold_gains,
-    minimum_jerk_targets,
     paper_task_params,
     run_task,
     stiff_task_params,
 )
+from eigenmotion.sim.world import SQUEEZE_RADIUS, STIFF_SQUEEZE_RADIUS, TaskWorld
 
 __all__ = [
     "SQUEEZE_RADIUS",
@@ -28,10 +28,13 @@ __all__ = [
     "TaskParams",
     "TaskResult",
     "TaskTargets",
+    "TaskWorld",
     "evaluate_task",
     "grasp_hold_gains",
+    "grasp_pose",
     "minimum_jerk_targets",
     "paper_task_params",
     "run_task",
     "stiff_task_params",
+    "task_targets",
 ]
