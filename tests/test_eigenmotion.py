@@ -298,7 +298,7 @@ def test_errors_are_clear():
     with pytest.raises(InputError, match="neighbours=8 but only 5"):
         EigenMotion.fit(trials, neighbours=8)
     m = EigenMotion.fit(trials, npc=3)
-    with pytest.raises(InputError, match=r"start must be a \(8, 3\) array"):
+    with pytest.raises(InputError, match=r"start \(m\) must have shape \(8, 3\)"):
         m.generate(np.zeros((3, 3)), np.zeros((8, 3)))
     with pytest.raises(InputError, match=r"starts and goals must be \(B, 8, 3\)"):
         m.generate_batch(np.zeros((2, 3, 3)), np.zeros((2, 3, 3)))

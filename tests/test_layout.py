@@ -11,7 +11,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "eigenmotion"
 MAX_LINES = 600
 #: Files still over the limit, being split on another branch; strict xfail below, so this list
 #: must shrink as soon as they are.
-KNOWN_LONG = ("control/vdm.py", "generate/eigenmotion.py")
+KNOWN_LONG = ("generate/eigenmotion.py",)
 
 
 def _module_name(path: Path) -> str:

@@ -264,5 +264,5 @@ def test_reach_uses_the_model_level_settings(robot):
 
 
 def test_task_world_checks_the_squeeze_radius():
-    with pytest.raises(InputError, match="squeeze_radius must be > 0"):
+    with pytest.raises(InputError, match=r"squeeze_radius \(m\) must be in \(0, 5\]"):
         TaskWorld(squeeze_radius=0.0)

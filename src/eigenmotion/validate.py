@@ -24,6 +24,8 @@ MAX_COORDINATE = 100.0
 MAX_FRAME_RATE = 10_000.0
 #: Longest duration of one motion or simulation, s (a day).
 MAX_DURATION = 86_400.0
+#: Shortest duration of one generated or tracked motion, s (no arm moves in less).
+MIN_MOTION_DURATION = 0.01
 
 
 def max_abs(a: np.ndarray) -> float:
@@ -85,9 +87,16 @@ def check_frame_rate(value: Any, name: str = "frame_rate") -> float:
     return positive(value, f"{name} (Hz)", MAX_FRAME_RATE)
 
 
-def duration(value: Any, name: str = "duration", minimum: float = 0.0) -> float:
-    """A duration in s: finite, > ``minimum`` and at most :data:`MAX_DURATION`."""
-    return number(value, f"{name} (s)", minimum, MAX_DURATION, low_open=True)
+def duration(
+    value: Any, name: str = "duration", minimum: float = 0.0, maximum: float = MAX_DURATION
+) -> float:
+    """A duration in s: finite, > ``minimum`` and at most ``maximum`` (default a day)."""
+    return number(value, f"{name} (s)", minimum, maximum, low_open=True)
+
+
+def motion_duration(value: Any, name: str = "duration") -> float:
+    """The duration of one motion, s: at least :data:`MIN_MOTION_DURATION`, at most an hour."""
+    return number(value, f"{name} (s)", MIN_MOTION_DURATION, 3600.0)
 
 
 def array(
@@ -119,7 +128,8 @@ def array(
         a.ndim != len(shape)
         or any(w is not None and w != n for w, n in zip(shape, a.shape, strict=True))
     ):
-        want = "(" + ", ".join("n" if w is None else str(w) for w in shape) + ")"
+        want = "(" + ", ".join("n" if w is None else str(w) for w in shape)
+        want += ",)" if len(shape) == 1 else ")"
         raise InputError(f"{name} must have shape {want}, got {a.shape}")
     bad = np.isinf(a) if allow_nan else ~np.isfinite(a)
     if bad.any():
@@ -138,11 +148,13 @@ __all__ = [
     "MAX_COORDINATE",
     "MAX_DURATION",
     "MAX_FRAME_RATE",
+    "MIN_MOTION_DURATION",
     "array",
     "check_frame_rate",
     "duration",
     "integer",
     "max_abs",
+    "motion_duration",
     "number",
     "positions",
     "positive",

@@ -19,6 +19,7 @@ same name are pooled, e.g. ``Task1/Human1`` and ``Task2/Human1``; the default ot
 
 from __future__ import annotations
 
+import errno
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -115,6 +116,13 @@ def expand_paths(paths: Sequence[str | Path], fmt: str) -> list[Path]:
             out.extend(found)
         elif p.exists():
             out.append(p)
+        elif p.is_symlink():
+            try:
+                p.stat()
+            except OSError as err:
+                loop = err.errno == errno.ELOOP
+                what = "symbolic link loop" if loop else "broken symbolic link"
+                raise InputError(f"`paths` {raw}: {what}") from None
         else:
             raise InputError(f"`paths` {raw}: no such file or folder")
     if not out:

@@ -12,11 +12,16 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from eigenmotion import validate
 from eigenmotion.control.vdm import VDMGains, VDMOptions, make_data, make_vdm, vdm_step
 from eigenmotion.errors import InputError
 from eigenmotion.prepare import resample
 from eigenmotion.robot.model import RobotModel, point_positions
+from eigenmotion.robot.reach import check_reachable
 from eigenmotion.types import Trajectory
+
+#: Longest simulated duration of one rollout, s.
+MAX_SIMULATION = 3600.0
 
 
 def settle(
@@ -32,11 +37,14 @@ def settle(
     """
     if not targets:
         raise InputError("settle needs at least one target point")
+    duration = validate.duration(duration, "duration", maximum=MAX_SIMULATION)
+    targets = {n: validate.positions(t, f"targets[{n!r}]", (3,)) for n, t in targets.items()}
+    check_reachable(robot, targets)
     names = tuple(targets)
     gains = gains or VDMGains(k_p=300.0, k_d=30.0)
     vdm = make_vdm(robot, names, gains, options or VDMOptions(alpha=0.0))
     data = make_data(vdm, q0)
-    p_d = np.array([np.asarray(targets[n], dtype=float).reshape(3) for n in names])
+    p_d = np.array([targets[n] for n in names])
     for _ in range(round(duration / vdm.options.dt)):
         vdm_step(vdm, data, p_d)
     return data.q.copy()
@@ -74,6 +82,8 @@ def track(
     vdm = make_vdm(robot, springs, gains or VDMGains(), options or VDMOptions())
     data = make_data(vdm, q0)
     dt = vdm.options.dt
+    validate.duration(targets.duration, "targets.duration", 10 * dt - 1e-12, MAX_SIMULATION)
+    check_reachable(robot, {n: targets.point(n) for n in springs})
     n = max(round(targets.duration / dt), 1)
     times = (np.arange(n) + 1) * dt
     p_d, v_d = targets.select(springs).sample(times)

@@ -45,7 +45,9 @@ from types import MappingProxyType
 import numpy as np
 import pinocchio as pin
 
+from eigenmotion import validate
 from eigenmotion.control import vdm_kernel
+from eigenmotion.control.vdm_checks import check_gains, check_options, spring_gain_arrays
 from eigenmotion.errors import DivergenceError, InputError
 from eigenmotion.robot.model import RobotModel
 from eigenmotion.robot.tree import RevoluteTree, extract_tree, numba_available
@@ -85,6 +87,9 @@ class VDMGains:
     k_d: float = 3.0
     point_k_p: Mapping[str, float] = field(default_factory=dict)
     point_k_d: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        check_gains(self)
 
     @staticmethod
     def paper(**overrides: object) -> VDMGains:
@@ -145,6 +150,7 @@ class VDMOptions:
     backend: str = "auto"
 
     def __post_init__(self) -> None:
+        check_options(self)
         if self.spring_state not in ("vdm", "encoder"):
             raise InputError(f"spring_state must be 'vdm' or 'encoder', got {self.spring_state!r}")
         if self.damper not in ("current", "relative"):
@@ -153,8 +159,6 @@ class VDMOptions:
             raise InputError(
                 f"backend must be 'auto', 'numba' or 'pinocchio', got {self.backend!r}"
             )
-        if not (self.inertia_scale > 0 and self.dt > 0 and self.max_kinetic_energy > 0):
-            raise InputError("inertia_scale, dt and max_kinetic_energy must be > 0")
 
     @property
     def relative(self) -> float:
@@ -323,8 +327,8 @@ def make_vdm(
 def make_data(model: VDMModel, q0: np.ndarray, v0: np.ndarray | None = None) -> VDMData:
     """VDM state at ``q0`` (rad) with velocity ``v0`` (default 0)."""
     nv = model.nv
-    q0 = np.array(q0, dtype=float).reshape(nv)
-    v0 = np.zeros(nv) if v0 is None else np.array(v0, dtype=float).reshape(nv)
+    q0 = validate.array(q0, "q0 (rad)", (nv,), limit=1e3).copy()
+    v0 = np.zeros(nv) if v0 is None else validate.array(v0, "v0 (rad/s)", (nv,), limit=1e4).copy()
     k_p, k_d = model.gains.spring_gains(model.point_names)
     p, k = model.n_points, len(model.wrist_sides)
     return VDMData(
@@ -348,9 +352,7 @@ def set_gains(
     model: VDMModel, data: VDMData, k_p: np.ndarray | float, k_d: np.ndarray | float
 ) -> None:
     """Change the spring gains (``(P,)`` arrays or scalars, N/m and N·s/m), e.g. a gain blend."""
-    p = model.n_points
-    data.k_p = np.broadcast_to(np.asarray(k_p, dtype=float), (p,)).copy()
-    data.k_d = np.broadcast_to(np.asarray(k_d, dtype=float), (p,)).copy()
+    data.k_p, data.k_d = spring_gain_arrays(k_p, k_d, model.n_points)
 
 
 def blend_gains(

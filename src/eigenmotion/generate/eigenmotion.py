@@ -47,6 +47,7 @@ from typing import Any
 
 import numpy as np
 
+from eigenmotion import validate
 from eigenmotion.errors import ConditioningWarning, DataFormatError, InputError
 from eigenmotion.generate.baselines import minimum_jerk_profile
 from eigenmotion.generate.constraints import (
@@ -226,6 +227,8 @@ class EigenMotion:
         """
         if not isinstance(trials, TrialSet):
             raise InputError(f"trials must be a TrialSet, got {type(trials).__name__}")
+        if points is not None and not list(points):
+            raise InputError("points is empty: name at least one point to model")
         sel = trials if points is None else trials.select(list(points))
         n, f, p, _ = sel.positions.shape
         return EigenMotion._fit_values(
@@ -255,10 +258,10 @@ class EigenMotion:
             parameter_names: the ``D`` names (default ``"p0".."p{D-1}"``).
             options, overrides: as in :meth:`fit`.
         """
-        values = np.asarray(values, dtype=float)
-        if values.ndim != 3:
-            raise InputError(f"values must be (N, f, D), got shape {values.shape}")
+        values = validate.array(values, "values", (None, None, None))
         n, _, d = values.shape
+        if d == 0:
+            raise InputError("values has no parameters (D = 0)")
         names = (
             tuple(parameter_names)
             if parameter_names is not None
@@ -266,9 +269,9 @@ class EigenMotion:
         )
         if len(names) != d:
             raise InputError(f"{len(names)} parameter names for {d} parameters")
-        durations = np.asarray(durations, dtype=float).reshape(-1)
-        if durations.shape != (n,) or not np.all(durations > 0):
-            raise InputError(f"durations must be {n} positive numbers, got shape {durations.shape}")
+        durations = validate.array(durations, "durations", (n,))
+        for k, t in enumerate(durations):
+            validate.duration(t, f"durations[{k}]")
         labels = tuple(str(i) for i in range(n))
         return EigenMotion._fit_values(
             values, durations, names, None, labels, dataset, _options(options, overrides)
@@ -384,7 +387,8 @@ class EigenMotion:
             positions = self._generate_flat(s, g, weighting, spec, via)[0]
         if duration is None:
             duration = float(self.duration_model(movement_distance(s[0], g[0])))
-        return Trajectory(positions.reshape(self.n_frames, p, 3), names, float(duration), "EM")
+        duration = validate.motion_duration(duration)
+        return Trajectory(positions.reshape(self.n_frames, p, 3), names, duration, "EM")
 
     def generate_batch(
         self,
@@ -410,7 +414,7 @@ class EigenMotion:
         spec = constraints or ConstraintSpec()
         via = None
         if via_points is not None:
-            via = np.asarray(via_points, dtype=float)
+            via = validate.array(via_points, "via_points")
             n_via = len(spec.via_times)
             if via.shape[:2] != (s.shape[0], n_via) or via[0, 0].size != self.n_parameters:
                 raise InputError(
@@ -435,8 +439,8 @@ class EigenMotion:
         ``weighting`` and ``constraints`` as in :meth:`generate`; ``via_points``
         ``(len(constraints.via_times), D)``.
         """
-        s = np.asarray(start, dtype=float).reshape(1, -1)
-        g = np.asarray(goal, dtype=float).reshape(1, -1)
+        s = validate.array(start, "start").reshape(1, -1)
+        g = validate.array(goal, "goal").reshape(1, -1)
         if s.shape[1] != self.n_parameters or g.shape[1] != self.n_parameters:
             raise InputError(
                 f"start and goal need {self.n_parameters} values, got {np.shape(start)}, "
@@ -449,13 +453,15 @@ class EigenMotion:
             return self._single(s, g, weighting, spec)
         via = None
         if via_points is not None:
-            via = np.asarray(via_points, dtype=float).reshape(1, -1, self.n_parameters)
+            via = validate.array(via_points, "via_points").reshape(1, -1, self.n_parameters)
         return self._generate_flat(s, g, weighting, spec, via)[0]
 
     def predict_duration(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
         """Duration(s) in s from the learned model; ``start``/``goal`` ``(..., P, 3)`` or ``(..., D)``."""
-        s = np.asarray(start, dtype=float)
-        g = np.asarray(goal, dtype=float)
+        s = validate.array(start, "start")
+        g = validate.array(goal, "goal")
+        if s.shape != g.shape:
+            raise InputError(f"start {s.shape} and goal {g.shape} must have the same shape")
         if self.point_names is not None and s.ndim >= 2 and s.shape[-1] == 3:
             s = s.reshape(*s.shape[:-2], -1)
             g = g.reshape(*g.shape[:-2], -1)
@@ -472,10 +478,12 @@ class EigenMotion:
     def _flat_batch(
         self, starts: Any, goals: Any
     ) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
-        s = np.asarray(starts, dtype=float)
-        g = np.asarray(goals, dtype=float)
+        s = validate.array(starts, "starts")
+        g = validate.array(goals, "goals")
         if s.shape != g.shape:
             raise InputError(f"starts {s.shape} and goals {g.shape} must have the same shape")
+        if s.ndim == 0 or s.shape[0] == 0:
+            raise InputError("starts and goals are empty: give at least one (B >= 1)")
         if self.point_names is not None:
             shape: tuple[int, ...] = (len(self.point_names), 3)
         else:
@@ -485,8 +493,9 @@ class EigenMotion:
                 f"starts and goals must be (B, {', '.join(map(str, shape))}) for points "
                 f"{self.point_names or self.parameter_names}, got {s.shape}"
             )
-        if not (np.all(np.isfinite(s)) and np.all(np.isfinite(g))):
-            raise InputError("starts and goals must be finite")
+        if self.point_names is not None:
+            validate.positions(s, "starts")
+            validate.positions(g, "goals")
         b = s.shape[0]
         return s.reshape(b, -1), g.reshape(b, -1), shape
 
@@ -819,17 +828,12 @@ def _features(starts: np.ndarray, goals: np.ndarray, condition_on: str) -> np.nd
 
 
 def _as_points(x: Any, p: int, what: str) -> np.ndarray:
-    a = np.asarray(x, dtype=float)
-    if a.shape != (p, 3):
-        raise InputError(f"{what} must be a ({p}, 3) array of point positions, got shape {a.shape}")
-    if not np.isfinite(a).all():
-        raise InputError(f"{what} must be finite")
-    return a
+    return validate.positions(x, what, (p, 3))
 
 
 def _as_via(via_points: Any, via_times: Sequence[float], p: int, batch: int | None) -> np.ndarray:
     n = len(via_times)
-    a = np.asarray(via_points, dtype=float)
+    a = validate.positions(via_points, "via_points")
     want = (n, p, 3) if batch is None else (batch, n, p, 3)
     if a.shape != want:
         raise InputError(f"via_points must be {want} to match via_times, got {a.shape}")

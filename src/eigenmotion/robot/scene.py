@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from eigenmotion import validate
 from eigenmotion.errors import InputError
 from eigenmotion.robot.mjcf_xml import sub_element
 from eigenmotion.robot.model import RobotModel
@@ -34,6 +35,12 @@ class BallParams:
     mass: float = 0.28
     friction: float = 0.8
     position: tuple[float, float, float] = (0.40, 0.0, 0.20)
+
+    def __post_init__(self) -> None:
+        validate.positive(self.radius, "ball radius (m)", 5.0)
+        validate.positive(self.mass, "ball mass (kg)", 1000.0)
+        validate.number(self.friction, "ball friction", 0.0, 10.0)
+        validate.positions(self.position, "ball position", (3,))
 
 
 @dataclass(frozen=True)
@@ -53,6 +60,12 @@ class SceneParams:
     support_radius: float = 0.06
     support_size: float = 0.015
     integrator: str = "implicitfast"
+
+    def __post_init__(self) -> None:
+        validate.positive(self.timestep, "timestep (s)", 0.1)
+        validate.number(self.floor_height, "floor_height (m)", -100.0, 100.0)
+        validate.positive(self.support_radius, "support_radius (m)", 5.0)
+        validate.positive(self.support_size, "support_size (m)", 5.0)
 
 
 def look_at(position: np.ndarray, target: np.ndarray) -> np.ndarray:

@@ -60,6 +60,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
+from eigenmotion import validate
 from eigenmotion.control.vdm import (
     VDMGains,
     VDMOptions,
@@ -80,6 +81,7 @@ from eigenmotion.generate.object_frame import (
     object_frame,
 )
 from eigenmotion.robot.model import RobotModel, point_positions, rest_pose
+from eigenmotion.robot.reach import check_reachable
 from eigenmotion.robot.scene import BallParams
 from eigenmotion.sim.plant import Plant, PlantParams
 from eigenmotion.sim.world import STIFF_SQUEEZE_RADIUS, TaskWorld
@@ -87,6 +89,8 @@ from eigenmotion.types import HAND_POINTS, SIDES, Trajectory
 
 PHASES = ("reach", "grasp", "hold", "move", "final_hold")
 GRAVITY = 9.81
+#: Longest duration of one task phase, s.
+MAX_PHASE = 600.0
 
 
 @dataclass(frozen=True)
@@ -116,8 +120,9 @@ class TaskTargets:
                 f"reach and move targets need the same points, got "
                 f"{self.reach.point_names} and {self.move.point_names}"
             )
-        if not self.grasp.duration > 0:
-            raise InputError("the grasp ramp duration must be > 0 s")
+        validate.duration(self.grasp.duration, "grasp ramp duration", maximum=MAX_PHASE)
+        validate.motion_duration(self.reach.duration, "reach duration")
+        validate.motion_duration(self.move.duration, "move duration")
 
 
 def grasp_hold_gains(
@@ -200,6 +205,12 @@ class TaskParams:
     criteria: TaskCriteria = field(default_factory=TaskCriteria)
     payload_compensation: bool = True
     payload_ramp_time: float = 0.5
+
+    def __post_init__(self) -> None:
+        for name in ("gain_blend_time", "hold_time", "final_hold_time", "payload_ramp_time"):
+            validate.number(getattr(self, name), f"{name} (s)", 0.0, MAX_PHASE)
+        validate.integer(self.tare_steps, "tare_steps", 0, 1_000_000)
+        validate.integer(self.log_every, "log_every", 1, 1_000_000)
 
 
 @dataclass(frozen=True, eq=False)
@@ -356,6 +367,9 @@ def run_task(
     """
     params = params or TaskParams()
     names = targets.reach.point_names
+    check_reachable(
+        robot, {n: np.concatenate([targets.reach.point(n), targets.move.point(n)]) for n in names}
+    )
     plant = Plant(robot, params.plant, params.world)
     q0 = rest_pose(robot)
     plant.reset(q0)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from eigenmotion.errors import InputError
+from eigenmotion import validate
 from eigenmotion.robot.scene import BallParams, SceneParams, support_height
 
 #: The paper's commanded object radius r_o = 0.05 m on the 0.15 m ball (docs/method.md §8):
@@ -36,8 +36,7 @@ class TaskWorld:
     squeeze_radius: float = SQUEEZE_RADIUS
 
     def __post_init__(self) -> None:
-        if not self.squeeze_radius > 0:
-            raise InputError(f"squeeze_radius must be > 0 m, got {self.squeeze_radius}")
+        validate.positive(self.squeeze_radius, "squeeze_radius (m)", 5.0)
 
     def stand_height(self) -> float:
         """z of the stand supports' centres, m (for plots and checks)."""
