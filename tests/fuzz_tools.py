@@ -61,6 +61,7 @@ TEXT_KINDS = (
     "random_bytes",
     "blank_lines",
     "shuffle_lines",
+    "join_lines",
 )
 BINARY_KINDS = ("truncate", "flip", "random_bytes", "special_value", "parameter_bytes")
 
@@ -101,6 +102,8 @@ class Mutation:
             return data[: m.start()] + self.value + data[m.end() :]
         if self.kind == "non_utf8":
             return data[:at] + b"\xc3\x28\xff\x80" + data[at:]
+        if self.kind == "join_lines":  # no line breaks: one huge line
+            return (data.replace(b"\n", b" ") + b" ") * (1 + self.count * 40)
         lines = data.split(b"\n")
         i = min(len(lines) - 1, int(self.where * len(lines)))
         if self.kind == "delete_line":

@@ -348,3 +348,12 @@ def test_cmu_bvh_trials_from_speed(mocap_dir):
     summary = summarise(read_bvh(path), "speed")
     assert len(summary.segments) >= 1  # the subject moves: at least one reach is found
     assert all(0.3 <= d < 4.0 for d in summary.durations)
+
+
+@pytest.mark.parametrize("fmt", ["openpose", "roag", "bvh", "csv"])
+def test_a_file_without_line_breaks_is_refused_early(tmp_path, fmt):
+    path = tmp_path / "one_line.txt"
+    path.write_text(" ".join(["0.1"] * 600_000))
+    options = {"columns": {"r_wrist": ("a", "b", "c")}, "frame_rate": 10.0} if fmt == "csv" else {}
+    with pytest.raises(DataFormatError, match=r"one_line\.txt: line 1: \d+ characters, more than"):
+        read_recording(path, fmt, **options)

@@ -25,6 +25,8 @@ from eigenmotion.errors import DataFormatError
 
 #: Lines per chunk (a few MB of text).
 CHUNK_LINES = 32768
+#: Longest line parsed line by line, characters (no motion-capture row comes near it).
+MAX_LINE = 1 << 20
 
 #: ``fast(lines) -> array or None`` and ``slow(first_line_number, lines) -> array``.
 FastParser = Callable[[list[str]], np.ndarray | None]
@@ -58,6 +60,15 @@ def loadtxt(
     if usecols is None and n_fields is not None and a.shape[1] != n_fields:
         return None
     return a
+
+
+def check_line(path: Path, line_number: int, line: str) -> str:
+    """``line``, or an error if it is longer than :data:`MAX_LINE` (a file without line breaks)."""
+    if len(line) > MAX_LINE:
+        raise DataFormatError(
+            path, f"line {line_number}: {len(line)} characters, more than {MAX_LINE} in one line"
+        )
+    return line
 
 
 def number(path: Path, line: int, text: str, what: str, allow_nan: bool = True) -> float:
@@ -127,4 +138,13 @@ def all_finite(a: np.ndarray) -> bool:
     return bool(np.isfinite(a).all())
 
 
-__all__ = ["CHUNK_LINES", "all_finite", "loadtxt", "no_infinity", "number", "read_table"]
+__all__ = [
+    "CHUNK_LINES",
+    "MAX_LINE",
+    "all_finite",
+    "check_line",
+    "loadtxt",
+    "no_infinity",
+    "number",
+    "read_table",
+]

@@ -18,7 +18,7 @@ import numpy as np
 
 from eigenmotion.errors import DataFormatError
 from eigenmotion.io._common import check_file
-from eigenmotion.io._table import all_finite, loadtxt, number, read_table
+from eigenmotion.io._table import all_finite, check_line, loadtxt, number, read_table
 from eigenmotion.validate import MAX_FRAME_RATE
 
 CHANNELS = tuple(f"{a}{kind}" for kind in ("position", "rotation") for a in "XYZ")
@@ -110,7 +110,7 @@ class _Tokens:
             if line.strip() == "MOTION":
                 self.motion_found = True
                 return False
-            self._pending = [(tok, n) for tok in line.split()]
+            self._pending = [(tok, n) for tok in check_line(self.path, n, line).split()]
             self._pos = 0
         return True
 
@@ -333,7 +333,7 @@ def _rows(path: Path, first: int, lines: list[str], n_channels: int) -> np.ndarr
     """Line-by-line parse of a chunk of frame rows (precise errors)."""
     rows = []
     for n, line in enumerate(lines, start=first):
-        values = line.split()
+        values = check_line(path, n, line).split()
         if not values:
             continue
         if len(values) != n_channels:

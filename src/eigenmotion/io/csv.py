@@ -28,7 +28,7 @@ from eigenmotion.io._common import (
     require_finite,
     to_frame,
 )
-from eigenmotion.io._table import loadtxt, no_infinity, read_table
+from eigenmotion.io._table import check_line, loadtxt, no_infinity, read_table
 from eigenmotion.types import Recording
 from eigenmotion.validate import check_frame_rate, integer
 
@@ -145,7 +145,7 @@ def _header(
     n = 0
     for line in lines:
         n += 1
-        if n <= skip_rows or not line.strip():
+        if n <= skip_rows or not check_line(path, n, line).strip():
             continue
         try:
             header = next(csv.reader([line], delimiter=delimiter))
@@ -201,6 +201,8 @@ def _slow_rows(
     """Line-by-line parse of a chunk with the csv module (quotes), precise errors."""
     out = []
     try:
+        for k, line in enumerate(lines):
+            check_line(path, first + k, line)
         reader = csv.reader(lines, delimiter=delimiter)
         for row in reader:
             line = first + reader.line_num - 1

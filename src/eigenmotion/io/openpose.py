@@ -16,7 +16,7 @@ import numpy as np
 
 from eigenmotion.errors import DataFormatError
 from eigenmotion.io._common import check_file, check_positions, require_finite, to_frame
-from eigenmotion.io._table import loadtxt, no_infinity, number, read_table
+from eigenmotion.io._table import check_line, loadtxt, no_infinity, number, read_table
 from eigenmotion.types import Recording
 from eigenmotion.validate import check_frame_rate
 
@@ -33,7 +33,7 @@ def _parse_rows(path: Path, first: int, lines: list[str]) -> np.ndarray:
     n_fields = 3 * len(FILE_POINTS)
     rows = []
     for lineno, line in enumerate(lines, start=first):
-        fields = line.split()
+        fields = check_line(path, lineno, line).split()
         if not fields:
             continue
         if len(fields) != n_fields:

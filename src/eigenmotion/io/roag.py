@@ -19,7 +19,7 @@ import numpy as np
 
 from eigenmotion.errors import DataFormatError
 from eigenmotion.io._common import check_file, check_positions, require_finite, to_frame
-from eigenmotion.io._table import loadtxt, no_infinity, number, read_table
+from eigenmotion.io._table import check_line, loadtxt, no_infinity, number, read_table
 from eigenmotion.types import DEFAULT_FRAMES, Recording, TrialSet
 from eigenmotion.validate import check_frame_rate
 
@@ -39,7 +39,7 @@ def grid_position(label: int) -> tuple[int, int]:
 
 
 def _header(path: Path, line: str, required: list[str]) -> list[str]:
-    names = [h.strip() for h in line.strip().split(",")]
+    names = [h.strip() for h in check_line(path, 1, line).strip().split(",")]
     if not line.strip():
         raise DataFormatError(path, "empty file")
     missing = [c for c in required if c not in names]
@@ -61,7 +61,7 @@ def _parse_rows(
     """Line-by-line parse of a chunk (the used columns): ``nan`` a gap, text or inf an error."""
     rows = []
     for lineno, line in enumerate(lines, start=first):
-        if not line.strip():
+        if not check_line(path, lineno, line).strip():
             continue
         fields = line.rstrip("\r\n").split(",")
         if len(fields) != n_fields:
