@@ -357,3 +357,23 @@ def test_a_file_without_line_breaks_is_refused_early(tmp_path, fmt):
     options = {"columns": {"r_wrist": ("a", "b", "c")}, "frame_rate": 10.0} if fmt == "csv" else {}
     with pytest.raises(DataFormatError, match=r"one_line\.txt: line 1: \d+ characters, more than"):
         read_recording(path, fmt, **options)
+
+
+def test_benchmark_data_goes_on_over_a_recording_with_undetected_joints(openpose_files, tmp_path):
+    """Real OpenPose files, one with three joints missing over a few frames (``nan``)."""
+    from eigenmotion.benchmark.data import load_arm_trials
+
+    files = openpose_files[:4]
+    lines = files[0].read_text().splitlines()
+    for k in range(200, 206):
+        cells = lines[k].split()
+        cells[0:9] = ["nan"] * 9  # left wrist, right wrist, left elbow not detected
+        lines[k] = " ".join(cells)
+    holed = tmp_path / "Task1" / "Human9" / files[0].name
+    holed.parent.mkdir(parents=True)
+    holed.write_text("\n".join(lines) + "\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GapWarning)
+        arms = load_arm_trials([holed, *files[1:]], "openpose")
+    assert arms and all(np.isfinite(a.trials.positions).all() for a in arms)
+    assert any(str(holed) in a.sources for a in arms)
