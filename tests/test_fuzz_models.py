@@ -121,6 +121,14 @@ def _tampered(base: Path) -> dict[str, tuple[object, dict]]:
             cases[f"{key}_{what}"] = (header, {**arrays, key: b})
         cases[f"{key}_missing"] = (header, {k: v for k, v in arrays.items() if k != key})
     cases["extra_array"] = (header, {**arrays, "payload": np.zeros(3)})
+    # Consistent shapes, inconsistent contents: the PCA no longer belongs to the values.
+    absolute = {**header, "options": {**header["options"], "representation": "absolute"}}
+    cases["representation_swapped"] = (absolute, arrays)
+    cases["values_replaced"] = (header, {**arrays, "values": arrays["values"][::-1].copy()})
+    cases["eigenvalues_zero"] = (
+        header,
+        {**arrays, "pca_eigenvalues": 0 * arrays["pca_eigenvalues"]},
+    )
     return cases
 
 
@@ -136,6 +144,13 @@ def test_tampered_contents(worker, model_file, tmp_path):
 
 def test_untampered_model_loads_and_generates(worker, model_file):
     assert worker.run({"kind": "model", "path": str(model_file)})["status"] == "ok"
+
+
+def test_inconsistent_contents_are_named(model_file, tmp_path):
+    for name in ("representation_swapped", "values_replaced", "eigenvalues_zero"):
+        header, arrays = _tampered(model_file)[name]
+        with pytest.raises(DataFormatError, match="does not match the stored training values"):
+            EigenMotion.load(_write(tmp_path, header, arrays, f"{name}.npz"))
 
 
 def _bomb(path: Path, megabytes: int) -> Path:

@@ -773,7 +773,7 @@ class EigenMotion:
                 explained=data["pca_explained"],
             )
             points = header["point_names"]
-            return EigenMotion(
+            model = EigenMotion(
                 options=EigenMotionOptions(**header["options"]),
                 parameter_names=tuple(header["parameter_names"]),
                 point_names=None if points is None else tuple(points),
@@ -787,6 +787,29 @@ class EigenMotion:
             )
         except (KeyError, TypeError, ValueError, InputError) as exc:
             raise DataFormatError(path, f"inconsistent eigenmotion model ({exc})") from None
+        model._check_saved(path)
+        return model
+
+    def _check_saved(self, path: Path) -> None:
+        """The stored PCA and regression inputs must be those of the stored training values."""
+        v, opt = self.values, self.options
+        data = (
+            v - boundary_blend(v[:, 0], v[:, -1], v.shape[1])
+            if opt.representation == "residual"
+            else v
+        )
+        fresh = fit_pca(data, opt.npc)
+        scale = max(1.0, float(np.abs(data).max()))
+        same = np.allclose(fresh.mean, self.pca.mean, rtol=1e-6, atol=1e-9 * scale) and np.allclose(
+            fresh.eigenvalues, self.pca.eigenvalues, rtol=1e-5, atol=1e-12 * scale**2
+        )
+        if self.prior is not None:
+            inputs = _features(v[:, 0], v[:, -1], opt.condition_on)
+            same = same and np.allclose(inputs, self.prior.inputs, rtol=1e-9, atol=1e-12 * scale)
+        if not same:
+            raise DataFormatError(
+                path, "the stored PCA or regression does not match the stored training values"
+            )
 
 
 def explained_variance_table(
