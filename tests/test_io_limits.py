@@ -377,3 +377,25 @@ def test_benchmark_data_goes_on_over_a_recording_with_undetected_joints(openpose
         arms = load_arm_trials([holed, *files[1:]], "openpose")
     assert arms and all(np.isfinite(a.trials.positions).all() for a in arms)
     assert any(str(holed) in a.sources for a in arms)
+
+
+def test_special_paths_are_one_line(tmp_path):
+    fifo = tmp_path / "pipe.txt"
+    os.mkfifo(fifo)
+    loop = tmp_path / "loop.txt"
+    loop.symlink_to(tmp_path / "loop2.txt")
+    (tmp_path / "loop2.txt").symlink_to(loop)
+    dangling = tmp_path / "dangling.txt"
+    dangling.symlink_to(tmp_path / "nowhere.txt")
+    cases = {
+        fifo: "not a regular file",
+        Path("/dev/null"): "not a regular file",
+        loop: "symbolic link loop",
+        dangling: "no such file",
+        tmp_path: "is a directory",
+        tmp_path / ("x" * 300): "cannot read",
+    }
+    for path, message in cases.items():
+        with pytest.raises(DataFormatError, match=message) as err:
+            read_openpose(path)
+        assert "\n" not in str(err.value)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import errno
 import math
 import os
+import stat
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
@@ -63,8 +64,10 @@ def check_file(path: str | Path) -> Path:
         raise DataFormatError(p, f"cannot read ({os.strerror(err.errno or 0)})") from None
     except ValueError as err:  # embedded NUL byte
         raise DataFormatError(p, f"bad path ({err})") from None
-    if p.is_dir():
+    if stat.S_ISDIR(st.st_mode):
         raise DataFormatError(p, "is a directory, expected a file")
+    if not stat.S_ISREG(st.st_mode):
+        raise DataFormatError(p, "not a regular file (a device, pipe or socket)")
     if st.st_size == 0:
         raise DataFormatError(p, "empty file")
     limit = max_file_bytes()
