@@ -140,6 +140,17 @@ def test_tiny_frame_rate_gives_an_implausible_duration(tmp_path):
     assert read_openpose(path, frame_rate=10_000.0).frame_rate == 10_000.0
 
 
+def test_bvh_absurd_rotation_is_refused(tmp_path):
+    text = (
+        "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 1 Zrotation\n"
+        " End Site\n {\n OFFSET 0 1 0\n }\n}\nMOTION\nFrames: 2\nFrame Time: 0.01\n0\n1e308\n"
+    )
+    path = tmp_path / "spin.bvh"
+    path.write_text(text)
+    with pytest.raises(DataFormatError, match="frame 1: rotation channel value 1e[+]308 degrees"):
+        read_bvh(path, point_map={"l_shoulder": "Hips"}, units="m")
+
+
 def test_bvh_frame_time_beyond_10_khz(tmp_path):
     text = (
         "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n"

@@ -221,6 +221,29 @@ def _resolve(path: Path, names: Sequence[str], point_map: Mapping[str, str] | No
     return indices
 
 
+#: Largest rotation channel value accepted, degrees (unwrapped angles of a long take stay far
+#: below; larger values only come from corrupt files).
+MAX_ANGLE = 1e6
+
+
+def _check_angles(path: Path, skeleton: BvhSkeleton, motion: BvhMotion) -> None:
+    columns = [
+        j.first_channel + k
+        for j in skeleton.joints
+        for k, c in enumerate(j.channels)
+        if c.endswith("rotation")
+    ]
+    if not columns:
+        return
+    angles = motion.values[:, columns]
+    if np.abs(angles).max() > MAX_ANGLE:
+        t, c = (int(v) for v in np.argwhere(np.abs(angles) > MAX_ANGLE)[0])
+        raise DataFormatError(
+            path,
+            f"frame {t}: rotation channel value {angles[t, c]:.3g} degrees (beyond {MAX_ANGLE:g})",
+        )
+
+
 def guess_units(positions: np.ndarray, shoulder_elbow: Sequence[tuple[int, int]]) -> str:
     """Guess the length unit from FK positions ``(T, J, 3)`` (file units); see the module doc.
 
@@ -278,6 +301,7 @@ def read_bvh(
         check_point_names(point_map)
     skeleton, motion = parse_bvh(path)
     p = Path(path)
+    _check_angles(p, skeleton, motion)
     indices = _resolve(p, skeleton.names, point_map)
     points = tuple(indices)
     positions = forward_kinematics(skeleton, motion, list(indices.values()))
