@@ -6,7 +6,7 @@ Dual Arm Object Manipulation", IEEE Trans. Industrial Electronics 62(4), 2015.
 The public names: the data types (:class:`Recording`, :class:`TrialSet`, :class:`Trajectory`),
 :func:`read_recording`, the models (:class:`EigenMotion`, :class:`ElbowElevationModel`,
 :class:`ObjectMotionModel`), the robot (:func:`load_robot`, :func:`default_robot`) and the error
-types. The models, the reader and the robot are imported on first use (they pull in SciPy and
+types. All but the error types are imported on first use (they pull in SciPy and
 Pinocchio). Everything else lives in the public submodules (``eigenmotion.prepare``,
 ``eigenmotion.generate``, ``eigenmotion.control``, ``eigenmotion.sim`` ...).
 """
@@ -24,21 +24,28 @@ from eigenmotion.errors import (
     EigenmotionError,
     InputError,
 )
-from eigenmotion.types import (
-    DEFAULT_FRAMES,
-    POINTS_OF_INTEREST,
-    Recording,
-    Trajectory,
-    TrialSet,
-)
 
 if TYPE_CHECKING:
     from eigenmotion.generate import EigenMotion, ElbowElevationModel, ObjectMotionModel
     from eigenmotion.io import read_recording
     from eigenmotion.robot import default_robot, load_robot
+    from eigenmotion.types import (
+        DEFAULT_FRAMES,
+        POINTS_OF_INTEREST,
+        Recording,
+        Trajectory,
+        TrialSet,
+    )
 
-#: Public names imported on first use: name -> module.
+#: Public names imported on first use: name -> module. Even the data types are, so that
+#: ``import eigenmotion`` (the command line's start-up, where Ctrl-C must give one line) does not
+#: wait for NumPy and SciPy.
 _LAZY = {
+    "DEFAULT_FRAMES": "eigenmotion.types",
+    "POINTS_OF_INTEREST": "eigenmotion.types",
+    "Recording": "eigenmotion.types",
+    "Trajectory": "eigenmotion.types",
+    "TrialSet": "eigenmotion.types",
     "EigenMotion": "eigenmotion.generate",
     "ElbowElevationModel": "eigenmotion.generate",
     "ObjectMotionModel": "eigenmotion.generate",

@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from collections.abc import Sequence
-from pathlib import Path
+from typing import Any
 
 from eigenmotion import __version__
 from eigenmotion.cli_args import (
@@ -20,7 +21,7 @@ from eigenmotion.cli_args import (
     reader_options,
     whole_number,
 )
-from eigenmotion.errors import InputError
+from eigenmotion.errors import InputError, one_line
 
 
 def _cmd_inspect(args: argparse.Namespace) -> int:
@@ -37,10 +38,10 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    from eigenmotion.evaluate.report import default_out_dir
     from eigenmotion.paper.demo import DemoOptions, run_demo
+    from eigenmotion.result_dir import out_path
 
-    out = Path(args.out) if args.out else default_out_dir("eigenmotion-demo")
+    out = out_path(args.out, "eigenmotion-demo")
     metrics = run_demo(out, DemoOptions(seed=args.seed, video=not args.no_video, force=args.force))
     task = metrics["task"]
     print(
@@ -108,8 +109,23 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``eigenmotion`` console script; returns the exit status."""
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: Any = None,
+    line: str | None = None,
+) -> None:
+    """Warnings on the command line: one line each, ``eigenmotion: warning: ...``."""
+    print(f"eigenmotion: warning: {one_line(str(message))}", file=sys.stderr)
+
+
+def _error(message: str) -> None:
+    print(f"eigenmotion: error: {one_line(message)}", file=sys.stderr)
+
+
+def _run(argv: Sequence[str] | None) -> int:
     from eigenmotion.viz.video import choose_gl_backend
 
     choose_gl_backend()  # before anything imports mujoco
@@ -118,10 +134,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.verb is None:
         parser.print_help()
         return EXIT_USAGE
+    return int(args.func(args) or 0)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``eigenmotion`` console script; returns the exit status.
+
+    Bad input (:class:`InputError`) and a full disk or unwritable folder (:class:`OSError`) give
+    one line and status 2; Ctrl-C, at any time, one line and status 130.
+    """
+    warnings.showwarning = _show_warning
     try:
-        return int(args.func(args) or 0)
+        return _run(argv)
     except InputError as exc:
-        print(f"eigenmotion: error: {error_message(exc)}", file=sys.stderr)
+        _error(error_message(exc))
+        return EXIT_USAGE
+    except OSError as exc:
+        where = one_line(str(exc.filename)) if exc.filename else "output"
+        _error(f"{where}: {exc.strerror or exc}")
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("eigenmotion: interrupted", file=sys.stderr)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import re
 from collections.abc import Callable
 from pathlib import Path
@@ -93,14 +94,24 @@ def reader_options(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def positive_float(value: str) -> float:
-    """argparse type: a number > 0."""
+    """argparse type: a finite number > 0."""
     try:
         x = float(value)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number, got {value!r}") from None
-    if not x > 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {value}")
+    if not (math.isfinite(x) and x > 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {value}")
     return x
+
+
+def frame_rate(value: str) -> float:
+    """argparse type: a frame rate in (0, 10 kHz]."""
+    from eigenmotion.validate import check_frame_rate
+
+    try:
+        return check_frame_rate(positive_float(value), "--frame-rate")
+    except InputError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
 
 
 def add_reader_arguments(p: argparse.ArgumentParser) -> None:
@@ -109,7 +120,7 @@ def add_reader_arguments(p: argparse.ArgumentParser) -> None:
 
     p.add_argument("--format", required=True, choices=FORMATS, help="file format")
     p.add_argument(
-        "--frame-rate", type=positive_float, help="sampling rate, Hz (csv; roag/openpose override)"
+        "--frame-rate", type=frame_rate, help="sampling rate, Hz (csv; roag/openpose override)"
     )
     p.add_argument(
         "--units",

@@ -18,6 +18,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from eigenmotion.errors import InputError
+from eigenmotion.validate import MAX_COORDINATE, MAX_DURATION, check_frame_rate, max_abs
+from eigenmotion.validate import duration as check_duration
 
 SIDES = ("l", "r")
 HAND_POINTS = ("thumb", "middle", "pinky")
@@ -115,8 +117,22 @@ class Recording:
             if labels.shape != (pos.shape[0],):
                 raise InputError(f"{self.source or 'recording'}: labels must be ({pos.shape[0]},)")
             object.__setattr__(self, "labels", labels)
-        if not self.frame_rate > 0:
-            raise InputError(f"{self.source or 'recording'}: frame rate must be > 0 Hz")
+        try:
+            rate = check_frame_rate(self.frame_rate, "frame rate")
+        except InputError as err:
+            raise InputError(f"{self.source or 'recording'}: {err}") from None
+        object.__setattr__(self, "frame_rate", rate)
+        if (pos.shape[0] - 1) / rate > MAX_DURATION:
+            raise InputError(
+                f"{self.source or 'recording'}: {pos.shape[0]} samples at {rate:g} Hz last "
+                f"{(pos.shape[0] - 1) / rate:.3g} s, more than {MAX_DURATION:g} s (check the "
+                "frame rate)"
+            )
+        if max_abs(pos) > MAX_COORDINATE:
+            raise InputError(
+                f"{self.source or 'recording'}: positions must be NaN (missing) or within "
+                f"{MAX_COORDINATE:g} m of the origin"
+            )
 
     @property
     def n_samples(self) -> int:
@@ -160,8 +176,12 @@ class Trajectory:
             raise InputError(
                 f"trajectory positions must be (f >= 2, {len(self.point_names)}, 3), got {pos.shape}"
             )
-        if not self.duration > 0:
-            raise InputError(f"trajectory duration must be > 0 s, got {self.duration}")
+        object.__setattr__(self, "duration", check_duration(self.duration, "trajectory duration"))
+        if not np.isfinite(pos).all() or max_abs(pos) > MAX_COORDINATE:
+            raise InputError(
+                f"trajectory {self.dataset or ''} positions must be finite and within "
+                f"{MAX_COORDINATE:g} m of the origin".replace("  ", " ")
+            )
         object.__setattr__(self, "positions", pos)
 
     @property
@@ -249,9 +269,20 @@ class TrialSet:
                 f"trial positions must be (N, f, {len(self.point_names)}, 3), got {pos.shape}"
             )
         n = pos.shape[0]
+        if not np.isfinite(pos).all() or max_abs(pos) > MAX_COORDINATE:
+            raise InputError(
+                f"{self.dataset or 'trials'}: positions must be finite (fill gaps first) and "
+                f"within {MAX_COORDINATE:g} m of the origin"
+            )
         durations = np.asarray(self.durations, dtype=float).reshape(-1)
-        if durations.shape != (n,) or not np.all(durations > 0):
-            raise InputError(f"durations must be {n} positive numbers, got {durations}")
+        if (
+            durations.shape != (n,)
+            or not np.all(np.isfinite(durations) & (durations > 0))
+            or np.any(durations > MAX_DURATION)
+        ):
+            raise InputError(
+                f"durations must be {n} numbers in (0, {MAX_DURATION:g}] s, got {durations}"
+            )
         targets = (
             np.full((n, 3), np.nan)
             if self.targets is None

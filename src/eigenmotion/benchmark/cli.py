@@ -24,7 +24,7 @@ from eigenmotion.cli_args import (
     whole_number,
 )
 from eigenmotion.errors import InputError
-from eigenmotion.evaluate.report import default_out_dir
+from eigenmotion.result_dir import out_path
 
 EPILOG = (
     "examples:\n"
@@ -52,7 +52,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         metavar="PATH",
         help="files, or folders searched recursively for files of the format",
     )
-    p.add_argument("--out", type=Path, help="output folder (default: ./benchmark, -2, -3 ...)")
+    p.add_argument("--out", help="output folder (default: ./benchmark, -2, -3 ...)")
     p.add_argument("--force", action="store_true", help="replace an existing --out folder")
     p.add_argument(
         "--participants",
@@ -161,7 +161,7 @@ def _print_summary(doc: dict[str, Any], out: Path) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the verb for parsed ``args``; returns the exit status (0)."""
     options = options_from(args)
-    out = args.out if args.out is not None else default_out_dir("benchmark")
+    out = out_path(args.out, "benchmark")
     doc = run_benchmark(
         args.data,
         args.format,
