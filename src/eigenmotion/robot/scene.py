@@ -27,7 +27,11 @@ ROBOT_FILE = "robot.xml"
 
 @dataclass(frozen=True)
 class BallParams:
-    """The ball (METHOD §12: R = 0.15 m, 0.28 kg; hollow-sphere inertia 2/3 m R²)."""
+    """The ball (METHOD §12: R = 0.15 m, 0.28 kg; hollow-sphere inertia 2/3 m R²).
+
+    ``friction`` is the sliding friction of every contact of the ball (palms, stand, floor): the
+    ball geom has the higher MuJoCo priority, so its friction is used for the pair.
+    """
 
     radius: float = 0.15
     mass: float = 0.28
@@ -197,6 +201,7 @@ def scene_mjcf(
         type="sphere",
         size=(ball.radius,),
         friction=(ball.friction, 0.01, 0.0001),
+        priority="1",  # its friction wins over the palms' and the stand's (MuJoCo takes the max)
         rgba=(0.9, 0.35, 0.2, 1),
         contype="1",
         conaffinity="3",

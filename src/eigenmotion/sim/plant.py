@@ -43,6 +43,11 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     )
 
 
+#: Torque-noise lever of a scalar ``PlantParams.ft_noise``: σ_τ = σ_F × 0.04 m (the ratio of the
+#: torque to force resolution of a small six-axis wrist sensor).
+FT_NOISE_LEVER = 0.04
+
+
 @dataclass(frozen=True)
 class ServoGains:
     """Independent joint servo gains (METHOD §7 step 6).
@@ -72,6 +77,15 @@ class PlantParams:
             only) or ``"none"``.
         sensor_bias: simulated constant offset ``(K, 6)`` added to the raw F/T readings (site
             frame), to exercise :meth:`Plant.tare`; zeros by default.
+        ft_noise: standard deviation of the white noise on the raw F/T readings: one number σ
+            (N on the three force axes, σ · :data:`FT_NOISE_LEVER` N·m on the torques) or six
+            per-axis values (fx, fy, fz N, tx, ty, tz N·m); a fresh draw every physics step.
+        ft_seed: seed of that noise.
+        friction_cone, impratio: MuJoCo's friction cone (``"elliptic"`` or ``"pyramidal"``) and
+            the ratio of frictional to normal constraint impedance. MuJoCo's defaults
+            (pyramidal, 1) let a squeezed object creep down between the palms at a fraction
+            of the friction limit; elliptic cones with impratio 10 (MuJoCo's advice for
+            grasping) hold it until the friction limit.
     """
 
     servo: ServoGains = field(default_factory=ServoGains)
@@ -80,6 +94,17 @@ class PlantParams:
     substeps: int = 1
     ft_compensation: str = "dynamic"
     sensor_bias: tuple[tuple[float, ...], ...] = ()
+    ft_noise: float | tuple[float, ...] = 0.0
+    ft_seed: int = 0
+    friction_cone: str = "elliptic"
+    impratio: float = 10.0
+
+    def noise_sigma(self) -> np.ndarray:
+        """Per-axis F/T noise σ ``(6,)`` (N, N·m)."""
+        sigma = np.atleast_1d(np.asarray(self.ft_noise, dtype=float))
+        if sigma.size == 1:
+            sigma = np.concatenate([np.full(3, sigma[0]), np.full(3, sigma[0] * FT_NOISE_LEVER)])
+        return sigma
 
     def __post_init__(self) -> None:
         if self.ft_compensation not in ("dynamic", "static", "none"):
@@ -89,6 +114,9 @@ class PlantParams:
             )
         if self.substeps < 1:
             raise InputError("substeps must be >= 1")
+        sigma = np.atleast_1d(np.asarray(self.ft_noise, dtype=float))
+        if sigma.size not in (1, 6) or not np.all(np.isfinite(sigma)) or np.any(sigma < 0):
+            raise InputError(f"ft_noise must be one σ >= 0 or six, got {self.ft_noise!r}")
 
 
 class Plant:
@@ -106,6 +134,14 @@ class Plant:
         self.model = build_scene(robot, self.params.ball, self.params.scene)
         self.data = mujoco.MjData(self.model)
         m = self.model
+        cones = {
+            "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC,
+            "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL,
+        }
+        if self.params.friction_cone not in cones or not self.params.impratio >= 1:
+            raise InputError("friction_cone must be 'elliptic' or 'pyramidal', impratio >= 1")
+        m.opt.cone = cones[self.params.friction_cone]
+        m.opt.impratio = self.params.impratio
         jid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in robot.joint_names]
         if min(jid) < 0:
             raise InputError("the scene lacks some robot joints")
@@ -151,6 +187,10 @@ class Plant:
             bias.reshape(len(self.sides), 6) if bias.size else np.zeros((len(self.sides), 6))
         )
         self.bias = np.zeros((len(self.sides), 6))
+        self._noise_sigma = self.params.noise_sigma()
+        self._noisy = bool(np.any(self._noise_sigma > 0))
+        self._rng = np.random.default_rng(self.params.ft_seed)
+        self._noise = np.zeros((len(self.sides), 6))
         self._q_meas = np.zeros(robot.nv)
         self._v_meas = np.zeros(robot.nv)
         self._a_meas = np.zeros(robot.nv)
@@ -215,16 +255,18 @@ class Plant:
             self._v_meas[:] = d.qvel[self._vadr]
             mujoco.mj_step(m, d)
             self._a_meas[:] = d.qacc[self._vadr]
+            if self._noisy:
+                self._noise[:] = self._rng.standard_normal(self._noise.shape) * self._noise_sigma
 
     # -- sensing -------------------------------------------------------------------------------
     def raw_wrist_readings(self) -> np.ndarray:
         """Raw F/T readings ``(K, 6)`` (force N, torque N·m) in each wrist site frame, including
-        the simulated sensor bias."""
+        the simulated sensor bias and noise (one draw per physics step)."""
         out = np.empty((len(self.sides), 6))
         for k, (fa, ta) in enumerate(self._sensors):
             out[k, :3] = self.data.sensordata[fa : fa + 3]
             out[k, 3:] = self.data.sensordata[ta : ta + 3]
-        return out + self._raw_bias
+        return out + self._raw_bias + self._noise
 
     def _kinematics(self, mode: str) -> None:
         """One Pinocchio pass at the measured state: frame placements and, unless ``mode`` is
@@ -316,6 +358,22 @@ class Plant:
             force = c.frame.reshape(3, 3).T @ result[:3]  # on geom2, from geom1
             total += force if int(c.geom2) == palm else -force
         return total
+
+    def palm_normal_forces(self) -> np.ndarray:
+        """Normal contact force ``(K,)`` N of the ball on each palm (MuJoCo's contact solution;
+        ground truth for the grip metric, not available to the controller)."""
+        out = np.zeros(len(self.sides))
+        d, result = self.data, np.zeros(6)
+        index = {palm: k for k, palm in enumerate(self.palm_geoms[s] for s in self.sides)}
+        ball = self.ball_geom
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            palm = g2 if g1 == ball else g1 if g2 == ball else -1
+            if palm in index:
+                mujoco.mj_contactForce(self.model, d, i, result)
+                out[index[palm]] += result[0]
+        return out
 
     def ball_contact_sides(self) -> set[str]:
         """The hands whose palm touches the ball now."""

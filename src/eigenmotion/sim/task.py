@@ -40,7 +40,8 @@ has W Δ / (2 F) ≈ 3 mm (ball path 1.2 cm RMS on the default move).
 Success criteria (:class:`TaskCriteria`), computed from the log:
 * the ball never drops: from the end of the grasp ramp on, both palms touch it (gaps shorter than
   ``max_contact_gap`` allowed) and its centre stays above the stand;
-* mean left-wrist force magnitude during hold, move and final hold within 7 ± 2 N;
+* mean normal contact force on the left palm (MuJoCo) during hold, move and final hold within
+  7 ± 2 N (:meth:`TaskCriteria.closed_loop`: 7 ± 1 N and never below 4 N);
 * ball centre within 3 cm RMS of the commanded object centre (mid-point of the commanded hand
   centres) during the move;
 * hand points (thumb, middle, pinky of both hands) within 2 cm RMS of the reach targets during
@@ -71,10 +72,14 @@ from eigenmotion.generate.baselines import minimum_jerk_profile
 from eigenmotion.generate.elbow import elbow_elevation_angle, elbow_position
 from eigenmotion.robot.model import RobotModel, hand_pose, point_positions, rest_pose
 from eigenmotion.robot.scene import BallParams, support_height
+from eigenmotion.sim.grip import GripParams
+from eigenmotion.sim.observation import PerceptionParams
 from eigenmotion.sim.plant import Plant, PlantParams
+from eigenmotion.sim.replan import ReplanParams
 from eigenmotion.types import POINTS_OF_INTEREST, Trajectory
 
 PHASES = ("reach", "grasp", "hold", "move", "final_hold")
+MODES = ("paper", "closed_loop")
 _HAND = ("thumb", "middle", "pinky")
 GRAVITY = 9.81
 
@@ -94,11 +99,14 @@ class TaskTargets:
         reach: reach targets (start = the robot's rest-pose points).
         move: move targets, hands rebuilt for the squeezing radius r_o.
         grasp: the radius ramp between them.
+        ball: the ball the targets were planned for (closed-loop mode re-targets from it to the
+            observed ball); ``None``: the plant's ball.
     """
 
     reach: Trajectory
     move: Trajectory
     grasp: GraspRamp = field(default_factory=GraspRamp)
+    ball: BallParams | None = None
 
     def __post_init__(self) -> None:
         if self.reach.point_names != self.move.point_names:
@@ -156,13 +164,22 @@ STIFF_SQUEEZE_RADIUS = 0.133
 
 @dataclass(frozen=True)
 class TaskCriteria:
-    """Success thresholds (issue 4)."""
+    """Success thresholds: the paper-mode defaults, :meth:`closed_loop` for the regulated grip.
+
+    ``grip_force`` bounds the mean and ``min_grip_force`` the least measured contact force of the
+    left palm from the end of the grasp ramp on, N."""
 
     grip_force: tuple[float, float] = (5.0, 9.0)
     ball_path_rms: float = 0.03
     hand_tracking_rms: float = 0.02
     max_contact_gap: float = 0.1
     drop_height: float = 0.05
+    min_grip_force: float = 0.0
+
+    @staticmethod
+    def closed_loop() -> TaskCriteria:
+        """Mean grip 7 ± 1 N, least grip ≥ 4 N, ball path ≤ 2 cm RMS, reach tracking ≤ 2 cm."""
+        return TaskCriteria(grip_force=(6.0, 8.0), ball_path_rms=0.02, min_grip_force=4.0)
 
 
 @dataclass(frozen=True)
@@ -184,11 +201,18 @@ class TaskParams:
         hold_time: hold between grasp and move, s; final_hold_time: after the move, s.
         tare_steps: control steps at rest for the F/T bias estimate before the reach.
         log_every: keep every n-th control step in the log.
-        criteria: success thresholds.
+        criteria: success thresholds (default: the mode's, :meth:`success_criteria`).
         payload_compensation: once the grasp ramp ends, remove the held ball's known weight
             (its share per hand, acting at the palm centre) from the fed-back wrist wrenches,
             ramped in over ``payload_ramp_time`` s — as the hand's own weight is removed. Without
             it the soft hold springs let the ball sag by about α W / (2 k_hand) ≈ 2 cm.
+            In closed-loop mode the weight is the one estimated from the F/T instead.
+        mode: ``"paper"``: the paper's open-loop squeeze at the targets' r_o; ``"closed_loop"``:
+            contact from the F/T, the squeeze regulated to ``grip.set_point``, slip detection,
+            targets re-aimed at the observed ball (:mod:`eigenmotion.sim.closed_loop`).
+        grip, perception, replan: closed-loop settings (:mod:`eigenmotion.sim.grip`,
+            :mod:`eigenmotion.sim.observation`, :mod:`eigenmotion.sim.replan`).
+        max_wait: closed loop: the move waits at most this long for the grip to settle, s.
     """
 
     reach_gains: VDMGains = field(default_factory=_default_reach_gains)
@@ -200,9 +224,24 @@ class TaskParams:
     final_hold_time: float = 0.5
     tare_steps: int = 50
     log_every: int = 5
-    criteria: TaskCriteria = field(default_factory=TaskCriteria)
+    criteria: TaskCriteria | None = None
     payload_compensation: bool = True
     payload_ramp_time: float = 0.5
+    mode: str = "paper"
+    grip: GripParams = field(default_factory=GripParams)
+    perception: PerceptionParams = field(default_factory=PerceptionParams)
+    replan: ReplanParams = field(default_factory=ReplanParams)
+    max_wait: float = 1.5
+
+    def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise InputError(f"task mode must be one of {MODES}, got {self.mode!r}")
+
+    def success_criteria(self) -> TaskCriteria:
+        """``criteria``, or the mode's defaults."""
+        if self.criteria is not None:
+            return self.criteria
+        return TaskCriteria.closed_loop() if self.mode == "closed_loop" else TaskCriteria()
 
 
 @dataclass(frozen=True, eq=False)
@@ -221,6 +260,10 @@ class TaskLog:
         ball_position: ``(N, 3)`` m; ball_quat: ``(N, 4)`` (w, x, y, z).
         object_target: ``(N, 3)`` commanded object centre (NaN during the reach), m.
         palm_contact: ``(N, K)`` whether each palm touches the ball.
+        grip_force: ``(N, K)`` measured normal contact force of the ball on each palm (MuJoCo's
+            contact solution), N.
+        signals: closed-loop signals ``name -> (N,)`` (commanded radius m, F/T normal force N,
+            set-point N, payload estimate N).
     """
 
     times: np.ndarray
@@ -236,6 +279,8 @@ class TaskLog:
     ball_quat: np.ndarray
     object_target: np.ndarray
     palm_contact: np.ndarray
+    grip_force: np.ndarray
+    signals: dict[str, np.ndarray] = field(default_factory=dict)
 
     def mask(self, *phases: str) -> np.ndarray:
         """Boolean ``(N,)`` mask of the steps in ``phases``."""
@@ -247,11 +292,13 @@ class TaskLog:
 
 @dataclass(frozen=True, eq=False)
 class TaskResult:
-    """Log and metrics of one task run (``metrics`` follows metrics.json's ``task`` block)."""
+    """Log and metrics of one task run (``metrics`` follows metrics.json's ``task`` block;
+    ``report``: what happened per phase and the events, closed-loop mode)."""
 
     log: TaskLog
-    metrics: dict[str, float | bool]
+    metrics: dict[str, float | bool | str | None]
     phase_times: dict[str, tuple[float, float]]
+    report: dict = field(default_factory=dict)
 
 
 # -- object frame (METHOD §5) -------------------------------------------------------------------
@@ -376,6 +423,10 @@ def run_task(
     tared for ``tare_steps`` control steps, then reach, grasp, hold, move and final hold follow.
     """
     params = params or TaskParams()
+    if params.mode == "closed_loop":
+        from eigenmotion.sim.closed_loop import run_closed_loop
+
+        return run_closed_loop(robot, targets, params)
     names = targets.reach.point_names
     plant = Plant(robot, params.plant)
     q0 = rest_pose(robot)
@@ -416,10 +467,13 @@ def run_task(
             vdm_step(vdm, data, schedule.targets[k], schedule.velocities[k], wrench)
         plant.step(data.q, data.v)
         if (k + 1) % params.log_every == 0:
-            log.add(vdm, plant, data, t, schedule, k, wrench)
+            log.add(
+                vdm, plant, data, t, schedule.phase[k], schedule.targets[k],
+                schedule.object_target[k], wrench,
+            )  # fmt: skip
     wall = time.perf_counter() - wall
     task_log = log.finish(names, plant.sides)
-    metrics = evaluate_task(task_log, params.criteria, params.plant.ball)
+    metrics = evaluate_task(task_log, params.success_criteria(), params.plant.ball)
     sim_time = n_steps * dt
     metrics.update(sim_time_s=sim_time, wall_time_s=wall, realtime_factor=sim_time / wall)
     return TaskResult(task_log, metrics, schedule.bounds)
@@ -456,23 +510,32 @@ class _LogBuffer:
         self.ball_quat = np.empty((n, 4))
         self.object_target = np.empty((n, 3))
         self.palm_contact = np.zeros((n, k), dtype=bool)
+        self.grip_force = np.zeros((n, k))
 
     def add(
-        self, vdm, plant: Plant, data, t: float, schedule: _Schedule, k: int, wrench: np.ndarray
+        self,
+        vdm,
+        plant: Plant,
+        data,
+        t: float,
+        phase: int,
+        targets: np.ndarray,
+        object_target: np.ndarray,
+        wrench: np.ndarray,
     ) -> None:
         i = self.i
         q, _ = plant.encoders()
         self.times[i] = t
-        self.phase[i] = schedule.phase[k]
-        self.targets[i] = schedule.targets[k]
+        self.phase[i] = phase
+        self.targets[i] = targets
         self.points[i] = point_states(vdm, q, np.zeros_like(q))[0][: vdm.n_points]
         self.q[i] = q
         self.q_vdm[i] = data.q
         self.wrist[i] = wrench
         self.ball_position[i], self.ball_quat[i] = plant.ball_pose()
-        self.object_target[i] = schedule.object_target[k]
-        touching = plant.ball_contact_sides()
-        self.palm_contact[i] = [s in touching for s in plant.sides]
+        self.object_target[i] = object_target
+        self.grip_force[i] = normal = plant.palm_normal_forces()
+        self.palm_contact[i] = normal > 0
         self.i += 1
 
     def finish(self, names: tuple[str, ...], sides: tuple[str, ...]) -> TaskLog:
@@ -491,6 +554,7 @@ class _LogBuffer:
             self.ball_quat[:n],
             self.object_target[:n],
             self.palm_contact[:n],
+            self.grip_force[:n],
         )
 
 
@@ -510,7 +574,12 @@ def _longest_run(flags: np.ndarray) -> int:
 def evaluate_task(
     log: TaskLog, criteria: TaskCriteria | None = None, ball: BallParams | None = None
 ) -> dict[str, float | bool]:
-    """Success criteria of the task from its log (see the module docstring)."""
+    """Success criteria of the task from its log (see the module docstring).
+
+    The grip is the measured normal contact force of the ball on the left palm (not the F/T
+    reading, which after the ball is gone would still hold the payload-compensation term);
+    ``failure`` names the first criterion missed: ``"dropped"``, ``"slipped"`` (ball path),
+    ``"force out of band"`` or ``"reach tracking"`` (``None`` on success)."""
     criteria = criteria or TaskCriteria()
     ball = ball or BallParams()
     names = list(log.point_names)
@@ -521,7 +590,8 @@ def evaluate_task(
     hand_rms = _rms((log.points - log.targets)[reach][:, hand_idx])
     path_rms = _rms(log.ball_position[move] - log.object_target[move])
     left = log.wrist_sides.index("l") if "l" in log.wrist_sides else 0
-    grip = np.linalg.norm(log.wrist[held, left, :3], axis=-1) if log.wrist.size else np.zeros(0)
+    grip = log.grip_force[held, left] if log.grip_force.size else np.zeros(0)
+    wrist = np.linalg.norm(log.wrist[held, left, :3], axis=-1) if log.wrist.size else np.zeros(0)
     step = float(np.median(np.diff(log.times))) if len(log.times) > 1 else 1.0
     both = np.all(log.palm_contact, axis=1) if log.palm_contact.size else np.zeros(len(held), bool)
     gap = _longest_run(~both[held]) * step
@@ -529,11 +599,13 @@ def evaluate_task(
     dropped = bool(np.any(log.ball_position[held, 2] < floor) or gap > criteria.max_contact_gap)
     lo, hi = criteria.grip_force
     grip_mean = float(grip.mean()) if grip.size else float("nan")
-    metrics: dict[str, float | bool] = {
+    grip_min = float(grip.min()) if grip.size else float("nan")
+    metrics: dict[str, float | bool | str | None] = {
         "ball_dropped": dropped,
         "grip_force_mean_N": grip_mean,
-        "grip_force_min_N": float(grip.min()) if grip.size else float("nan"),
+        "grip_force_min_N": grip_min,
         "grip_force_max_N": float(grip.max()) if grip.size else float("nan"),
+        "wrist_force_mean_N": float(wrist.mean()) if wrist.size else float("nan"),
         "hand_tracking_rms_m": hand_rms,
         "ball_path_rms_m": path_rms,
         "longest_contact_gap_s": gap,
@@ -541,12 +613,17 @@ def evaluate_task(
         if held.any()
         else float("nan"),
     }
-    metrics["success"] = bool(
-        not dropped
-        and lo <= grip_mean <= hi
-        and path_rms <= criteria.ball_path_rms
-        and hand_rms <= criteria.hand_tracking_rms
-    )
+    failure = None
+    if dropped:
+        failure = "dropped"
+    elif not path_rms <= criteria.ball_path_rms:
+        failure = "slipped"
+    elif not (lo <= grip_mean <= hi and grip_min >= criteria.min_grip_force):
+        failure = "force out of band"
+    elif not hand_rms <= criteria.hand_tracking_rms:
+        failure = "reach tracking"
+    metrics["success"] = failure is None
+    metrics["failure"] = failure
     return metrics
 
 

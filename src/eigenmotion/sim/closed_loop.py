@@ -1,0 +1,236 @@
+"""The task in closed-loop mode: targets re-aimed at the observed ball, contact from the F/T, the
+squeeze regulated to a set-point, slip detected and answered, the payload estimated.
+
+The phases and targets are those of :func:`eigenmotion.sim.task.run_task`; what changes:
+
+* reach: the ball is observed (:class:`~eigenmotion.sim.observation.BallObserver`) and the
+  remaining motion re-targeted when the estimate moves (:class:`~eigenmotion.sim.replan.Retarget`),
+  up to 100 times a second; the correction is kept for the rest of the task;
+* grasp ramp: the object frame moves as planned but the commanded radius comes from the
+  :class:`~eigenmotion.sim.grip.GripController` (close until contact, then PI on the measured
+  normal force), and so for the rest of the task;
+* hold: the move starts once the grip is within 1 N of its set-point (at most ``max_wait`` s
+  later than planned);
+* move: slowed after a slip event; the payload compensation uses the F/T estimate.
+
+Each hand's points move along the right-to-left unit vector u of the commanded hand centres by
+± (r − r_k), where r_k is the planned radius of that step.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from eigenmotion.control.vdm import (
+    blend_gains,
+    make_data,
+    make_vdm,
+    set_gains,
+    vdm_step,
+)
+from eigenmotion.errors import DivergenceError, InputError
+from eigenmotion.robot.model import RobotModel, rest_pose
+from eigenmotion.sim.grip import GripController
+from eigenmotion.sim.observation import BallObserver
+from eigenmotion.sim.plant import Plant
+from eigenmotion.sim.replan import Retarget
+from eigenmotion.sim.task import (
+    PHASES,
+    TaskParams,
+    TaskResult,
+    TaskTargets,
+    _LogBuffer,
+    _payload_wrench,
+    _schedule,
+    evaluate_task,
+)
+
+_REACH, _GRASP, _HOLD, _MOVE = (PHASES.index(p) for p in ("reach", "grasp", "hold", "move"))
+_SIGNALS = ("radius_m", "ft_normal_N", "set_point_N", "payload_N")
+
+
+def _hand_geometry(targets: np.ndarray, names: tuple[str, ...]):
+    """Unit right-to-left vectors ``(N, 3)`` and radii ``(N,)`` of the commanded hand centres,
+    the indices of each side's hand points (thumb, middle, pinky, then the elbow, which moves
+    with the hand when the radius changes) and of the points that follow the ball."""
+    idx = {n: i for i, n in enumerate(names)}
+    needed = [f"{s}_{p}" for s in "lr" for p in ("thumb", "middle", "pinky")]
+    missing = [n for n in needed if n not in idx]
+    if missing:
+        raise InputError(f"closed-loop mode needs the hand points; missing {missing}")
+    centre = {
+        s: 0.5 * (targets[:, idx[f"{s}_thumb"]] + targets[:, idx[f"{s}_pinky"]]) for s in "lr"
+    }
+    span = centre["l"] - centre["r"]
+    radius = 0.5 * np.linalg.norm(span, axis=-1)
+    u = span / (2 * radius[:, None])
+    arm = [p for p in ("thumb", "middle", "pinky", "elbow") if f"l_{p}" in idx and f"r_{p}" in idx]
+    hands = {s: np.array([idx[f"{s}_{p}"] for p in arm]) for s in "lr"}
+    follow = np.array([i for n, i in idx.items() if not n.endswith("_shoulder")])
+    return u, radius, hands, follow
+
+
+def _phase_report(log, bounds: dict[str, tuple[float, float]]) -> dict[str, dict]:
+    out = {}
+    for name in PHASES:
+        mask = log.mask(name)
+        grip = log.grip_force[mask]
+        out[name] = {
+            "start_s": bounds[name][0],
+            "end_s": bounds[name][1],
+            "grip_force_mean_N": float(grip.mean()) if grip.size else float("nan"),
+            "ft_normal_mean_N": float(np.nanmean(log.signals["ft_normal_N"][mask]))
+            if mask.any()
+            else float("nan"),
+        }
+    return out
+
+
+def run_closed_loop(robot: RobotModel, targets: TaskTargets, params: TaskParams) -> TaskResult:
+    """Simulate the task in closed-loop mode (see the module docstring)."""
+    names = targets.reach.point_names
+    plant = Plant(robot, params.plant)
+    if set(plant.sides) != {"l", "r"}:
+        raise InputError("closed-loop mode needs a two-handed robot with wrist F/T sensors")
+    q0 = rest_pose(robot)
+    plant.reset(q0)
+    plant.tare(params.tare_steps, q0)
+    dt = plant.dt
+    if abs(dt - params.vdm_options.dt) > 1e-12:
+        raise InputError(f"VDM dt {params.vdm_options.dt} s differs from the plant's {dt} s")
+    sched = _schedule(targets, params, dt)
+    u, r_plan, hands, follow = _hand_geometry(sched.targets, names)
+    n = len(sched.phase)
+    start = {name: round(b[0] / dt) for name, b in sched.bounds.items()}
+    true_ball = params.plant.ball
+    plan_ball = targets.ball or true_ball
+    pre = sched.targets[start["grasp"] - 1]
+    plan_centre = 0.5 * (
+        pre[hands["l"][[0, 2]]].mean(axis=0) + pre[hands["r"][[0, 2]]].mean(axis=0)
+    )
+    observer = BallObserver(params.perception, dt)
+    retarget = Retarget(
+        params.replan, np.r_[plan_centre, plan_ball.radius], sched.bounds["reach"][1]
+    )
+    hold = params.grip.hold_gains
+    hand_k = hold.spring_gains(names)[0][hands["l"][:3]].sum()
+    if not hand_k > 0 or not hold.alpha > 0:
+        raise InputError("closed-loop mode needs hold gains with hand springs and alpha > 0")
+    grip = GripController(params.grip, true_ball.radius, dt, hold.alpha / hand_k)
+    vdm = make_vdm(robot, names, hold, params.vdm_options)
+    data = make_data(vdm, plant.encoders()[0])
+    set_gains(vdm, data, *params.reach_gains.spring_gains(names))
+    rd = robot.create_data()
+    slow = min(params.grip.slow_rate, 1.0)
+    n_max = (
+        n
+        + round(params.max_wait / dt)
+        + int(np.ceil((1 / slow - 1) * (start["final_hold"] - start["move"])))
+    )
+    log = _LogBuffer(n_max // params.log_every + 1, len(names), robot.nv, 2)
+    signals = {k: np.full(n_max // params.log_every + 1, np.nan) for k in _SIGNALS}
+    phase_start = {PHASES[0]: 0.0}
+    failure, waited = None, 0.0
+    index, step, t = 0.0, 0, 0.0
+    blend_end = sched.bounds["grasp"][0] + params.gain_blend_time
+    lift, hold_time = params.grip.lift, max(params.hold_time, dt)
+    wall = time.perf_counter()
+    try:
+        while index < n:
+            k = int(index)
+            phase = int(sched.phase[k])
+            step += 1
+            t = step * dt
+            if PHASES[phase] not in phase_start:
+                phase_start[PHASES[phase]] = t - dt
+            if phase == _REACH:
+                estimate = observer.update(step - 1, plant.ball_pose()[0])
+                if estimate is not None:
+                    retarget.update(t, np.r_[estimate, true_ball.radius])
+            elif phase == _GRASP and t - dt < blend_end:
+                s = (t - sched.bounds["grasp"][0]) / max(params.gain_blend_time, dt)
+                set_gains(vdm, data, *blend_gains(params.reach_gains, hold, names, s))
+            offset = retarget.offset(t)
+            if phase >= _HOLD:
+                offset = offset.copy()
+                offset[2] += (
+                    lift
+                    * min((t - sched.bounds["hold"][0]) / hold_time, 1.0) ** 2
+                    * (3 - 2 * min((t - sched.bounds["hold"][0]) / hold_time, 1.0))
+                )
+            wrench = plant.wrist_wrenches()
+            if phase == _REACH:
+                radius = r_plan[k] + offset[3]
+            else:
+                if np.isnan(grip.radius):
+                    grip.start(r_plan[k] + offset[3])
+                radius = grip.update(t, wrench, u[k])
+            rate = grip.speed(t) if phase == _MOVE else 1.0
+            target = sched.targets[k].copy()
+            target[follow] += offset[:3]
+            shift = (radius - r_plan[k]) * u[k]
+            target[hands["l"]] += shift
+            target[hands["r"]] -= shift
+            velocity = sched.velocities[k] * rate
+            fed = wrench
+            if params.payload_compensation and grip.contact:
+                share = 0.5 * grip.payload
+                q = plant.encoders()[0]
+                fed = wrench + _payload_wrench(robot, rd, q, plant.sides, share)
+            vdm_step(vdm, data, target, velocity, fed)
+            plant.step(data.q, data.v)
+            if k == start["move"] - 1 and waited < params.max_wait and not _settled(grip):
+                waited += dt
+            else:
+                index += rate
+            if step % params.log_every == 0:
+                i = log.i
+                obj = sched.object_target[k] + offset[:3]
+                log.add(vdm, plant, data, t, phase, target, obj, fed)
+                signals["radius_m"][i] = radius
+                signals["ft_normal_N"][i] = grip.force()
+                signals["set_point_N"][i] = grip.set_point
+                signals["payload_N"][i] = grip.payload
+    except DivergenceError:
+        failure = "diverged"
+    wall = time.perf_counter() - wall
+    task_log = log.finish(names, plant.sides)
+    task_log.signals.update({k: v[: log.i] for k, v in signals.items()})
+    bounds = _bounds(phase_start, t)
+    metrics = evaluate_task(task_log, params.success_criteria(), true_ball)
+    if failure is not None:
+        metrics.update(success=False, failure=failure)
+    sim_time = step * dt
+    metrics.update(sim_time_s=sim_time, wall_time_s=wall, realtime_factor=sim_time / wall)
+    report = {
+        "phases": _phase_report(task_log, bounds),
+        "contact_time_s": grip.events.contact_time,
+        "contact_force_N": grip.force(),
+        "slip_events_s": list(grip.events.slip_times),
+        "replans_s": list(retarget.times),
+        "payload_estimate_N": grip.payload,
+        "payload_true_N": true_ball.mass * 9.81,
+        "move_delay_s": waited,
+        "failure": metrics["failure"],
+    }
+    metrics.update(
+        n_replans=len(retarget.times),
+        n_slip_events=len(grip.events.slip_times),
+        contact_time_s=grip.events.contact_time,
+    )
+    return TaskResult(task_log, metrics, bounds, report)
+
+
+def _settled(grip: GripController) -> bool:
+    return grip.contact and abs(grip.force() - grip.set_point) < 1.0
+
+
+def _bounds(phase_start: dict[str, float], t_end: float) -> dict[str, tuple[float, float]]:
+    out, names = {}, [p for p in PHASES if p in phase_start]
+    for a, b in zip(names, [*names[1:], None], strict=True):
+        out[a] = (phase_start[a], phase_start[b] if b else t_end)
+    for p in PHASES:
+        out.setdefault(p, (t_end, t_end))
+    return out

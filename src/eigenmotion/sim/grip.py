@@ -1,0 +1,217 @@
+"""Grip force regulation from the wrist F/T: contact detection, a PI squeeze, slip detection and
+the payload estimate (closed-loop mode of the task, ``docs/method.md`` §8).
+
+The paper squeezes open loop: the hands are commanded to a radius r_o inside the ball and the
+VDM's force feedback α F_FT with the ball's resistance sets the force, so the force depends on the
+ball's radius, pose and the hand's stiffness. Here the commanded radius r (half the distance
+between the commanded hand centres) is the actuator of a force loop on the measured normal force:
+
+* **Contact** is detected from the measured force, not from timing: the hands close at
+  ``close_speed`` from the pre-grasp radius until the low-passed normal force of both hands
+  exceeds ``contact_threshold``.
+* **Squeeze**: from contact on, r = r_c − c (k_p e + I) with e = F* − F̂ (F̂ the mean low-passed
+  normal force of the two hands, F* the set-point) and İ = k_i e, clamped to [r_min, r_c] with
+  conditional integration (anti-windup). c = α / k_hand is the hand's compliance under the VDM's
+  force feedback (eq. 12: the static plant gain is ∂F/∂r ≈ −1/c, 750 N/m with the default
+  ``hold_gains``), so the loop gains are dimensionless: k_i = 4 /s is a 0.25 s time constant.
+  Because the force no longer comes from the gains, the hold gains can be stiff (150 N/m per
+  point): the ball sags α ΔW / (2 k_hand) ≈ 2 mm for a 1 N error of the payload estimate, where
+  the paper's soft hold gains sag 1.3 cm.
+* **Slip**: the ratio of the tangential to the normal force of a hand (F/T only, no ground truth)
+  above ``slip_ratio`` × ``friction`` for ``slip_time`` is a slip event; the reaction raises the
+  set-point by ``slip_boost`` (at most ``max_boost`` in total) and slows the motion to
+  ``slow_rate`` of its speed for ``slow_time``.
+* **Payload**: the weight the hands carry is the low-passed sum of the measured downward forces
+  of both hands once they hold the ball (what the F/T sees after lift-off), not the ball's known
+  mass.
+
+Normal and tangential forces: with u the unit vector from the right to the left commanded hand
+centre, the ball pushes the left palm along +u and the right palm along −u, so the normal force
+of side s is n_s = σ_s F_s · u (σ_l = 1, σ_r = −1) and the tangential force |F_s − (F_s · u) u|.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from eigenmotion.control.vdm import VDMGains
+from eigenmotion.errors import InputError
+
+GRAVITY = 9.81
+
+
+def _hold_gains() -> VDMGains:
+    from eigenmotion.sim.task import grasp_hold_gains
+
+    return grasp_hold_gains()
+
+
+@dataclass(frozen=True)
+class GripParams:
+    """Settings of the closed-loop grip.
+
+    Attributes:
+        set_point: normal force per hand to hold, N.
+        contact_threshold: low-passed normal force of a hand that counts as contact, N.
+        filter_time: time constant of the force low-pass, s.
+        close_speed: speed at which the commanded radius closes before contact, m/s.
+        k_p: proportional loop gain (dimensionless); k_i: integral loop gain, 1/s.
+        max_squeeze: the commanded radius stays ≥ (observed radius − max_squeeze), m.
+        friction: the lowest palm friction the grip is designed for (slip threshold).
+        slip_ratio: slip when tangential / normal > slip_ratio × friction.
+        slip_time: the ratio must stay above it this long, s.
+        slip_boost: set-point increase per slip event, N; max_boost: in total, N.
+        slow_rate: motion speed factor after a slip, in (0, 1]; slow_time: for how long, s.
+        payload_filter_time: time constant of the payload estimate, s.
+        lift: the hold raises the grasped ball this much off its support (minimum jerk), m, so
+            the F/T weighs it before the move; the move is planned from the raised pose.
+        hold_gains: VDM gains from the grasp on (blended in from the reach gains).
+    """
+
+    set_point: float = 7.0
+    contact_threshold: float = 1.5
+    filter_time: float = 0.02
+    close_speed: float = 0.04
+    k_p: float = 0.3
+    k_i: float = 4.0
+    max_squeeze: float = 0.14
+    friction: float = 0.5
+    slip_ratio: float = 0.9
+    slip_time: float = 0.03
+    slip_boost: float = 0.4
+    max_boost: float = 0.8
+    slow_rate: float = 0.5
+    slow_time: float = 0.5
+    payload_filter_time: float = 0.2
+    lift: float = 0.02
+    hold_gains: VDMGains = field(default_factory=lambda: _hold_gains())
+
+    def __post_init__(self) -> None:
+        positive = {
+            "set_point": self.set_point,
+            "contact_threshold": self.contact_threshold,
+            "filter_time": self.filter_time,
+            "close_speed": self.close_speed,
+            "k_i": self.k_i,
+            "max_squeeze": self.max_squeeze,
+            "friction": self.friction,
+            "slip_ratio": self.slip_ratio,
+            "payload_filter_time": self.payload_filter_time,
+        }
+        for name, value in positive.items():
+            if not (np.isfinite(value) and value > 0):
+                raise InputError(f"GripParams.{name} must be > 0, got {value}")
+        if not 0 < self.slow_rate <= 1:
+            raise InputError(f"GripParams.slow_rate must be in (0, 1], got {self.slow_rate}")
+        if self.contact_threshold >= self.set_point:
+            raise InputError("GripParams.contact_threshold must be below the set-point")
+
+
+@dataclass
+class GripEvents:
+    """What the grip did: contact time (s, NaN if never), slip event times (s)."""
+
+    contact_time: float = float("nan")
+    slip_times: list[float] = field(default_factory=list)
+
+
+def hand_forces(wrench: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Normal ``(2,)`` and tangential ``(2,)`` forces (N) of the left and right hand from their
+    environment wrenches ``(2, 6)`` (world) and the unit right-to-left vector ``u`` ``(3,)``."""
+    f = wrench[:, :3]
+    along = f @ u
+    normal = np.array([along[0], -along[1]])
+    tangential = np.sqrt(np.maximum(np.einsum("ij,ij->i", f, f) - along * along, 0.0))
+    return normal, tangential
+
+
+class GripController:
+    """The force loop of one grasp (see the module docstring).
+
+    Args:
+        params: grip settings.
+        radius: the observed ball radius, m (bounds the commanded radius).
+        dt: control period, s.
+        compliance: α / k_hand of the hold gains, m/N (scales the loop gains).
+    """
+
+    def __init__(self, params: GripParams, radius: float, dt: float, compliance: float) -> None:
+        self.params = params
+        self.dt = dt
+        self.compliance = compliance
+        self.r_min = radius - params.max_squeeze
+        self._a = dt / (params.filter_time + dt)
+        self._a_payload = dt / (params.payload_filter_time + dt)
+        self.normal = np.zeros(2)
+        self.tangential = np.zeros(2)
+        self.payload = 0.0
+        self.radius = float("nan")
+        self.contact = False
+        self.boost = 0.0
+        self.events = GripEvents()
+        self._r_contact = 0.0
+        self._integral = 0.0
+        self._slip_for = 0.0
+        self._slow_until = -1.0
+
+    @property
+    def set_point(self) -> float:
+        """Current set-point (with slip boosts), N."""
+        return self.params.set_point + self.boost
+
+    def start(self, radius: float) -> None:
+        """Begin closing from the commanded radius ``radius`` (m)."""
+        self.radius = float(radius)
+
+    def force(self) -> float:
+        """Low-passed normal force, mean of both hands, N."""
+        return float(self.normal.mean())
+
+    def speed(self, t: float) -> float:
+        """Motion speed factor at time ``t`` (s): ``slow_rate`` after a slip, else 1."""
+        return self.params.slow_rate if t < self._slow_until else 1.0
+
+    def update(self, t: float, wrench: np.ndarray, u: np.ndarray) -> float:
+        """Advance by one period with the measured wrenches ``(2, 6)`` (N, N·m, world) and the
+        right-to-left unit vector ``u`` ``(3,)``; returns the commanded radius, m."""
+        p, a = self.params, self._a
+        normal, tangential = hand_forces(wrench, u)
+        self.normal += a * (normal - self.normal)
+        self.tangential += a * (tangential - self.tangential)
+        if not self.contact:
+            if np.all(self.normal > p.contact_threshold):
+                self.contact = True
+                self.events.contact_time = t
+                self._r_contact = self.radius
+                self._integral = 0.0
+            else:
+                self.radius = max(self.radius - p.close_speed * self.dt, self.r_min)
+                return self.radius
+        self._payload(wrench)
+        self._slip(t)
+        error = self.set_point - self.force()
+        r = self._r_contact - self.compliance * (p.k_p * error + self._integral)
+        saturated = (r <= self.r_min and error > 0) or (r >= self._r_contact and error < 0)
+        if not saturated:
+            self._integral += p.k_i * error * self.dt
+        self.radius = float(np.clip(r, self.r_min, self._r_contact))
+        return self.radius
+
+    def _payload(self, wrench: np.ndarray) -> None:
+        carried = max(-(wrench[0, 2] + wrench[1, 2]), 0.0)
+        self.payload += self._a_payload * (carried - self.payload)
+
+    def _slip(self, t: float) -> None:
+        p = self.params
+        ratio = self.tangential / np.maximum(self.normal, 1e-6)
+        if np.any(ratio > p.slip_ratio * p.friction):
+            self._slip_for += self.dt
+            if self._slip_for >= p.slip_time:
+                self.events.slip_times.append(t)
+                self.boost = min(self.boost + p.slip_boost, p.max_boost)
+                self._slow_until = t + p.slow_time
+                self._slip_for = -p.slow_time  # one event per slow-down at most
+        elif self._slip_for > 0:
+            self._slip_for = 0.0
