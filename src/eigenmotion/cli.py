@@ -210,8 +210,14 @@ def _add_benchmark(subparsers: Any) -> None:
     add_benchmark_verb(subparsers)
 
 
+def _add_sweep(subparsers: Any) -> None:
+    from eigenmotion.sim.sweep_cli import add_sweep_verb
+
+    add_sweep_verb(subparsers)
+
+
 #: Functions adding further verbs (``register(subparsers)``); each sets ``func``.
-_EXTRA_VERBS: list[Callable[[Any], None]] = [_add_benchmark]
+_EXTRA_VERBS: list[Callable[[Any], None]] = [_add_benchmark, _add_sweep]
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -1,0 +1,76 @@
+"""Checks made before a task is simulated: can the arms reach the grasp, does the ball collide
+with the robot? A refused request raises :class:`~eigenmotion.errors.InputError` naming the reason
+(``"unreachable: ..."`` or ``"colliding: ..."``).
+
+Reach: at the pre-grasp (hand centres ``clearance`` off the ball's sides, fingers forward, thumbs
+up) and at the grasp (hand centres on the ball's surface) each wrist point must lie within
+``reach_margin`` of the arm's length (upper arm + forearm) from its shoulder. Collision: the ball
+must not overlap the chest box of the robot's MJCF (geom ``chest``) nor reach below the floor.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from eigenmotion.errors import InputError
+from eigenmotion.robot.model import RobotModel, point_positions, rest_pose
+from eigenmotion.robot.scene import BallParams
+
+
+def _chest_box(robot: RobotModel) -> tuple[np.ndarray, np.ndarray] | None:
+    """World centre ``(3,)`` and half sizes ``(3,)`` of the chest box at the rest pose."""
+    if not robot.mjcf_text:
+        return None
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_string(robot.mjcf_text)
+    gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "chest")
+    if gid < 0 or model.geom_type[gid] != mujoco.mjtGeom.mjGEOM_BOX:
+        return None
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    return data.geom_xpos[gid].copy(), model.geom_size[gid].copy()
+
+
+def check_request(
+    robot: RobotModel,
+    ball: BallParams,
+    clearance: float = 0.05,
+    reach_margin: float = 0.98,
+    floor_height: float = -0.95,
+) -> None:
+    """Refuse a ball the robot cannot grasp (see the module docstring).
+
+    Raises:
+        InputError: ``"unreachable: ..."`` or ``"colliding: ..."``.
+    """
+    centre = np.asarray(ball.position, dtype=float)
+    if not np.all(np.isfinite(centre)) or not ball.radius > 0:
+        raise InputError(f"ball position {ball.position} / radius {ball.radius} not valid")
+    arm = robot.link_lengths["upper_arm"] + robot.link_lengths["forearm"]
+    names = [f"{s}_shoulder" for s in ("l", "r")]
+    shoulders = point_positions(robot, robot.create_data(), rest_pose(robot), names)
+    for (side, sign), shoulder in zip((("l", 1.0), ("r", -1.0)), shoulders, strict=True):
+        for gap in (clearance, 0.0):
+            hand = centre + [0.0, sign * (ball.radius + gap), 0.0]
+            wrist = hand + np.asarray(robot.wrist_offset, dtype=float)
+            distance = float(np.linalg.norm(wrist - shoulder))
+            if distance > reach_margin * arm:
+                raise InputError(
+                    f"unreachable: the ball at ({centre[0]:.3f}, {centre[1]:.3f}, "
+                    f"{centre[2]:.3f}) m puts the {side} wrist {distance:.3f} m from its "
+                    f"shoulder; the arm reaches {reach_margin * arm:.3f} m"
+                )
+    if centre[2] - ball.radius < floor_height:
+        raise InputError(f"colliding: the ball at z = {centre[2]:.3f} m reaches below the floor")
+    box = _chest_box(robot)
+    if box is not None:
+        c, half = box
+        nearest = np.clip(centre, c - half, c + half)
+        overlap = ball.radius - float(np.linalg.norm(centre - nearest))
+        if overlap > 0:
+            raise InputError(
+                f"colliding: the ball (radius {ball.radius:.3f} m at x = {centre[0]:.3f} m) "
+                f"overlaps the robot's chest (front at x = {c[0] + half[0]:.3f} m) by "
+                f"{overlap:.3f} m"
+            )
