@@ -3,8 +3,9 @@ with the robot? A refused request raises :class:`~eigenmotion.errors.InputError`
 (``"unreachable: ..."`` or ``"colliding: ..."``).
 
 Reach: at the pre-grasp (hand centres ``clearance`` off the ball's sides, fingers forward, thumbs
-up) and at the grasp (hand centres on the ball's surface) each wrist point must lie within
-``reach_margin`` of the arm's length (upper arm + forearm) from its shoulder. Collision: the ball
+up) each wrist point must lie within ``reach_margin`` of the arm's length (upper arm + forearm)
+from its shoulder; at the grasp (hand centres on the ball's surface) within ``grasp_slack`` more
+(the palm reaches 9 cm ahead of the hand centre, so the contact may move forward along it). Collision: the ball
 must not overlap the chest box of the robot's MJCF (geom ``chest``) nor reach below the floor.
 """
 
@@ -36,7 +37,8 @@ def check_request(
     robot: RobotModel,
     ball: BallParams,
     clearance: float = 0.05,
-    reach_margin: float = 0.98,
+    reach_margin: float = 1.0,
+    grasp_slack: float = 0.03,
     floor_height: float = -0.95,
 ) -> None:
     """Refuse a ball the robot cannot grasp (see the module docstring).
@@ -51,11 +53,11 @@ def check_request(
     names = [f"{s}_shoulder" for s in ("l", "r")]
     shoulders = point_positions(robot, robot.create_data(), rest_pose(robot), names)
     for (side, sign), shoulder in zip((("l", 1.0), ("r", -1.0)), shoulders, strict=True):
-        for gap in (clearance, 0.0):
+        for gap, slack in ((clearance, 0.0), (0.0, grasp_slack)):
             hand = centre + [0.0, sign * (ball.radius + gap), 0.0]
             wrist = hand + np.asarray(robot.wrist_offset, dtype=float)
             distance = float(np.linalg.norm(wrist - shoulder))
-            if distance > reach_margin * arm:
+            if distance > reach_margin * arm + slack:
                 raise InputError(
                     f"unreachable: the ball at ({centre[0]:.3f}, {centre[1]:.3f}, "
                     f"{centre[2]:.3f}) m puts the {side} wrist {distance:.3f} m from its "

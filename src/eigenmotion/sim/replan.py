@@ -63,7 +63,7 @@ class Retarget:
         it did."""
         p = self.params
         target = np.asarray(estimate, dtype=float) - self.plan
-        if not p.enabled or t - self._last < 1.0 / p.max_rate:
+        if not p.enabled or t - self._last < 1.0 / p.max_rate - 1e-9:
             return False
         if np.linalg.norm(target - self._c1) <= p.threshold:
             return False

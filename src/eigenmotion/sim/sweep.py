@@ -56,7 +56,9 @@ RUN_KEYS = (
 
 def _values(key: str, raw: Any, vector: bool = False) -> list:
     items = (
-        raw if isinstance(raw, list) and (not vector or (raw and isinstance(raw[0], list))) else [raw]
+        raw
+        if isinstance(raw, list) and (not vector or (raw and isinstance(raw[0], list)))
+        else [raw]
     )
     if not items:
         raise InputError(f"SPEC key {key!r}: empty axis")

@@ -1,0 +1,35 @@
+"""The task in closed-loop mode: a placement error recovered with the grip regulated."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import pytest
+
+from eigenmotion import synthetic
+from eigenmotion.evaluate.experiments import robot_scaled, task_targets
+from eigenmotion.robot.scene import BallParams
+from eigenmotion.sim.observation import PerceptionParams
+from eigenmotion.sim.plant import PlantParams
+from eigenmotion.sim.task import TaskParams, TaskTargets, run_task
+
+
+@pytest.mark.slow
+def test_placement_error_is_recovered(robot):
+    plan = BallParams()
+    true = replace(plan, position=(plan.position[0] + 0.03, 0.03, plan.position[2] - 0.03))
+    reach = robot_scaled(robot, synthetic.reaching_trials(seed=0))
+    move = robot_scaled(robot, synthetic.moving_trials(seed=0))
+    t = task_targets(robot, reach, move, ball=plan)
+    params = TaskParams(
+        mode="closed_loop",
+        plant=PlantParams(ball=true),
+        perception=PerceptionParams(noise=0.005, seed=0),
+    )
+    result = run_task(robot, TaskTargets(t.reach, t.move, t.grasp, plan), params)
+    m = result.metrics
+    assert m["success"], (m, result.report)
+    assert m["n_replans"] >= 1 and result.report["replans_s"][0] < result.phase_times["reach"][1]
+    assert 6.0 <= m["grip_force_mean_N"] <= 8.0
+    assert result.report["phases"]["move"]["ft_normal_mean_N"] == pytest.approx(7.0, abs=1.0)
+    assert result.report["payload_estimate_N"] == pytest.approx(true.mass * 9.81, abs=1.0)
