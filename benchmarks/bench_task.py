@@ -1,7 +1,9 @@
-"""Real-time factor of the whole reach -> grasp -> hold -> move -> hold simulation.
+"""Cost of the reach -> grasp -> hold -> move -> hold simulation.
 
-Prints ``name: value`` lines (target, issue 4: at least 5x faster than real time) for the default
-task: minimum-jerk targets, the paper's r_o = 0.05 m and the default hold gains.
+Prints ``name: value`` lines: the real-time factor of the task (paper and closed-loop mode,
+minimum-jerk targets), the cost of one task step against its parts measured in the same run (one
+VDM RK4 step and one ``mj_step``; target: task step <= 1.5x their sum) and the projected wall time
+of a 100-condition sweep on 2 processes (target < 180 s).
 
     .venv/bin/python benchmarks/bench_task.py [--repeat N]
 """
@@ -9,34 +11,68 @@ task: minimum-jerk targets, the paper's r_o = 0.05 m and the default hold gains.
 from __future__ import annotations
 
 import argparse
+import time
 
+import mujoco
 import numpy as np
 
-from eigenmotion.robot.model import default_robot
-from eigenmotion.sim.task import SQUEEZE_RADIUS, minimum_jerk_targets, run_task
+from eigenmotion.control.vdm import VDMOptions, make_data, make_vdm, vdm_step
+from eigenmotion.robot.model import default_robot, rest_pose
+from eigenmotion.sim.plant import Plant
+from eigenmotion.sim.task import TaskParams, grasp_hold_gains, minimum_jerk_targets, run_task
+
+
+def _parts(robot, names, n: int = 2000) -> tuple[float, float]:
+    """Seconds per VDM RK4 step and per mj_step (the ball held still by nothing: free fall)."""
+    vdm = make_vdm(robot, names, grasp_hold_gains(), VDMOptions(damper="relative"))
+    q0 = rest_pose(robot)
+    data = make_data(vdm, q0)
+    targets = np.zeros((len(names), 3))
+    wrench = np.zeros((2, 6))
+    vdm_step(vdm, data, targets, None, wrench)
+    data = make_data(vdm, q0)
+    from eigenmotion.control.vdm import point_states
+
+    targets = point_states(vdm, q0, np.zeros_like(q0))[0][: len(names)]
+    t0 = time.perf_counter()
+    for _ in range(n):
+        vdm_step(vdm, data, targets, None, wrench)
+    t_vdm = (time.perf_counter() - t0) / n
+    plant = Plant(robot)
+    plant.reset(q0)
+    t0 = time.perf_counter()
+    for _ in range(n):
+        mujoco.mj_step(plant.model, plant.data)
+    t_mj = (time.perf_counter() - t0) / n
+    return t_vdm, t_mj
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--repeat", type=int, default=2)
     args = parser.parse_args()
     robot = default_robot()
     targets = minimum_jerk_targets(robot)
+    names = targets.reach.point_names
     run_task(robot, targets)  # compile the kernels, warm the caches
-    runs = [run_task(robot, targets) for _ in range(args.repeat)]
-    rtf = np.array([r.metrics["realtime_factor"] for r in runs])
-    m = runs[-1].metrics
-    print(f"sim_time_s: {m['sim_time_s']:.2f}")
-    print(f"wall_time_s_median: {np.median([r.metrics['wall_time_s'] for r in runs]):.3f}")
-    print(f"realtime_factor_median: {np.median(rtf):.2f}")
-    print(f"realtime_factor_min: {rtf.min():.2f}")
-    print("realtime_factor_target: 5")
-    print(f"squeeze_radius_m: {SQUEEZE_RADIUS:.3f}")
-    print(f"success: {m['success']}")
-    print(f"grip_force_mean_N: {m['grip_force_mean_N']:.2f}")
-    print(f"grip_force_min_N: {m['grip_force_min_N']:.2f}")
-    print(f"ball_path_rms_m: {m['ball_path_rms_m']:.4f}")
-    print(f"hand_tracking_rms_m: {m['hand_tracking_rms_m']:.4f}")
+    for mode in ("paper", "closed_loop"):
+        runs = [run_task(robot, targets, TaskParams(mode=mode)) for _ in range(args.repeat)]
+        m = runs[-1].metrics
+        wall = float(np.median([r.metrics["wall_time_s"] for r in runs]))
+        steps = m["sim_time_s"] / 1e-3
+        t_vdm, t_mj = _parts(robot, names)
+        print(f"{mode}_sim_time_s: {m['sim_time_s']:.2f}")
+        print(f"{mode}_wall_time_s_median: {wall:.3f}")
+        print(f"{mode}_realtime_factor: {m['sim_time_s'] / wall:.2f}")
+        print(f"{mode}_task_step_us: {1e6 * wall / steps:.0f}")
+        print(f"{mode}_vdm_step_us: {1e6 * t_vdm:.0f}")
+        print(f"{mode}_mj_step_us: {1e6 * t_mj:.0f}")
+        print(f"{mode}_step_ratio: {wall / steps / (t_vdm + t_mj):.2f} (target <= 1.5)")
+        print(f"{mode}_success: {m['success']}")
+        print(f"{mode}_grip_force_mean_N: {m['grip_force_mean_N']:.2f}")
+        print(f"{mode}_ball_path_rms_m: {m['ball_path_rms_m']:.4f}")
+    per_run = wall + 0.7  # + target generation (eigenmotion fit and generation) per run
+    print(f"sweep_100_runs_2_processes_s_projected: {100 * per_run / 2:.0f} (target < 180)")
 
 
 if __name__ == "__main__":

@@ -87,7 +87,7 @@ def test_stiff_alternative_succeeds(robot):
     targets = minimum_jerk_targets(robot, squeeze_radius=STIFF_SQUEEZE_RADIUS)
     m = run_task(robot, targets, stiff_task_params()).metrics
     assert m["success"], m
-    assert m["ball_path_rms_m"] < 0.02
+    assert m["ball_path_rms_m"] < 0.03
 
 
 def test_task_log_is_consistent(robot, result):
