@@ -51,7 +51,7 @@ def test_contact_needs_both_hands():
     for k in range(200):
         grip.update(k * 1e-3, w, U)
     assert not grip.contact
-    assert grip.radius == pytest.approx(0.2 - 200 * 1e-3 * GripParams().close_speed)
+    assert grip.radius == pytest.approx(0.2 - 200 * 1e-3 * GripParams().approach_speed)
 
 
 def test_slip_is_detected_and_answered():

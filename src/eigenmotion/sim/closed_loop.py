@@ -31,7 +31,7 @@ from eigenmotion.control.vdm import (
     vdm_step,
 )
 from eigenmotion.errors import DivergenceError, InputError
-from eigenmotion.robot.model import RobotModel, rest_pose
+from eigenmotion.robot.model import RobotModel, point_positions, rest_pose
 from eigenmotion.sim.grip import GripController
 from eigenmotion.sim.observation import BallObserver
 from eigenmotion.sim.plant import Plant
@@ -42,12 +42,12 @@ from eigenmotion.sim.task import (
     TaskResult,
     TaskTargets,
     _LogBuffer,
-    _payload_wrench,
     _schedule,
     evaluate_task,
 )
 
 _REACH, _GRASP, _HOLD, _MOVE = (PHASES.index(p) for p in ("reach", "grasp", "hold", "move"))
+_LEVER_EVERY = 10
 _SIGNALS = ("radius_m", "ft_normal_N", "set_point_N", "payload_N")
 
 
@@ -132,7 +132,7 @@ def run_closed_loop(robot: RobotModel, targets: TaskTargets, params: TaskParams)
     log = _LogBuffer(n_max // params.log_every + 1, len(names), robot.nv, 2)
     signals = {k: np.full(n_max // params.log_every + 1, np.nan) for k in _SIGNALS}
     phase_start = {PHASES[0]: 0.0}
-    failure, waited = None, 0.0
+    failure, waited, levers = None, 0.0, None
     index, step, t = 0.0, 0, 0.0
     blend_end = sched.bounds["grasp"][0] + params.gain_blend_time
     lift, hold_time = params.grip.lift, max(params.hold_time, dt)
@@ -175,10 +175,11 @@ def run_closed_loop(robot: RobotModel, targets: TaskTargets, params: TaskParams)
             target[hands["r"]] -= shift
             velocity = sched.velocities[k] * rate
             fed = wrench
-            if params.payload_compensation and grip.contact:
-                share = 0.5 * grip.payload
-                q = plant.encoders()[0]
-                fed = wrench + _payload_wrench(robot, rd, q, plant.sides, share)
+            if grip.contact:
+                if step % _LEVER_EVERY == 0 or levers is None:  # the palm levers, at 100 Hz
+                    levers = _palm_levers(robot, rd, plant.encoders()[0])
+                share = 0.5 * grip.payload if params.payload_compensation else 0.0
+                fed = _fed_wrench(wrench, u[k], levers, share, params.grip.tangential_feedback)
             vdm_step(vdm, data, target, velocity, fed)
             plant.step(data.q, data.v)
             if k == start["move"] - 1 and waited < params.max_wait and not _settled(grip):
@@ -221,6 +222,32 @@ def run_closed_loop(robot: RobotModel, targets: TaskTargets, params: TaskParams)
         contact_time_s=grip.events.contact_time,
     )
     return TaskResult(task_log, metrics, bounds, report)
+
+
+def _palm_levers(robot: RobotModel, data, q: np.ndarray) -> np.ndarray:
+    """Palm centre − wrist point ``(2, 3)`` of the left and right hand, m."""
+    names = [f"{s}_{p}" for s in "lr" for p in ("thumb", "pinky", "wrist")]
+    pts = point_positions(robot, data, q, names).reshape(2, 3, 3)
+    return 0.5 * (pts[:, 0] + pts[:, 1]) - pts[:, 2]
+
+
+def _fed_wrench(
+    wrench: np.ndarray, u: np.ndarray, levers: np.ndarray, share: float, tangential: float
+) -> np.ndarray:
+    """The wrench ``(2, 6)`` fed back to the VDM while holding: each hand's normal force along
+    ±u plus ``tangential`` × (the rest of the force + the estimated payload ``share`` N upward),
+    the measured moment (about the wrist point) changed by lever × (the force added or removed,
+    taken to act at the palm centre)."""
+    out = np.zeros((2, 6))
+    for k in (0, 1):
+        f = wrench[k, :3]
+        normal = (f @ u) * u
+        rest = f - normal
+        rest[2] += share
+        force = normal + tangential * rest
+        out[k, :3] = force
+        out[k, 3:] = wrench[k, 3:] + np.cross(levers[k], force - f)
+    return out
 
 
 def _settled(grip: GripController) -> bool:

@@ -6,9 +6,9 @@ VDM's force feedback α F_FT with the ball's resistance sets the force, so the f
 ball's radius, pose and the hand's stiffness. Here the commanded radius r (half the distance
 between the commanded hand centres) is the actuator of a force loop on the measured normal force:
 
-* **Contact** is detected from the measured force, not from timing: the hands close at
-  ``close_speed`` from the pre-grasp radius until the low-passed normal force of both hands
-  exceeds ``contact_threshold``.
+* **Contact** is detected from the measured force, not from timing: the hands close from the
+  pre-grasp radius at ``approach_speed`` to ``approach_gap`` off the observed ball, then at
+  ``close_speed`` until the low-passed normal force of both hands exceeds ``contact_threshold``.
 * **Squeeze**: from contact on, r = r_c − c (k_p e + I) with e = F* − F̂ (F̂ the mean low-passed
   normal force of the two hands, F* the set-point) and İ = k_i e, clamped to [r_min, r_c] with
   conditional integration (anti-windup). c = α / k_hand is the hand's compliance under the VDM's
@@ -34,6 +34,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import math
+
 import numpy as np
 
 from eigenmotion.control.vdm import VDMGains
@@ -56,7 +58,8 @@ class GripParams:
         set_point: normal force per hand to hold, N.
         contact_threshold: low-passed normal force of a hand that counts as contact, N.
         filter_time: time constant of the force low-pass, s.
-        close_speed: speed at which the commanded radius closes before contact, m/s.
+        close_speed: speed at which the commanded radius closes before contact once within
+            ``approach_gap`` of the observed radius, m/s; approach_speed: before that, m/s.
         k_p: proportional loop gain (dimensionless); k_i: integral loop gain, 1/s.
         max_squeeze: the commanded radius stays ≥ (observed radius − max_squeeze), m.
         friction: the lowest palm friction the grip is designed for (slip threshold).
@@ -67,13 +70,19 @@ class GripParams:
         payload_filter_time: time constant of the payload estimate, s.
         lift: the hold raises the grasped ball this much off its support (minimum jerk), m, so
             the F/T weighs it before the move; the move is planned from the raised pose.
+        tangential_feedback: share of the measured tangential force (after removing the
+            estimated payload) fed back to the VDM once in contact (1: the whole wrench, eq. 12;
+            0: hybrid force/position control, the VDM yielding only along the squeeze, which
+            dropped the ball in our runs).
         hold_gains: VDM gains from the grasp on (blended in from the reach gains).
     """
 
     set_point: float = 7.0
-    contact_threshold: float = 1.5
+    contact_threshold: float = 1.0
     filter_time: float = 0.02
     close_speed: float = 0.04
+    approach_speed: float = 0.04
+    approach_gap: float = 0.015
     k_p: float = 0.3
     k_i: float = 4.0
     max_squeeze: float = 0.14
@@ -86,6 +95,7 @@ class GripParams:
     slow_time: float = 0.5
     payload_filter_time: float = 0.2
     lift: float = 0.02
+    tangential_feedback: float = 1.0
     hold_gains: VDMGains = field(default_factory=lambda: _hold_gains())
 
     def __post_init__(self) -> None:
@@ -120,11 +130,19 @@ class GripEvents:
 def hand_forces(wrench: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Normal ``(2,)`` and tangential ``(2,)`` forces (N) of the left and right hand from their
     environment wrenches ``(2, 6)`` (world) and the unit right-to-left vector ``u`` ``(3,)``."""
-    f = wrench[:, :3]
-    along = f @ u
-    normal = np.array([along[0], -along[1]])
-    tangential = np.sqrt(np.maximum(np.einsum("ij,ij->i", f, f) - along * along, 0.0))
-    return normal, tangential
+    out = _hand_forces(wrench.tolist(), u.tolist())
+    return np.array(out[:2]), np.array(out[2:])
+
+
+def _hand_forces(w: list, u: list) -> tuple[float, float, float, float]:
+    """Scalar form of :func:`hand_forces` (a few µs instead of tens with NumPy's small arrays):
+    ``(n_l, n_r, t_l, t_r)``."""
+    out = []
+    for k in (0, 1):
+        fx, fy, fz = w[k][0], w[k][1], w[k][2]
+        along = fx * u[0] + fy * u[1] + fz * u[2]
+        out.append((along, math.sqrt(max(fx * fx + fy * fy + fz * fz - along * along, 0.0))))
+    return out[0][0], -out[1][0], out[0][1], out[1][1]
 
 
 class GripController:
@@ -142,10 +160,11 @@ class GripController:
         self.dt = dt
         self.compliance = compliance
         self.r_min = radius - params.max_squeeze
+        self.r_near = radius + params.approach_gap
         self._a = dt / (params.filter_time + dt)
         self._a_payload = dt / (params.payload_filter_time + dt)
-        self.normal = np.zeros(2)
-        self.tangential = np.zeros(2)
+        self.normal = [0.0, 0.0]
+        self.tangential = [0.0, 0.0]
         self.payload = 0.0
         self.radius = float("nan")
         self.contact = False
@@ -167,7 +186,7 @@ class GripController:
 
     def force(self) -> float:
         """Low-passed normal force, mean of both hands, N."""
-        return float(self.normal.mean())
+        return 0.5 * (self.normal[0] + self.normal[1])
 
     def speed(self, t: float) -> float:
         """Motion speed factor at time ``t`` (s): ``slow_rate`` after a slip, else 1."""
@@ -177,19 +196,24 @@ class GripController:
         """Advance by one period with the measured wrenches ``(2, 6)`` (N, N·m, world) and the
         right-to-left unit vector ``u`` ``(3,)``; returns the commanded radius, m."""
         p, a = self.params, self._a
-        normal, tangential = hand_forces(wrench, u)
-        self.normal += a * (normal - self.normal)
-        self.tangential += a * (tangential - self.tangential)
+        w = wrench.tolist()
+        n_l, n_r, t_l, t_r = _hand_forces(w, u.tolist())
+        nf, tf = self.normal, self.tangential
+        nf[0] += a * (n_l - nf[0])
+        nf[1] += a * (n_r - nf[1])
+        tf[0] += a * (t_l - tf[0])
+        tf[1] += a * (t_r - tf[1])
         if not self.contact:
-            if np.all(self.normal > p.contact_threshold):
+            if min(nf) > p.contact_threshold:
                 self.contact = True
                 self.events.contact_time = t
                 self._r_contact = self.radius
-                self._integral = 0.0
+                self._integral = -p.k_p * (self.set_point - self.force())  # bumpless start
             else:
-                self.radius = max(self.radius - p.close_speed * self.dt, self.r_min)
+                speed = p.approach_speed if self.radius > self.r_near else p.close_speed
+                self.radius = max(self.radius - speed * self.dt, self.r_min)
                 return self.radius
-        self._payload(wrench)
+        self._payload(w)
         self._slip(t)
         error = self.set_point - self.force()
         r = self._r_contact - self.compliance * (p.k_p * error + self._integral)
@@ -199,14 +223,15 @@ class GripController:
         self.radius = float(np.clip(r, self.r_min, self._r_contact))
         return self.radius
 
-    def _payload(self, wrench: np.ndarray) -> None:
-        carried = max(-(wrench[0, 2] + wrench[1, 2]), 0.0)
+    def _payload(self, wrench: list) -> None:
+        carried = max(-(wrench[0][2] + wrench[1][2]), 0.0)
         self.payload += self._a_payload * (carried - self.payload)
 
     def _slip(self, t: float) -> None:
         p = self.params
-        ratio = self.tangential / np.maximum(self.normal, 1e-6)
-        if np.any(ratio > p.slip_ratio * p.friction):
+        limit = p.slip_ratio * p.friction
+        n, t_ = self.normal, self.tangential
+        if t_[0] > limit * max(n[0], 1e-6) or t_[1] > limit * max(n[1], 1e-6):
             self._slip_for += self.dt
             if self._slip_for >= p.slip_time:
                 self.events.slip_times.append(t)
