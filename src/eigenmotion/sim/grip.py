@@ -18,7 +18,8 @@ between the commanded hand centres) is the actuator of a force loop on the measu
   point): the ball sags α ΔW / (2 k_hand) ≈ 2 mm for a 1 N error of the payload estimate, where
   the paper's soft hold gains sag 1.3 cm.
 * **Slip**: the ratio of the tangential to the normal force of a hand (F/T only, no ground truth)
-  above ``slip_ratio`` × ``friction`` for ``slip_time`` is a slip event; the reaction raises the
+  above ``slip_ratio`` × ``friction`` for ``slip_time`` (once both normal forces exceed half the
+  set-point) is a slip event; the reaction raises the
   set-point by ``slip_boost`` (at most ``max_boost`` in total) and slows the motion to
   ``slow_rate`` of its speed for ``slow_time``.
 * **Payload**: the weight the hands carry is the low-passed sum of the measured downward forces
@@ -231,7 +232,9 @@ class GripController:
         p = self.params
         limit = p.slip_ratio * p.friction
         n, t_ = self.normal, self.tangential
-        if t_[0] > limit * max(n[0], 1e-6) or t_[1] > limit * max(n[1], 1e-6):
+        if min(n) < 0.5 * p.set_point:  # still closing: the ratio means nothing yet
+            self._slip_for = min(self._slip_for, 0.0)
+        elif t_[0] > limit * n[0] or t_[1] > limit * n[1]:
             self._slip_for += self.dt
             if self._slip_for >= p.slip_time:
                 self.events.slip_times.append(t)

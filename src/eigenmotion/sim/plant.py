@@ -86,6 +86,7 @@ class PlantParams:
             (pyramidal, 1) let a squeezed object creep down between the palms at a fraction
             of the friction limit; elliptic cones with impratio 10 (MuJoCo's advice for
             grasping) hold it until the friction limit.
+        noslip_iterations: MuJoCo's no-slip solver iterations (0: off).
     """
 
     servo: ServoGains = field(default_factory=ServoGains)
@@ -98,6 +99,7 @@ class PlantParams:
     ft_seed: int = 0
     friction_cone: str = "elliptic"
     impratio: float = 10.0
+    noslip_iterations: int = 0
 
     def noise_sigma(self) -> np.ndarray:
         """Per-axis F/T noise σ ``(6,)`` (N, N·m)."""
@@ -142,6 +144,7 @@ class Plant:
             raise InputError("friction_cone must be 'elliptic' or 'pyramidal', impratio >= 1")
         m.opt.cone = cones[self.params.friction_cone]
         m.opt.impratio = self.params.impratio
+        m.opt.noslip_iterations = self.params.noslip_iterations
         jid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in robot.joint_names]
         if min(jid) < 0:
             raise InputError("the scene lacks some robot joints")

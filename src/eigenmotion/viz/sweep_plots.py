@@ -50,3 +50,21 @@ def plot_maps(runs: Sequence[dict[str, Any]], folder: Path) -> list[Path]:
         fig.savefig(path, dpi=100)
         paths.append(path)
     return paths
+
+
+def plot_reachability(
+    reachable: np.ndarray, xs: np.ndarray, ys: np.ndarray, zs: np.ndarray, path: Path
+) -> Path:
+    """Reachability map of the grasp: ``reachable`` ``(len(zs), len(xs), len(ys))`` booleans
+    (:func:`eigenmotion.sim.feasibility.check_request` passed), one x-y panel per height."""
+    fig = Figure(figsize=(3.2 * len(zs), 3.2), layout="constrained")
+    axes = fig.subplots(1, len(zs), squeeze=False)[0]
+    for ax, z, grid in zip(axes, zs, reachable, strict=True):
+        ax.pcolormesh(ys, xs, grid.astype(float), cmap="RdYlGn", vmin=0, vmax=1, shading="nearest")
+        ax.set_title(f"z = {z:.2f} m")
+        ax.set_xlabel("ball y, m")
+        ax.set_ylabel("ball x, m")
+        ax.invert_xaxis()
+    fig.suptitle("graspable (green) / refused (red), ball radius 0.15 m")
+    fig.savefig(path, dpi=100)
+    return Path(path)
