@@ -16,10 +16,11 @@ import time
 import mujoco
 import numpy as np
 
-from eigenmotion.control.vdm import VDMOptions, make_data, make_vdm, vdm_step
+from eigenmotion.control.vdm import VDMOptions, make_data, make_vdm, point_states, vdm_step
 from eigenmotion.robot.model import default_robot, rest_pose
 from eigenmotion.sim.plant import Plant
-from eigenmotion.sim.task import TaskParams, grasp_hold_gains, minimum_jerk_targets, run_task
+from eigenmotion.sim.targets import minimum_jerk_targets
+from eigenmotion.sim.task import TaskParams, grasp_hold_gains, run_task
 
 
 def _parts(robot, names, n: int = 2000) -> tuple[float, float]:
@@ -31,8 +32,6 @@ def _parts(robot, names, n: int = 2000) -> tuple[float, float]:
     wrench = np.zeros((2, 6))
     vdm_step(vdm, data, targets, None, wrench)
     data = make_data(vdm, q0)
-    from eigenmotion.control.vdm import point_states
-
     targets = point_states(vdm, q0, np.zeros_like(q0))[0][: len(names)]
     t0 = time.perf_counter()
     for _ in range(n):

@@ -7,11 +7,12 @@ from dataclasses import replace
 import pytest
 
 from eigenmotion import synthetic
-from eigenmotion.evaluate.experiments import robot_scaled, task_targets
+from eigenmotion.prepare import robot_scaled
 from eigenmotion.robot.scene import BallParams
 from eigenmotion.sim.observation import PerceptionParams
-from eigenmotion.sim.plant import PlantParams
+from eigenmotion.sim.targets import task_targets
 from eigenmotion.sim.task import TaskParams, TaskTargets, run_task
+from eigenmotion.sim.world import TaskWorld
 
 
 @pytest.mark.slow
@@ -20,10 +21,10 @@ def test_placement_error_is_recovered(robot):
     true = replace(plan, position=(plan.position[0] + 0.03, 0.03, plan.position[2] - 0.03))
     reach = robot_scaled(robot, synthetic.reaching_trials(seed=0))
     move = robot_scaled(robot, synthetic.moving_trials(seed=0))
-    t = task_targets(robot, reach, move, ball=plan)
+    t = task_targets(robot, reach, move, TaskWorld(ball=plan))
     params = TaskParams(
         mode="closed_loop",
-        plant=PlantParams(ball=true),
+        world=TaskWorld(ball=true),
         perception=PerceptionParams(noise=0.005, seed=0),
     )
     result = run_task(robot, TaskTargets(t.reach, t.move, t.grasp, plan), params)

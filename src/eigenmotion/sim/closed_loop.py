@@ -20,6 +20,8 @@ Each hand's points move along the right-to-left unit vector u of the commanded h
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -36,17 +38,20 @@ from eigenmotion.sim.grip import GripController
 from eigenmotion.sim.observation import BallObserver
 from eigenmotion.sim.plant import Plant
 from eigenmotion.sim.replan import Retarget
-from eigenmotion.sim.task import (
-    PHASES,
-    TaskParams,
-    TaskResult,
-    TaskTargets,
-    _LogBuffer,
-    _schedule,
-    evaluate_task,
-)
 
-_REACH, _GRASP, _HOLD, _MOVE = (PHASES.index(p) for p in ("reach", "grasp", "hold", "move"))
+
+class TaskKit(NamedTuple):
+    """What the loop uses of :mod:`eigenmotion.sim.task` (passed in by ``run_task``, which owns
+    the phases, the schedule, the log and the criteria): ``phases`` (names, in order),
+    ``schedule(targets, params, dt)``, ``log_buffer(n, p, nv, k)`` and
+    ``evaluate(log, criteria, ball)``."""
+
+    phases: tuple[str, ...]
+    schedule: Callable[..., Any]
+    log_buffer: Callable[..., Any]
+    evaluate: Callable[..., dict]
+
+
 _LEVER_EVERY = 10
 _SIGNALS = ("radius_m", "ft_normal_N", "set_point_N", "payload_N")
 
@@ -72,9 +77,9 @@ def _hand_geometry(targets: np.ndarray, names: tuple[str, ...]):
     return u, radius, hands, follow
 
 
-def _phase_report(log, bounds: dict[str, tuple[float, float]]) -> dict[str, dict]:
+def _phase_report(log, bounds: dict[str, tuple[float, float]], phases) -> dict[str, dict]:
     out = {}
-    for name in PHASES:
+    for name in phases:
         mask = log.mask(name)
         grip = log.grip_force[mask]
         out[name] = {
@@ -88,10 +93,19 @@ def _phase_report(log, bounds: dict[str, tuple[float, float]]) -> dict[str, dict
     return out
 
 
-def run_closed_loop(robot: RobotModel, targets: TaskTargets, params: TaskParams) -> TaskResult:
-    """Simulate the task in closed-loop mode (see the module docstring)."""
+def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
+    """Simulate the task in closed-loop mode (see the module docstring).
+
+    Args:
+        robot: the robot; targets: :class:`~eigenmotion.sim.task.TaskTargets`;
+        params: :class:`~eigenmotion.sim.task.TaskParams`; kit: the task's parts.
+    Returns:
+        ``(log, metrics, phase_times, report)`` for :class:`~eigenmotion.sim.task.TaskResult`.
+    """
+    phases = kit.phases
+    _REACH, _GRASP, _HOLD, _MOVE = (phases.index(p) for p in ("reach", "grasp", "hold", "move"))
     names = targets.reach.point_names
-    plant = Plant(robot, params.plant)
+    plant = Plant(robot, params.plant, params.world)
     if set(plant.sides) != {"l", "r"}:
         raise InputError("closed-loop mode needs a two-handed robot with wrist F/T sensors")
     q0 = rest_pose(robot)
@@ -100,11 +114,11 @@ def run_closed_loop(robot: RobotModel, targets: TaskTargets, params: TaskParams)
     dt = plant.dt
     if abs(dt - params.vdm_options.dt) > 1e-12:
         raise InputError(f"VDM dt {params.vdm_options.dt} s differs from the plant's {dt} s")
-    sched = _schedule(targets, params, dt)
+    sched = kit.schedule(targets, params, dt)
     u, r_plan, hands, follow = _hand_geometry(sched.targets, names)
     n = len(sched.phase)
     start = {name: round(b[0] / dt) for name, b in sched.bounds.items()}
-    true_ball = params.plant.ball
+    true_ball = params.world.ball
     plan_ball = targets.ball or true_ball
     pre = sched.targets[start["grasp"] - 1]
     plan_centre = 0.5 * (
@@ -114,14 +128,14 @@ def run_closed_loop(robot: RobotModel, targets: TaskTargets, params: TaskParams)
     retarget = Retarget(
         params.replan, np.r_[plan_centre, plan_ball.radius], sched.bounds["reach"][1]
     )
-    hold = params.grip.hold_gains
+    hold = params.grip.hold_gains or params.hold_gains
     hand_k = hold.spring_gains(names)[0][hands["l"][:3]].sum()
-    if not hand_k > 0 or not hold.alpha > 0:
+    alpha = params.vdm_options.alpha
+    if not hand_k > 0 or not alpha > 0:
         raise InputError("closed-loop mode needs hold gains with hand springs and alpha > 0")
-    grip = GripController(params.grip, true_ball.radius, dt, hold.alpha / hand_k)
-    vdm = make_vdm(robot, names, hold, params.vdm_options)
+    grip = GripController(params.grip, true_ball.radius, dt, alpha / hand_k)
+    vdm = make_vdm(robot, names, params.reach_gains, params.vdm_options)
     data = make_data(vdm, plant.encoders()[0])
-    set_gains(vdm, data, *params.reach_gains.spring_gains(names))
     rd = robot.create_data()
     slow = min(params.grip.slow_rate, 1.0)
     n_max = (
@@ -129,9 +143,9 @@ def run_closed_loop(robot: RobotModel, targets: TaskTargets, params: TaskParams)
         + round(params.max_wait / dt)
         + int(np.ceil((1 / slow - 1) * (start["final_hold"] - start["move"])))
     )
-    log = _LogBuffer(n_max // params.log_every + 1, len(names), robot.nv, 2)
+    log = kit.log_buffer(n_max // params.log_every + 1, len(names), robot.nv, 2)
     signals = {k: np.full(n_max // params.log_every + 1, np.nan) for k in _SIGNALS}
-    phase_start = {PHASES[0]: 0.0}
+    phase_start = {phases[0]: 0.0}
     failure, waited, levers = None, 0.0, None
     index, step, t = 0.0, 0, 0.0
     blend_end = sched.bounds["grasp"][0] + params.gain_blend_time
@@ -143,8 +157,8 @@ def run_closed_loop(robot: RobotModel, targets: TaskTargets, params: TaskParams)
             phase = int(sched.phase[k])
             step += 1
             t = step * dt
-            if PHASES[phase] not in phase_start:
-                phase_start[PHASES[phase]] = t - dt
+            if phases[phase] not in phase_start:
+                phase_start[phases[phase]] = t - dt
             if phase == _REACH:
                 estimate = observer.update(step - 1, plant.ball_pose()[0])
                 if estimate is not None:
@@ -199,14 +213,14 @@ def run_closed_loop(robot: RobotModel, targets: TaskTargets, params: TaskParams)
     wall = time.perf_counter() - wall
     task_log = log.finish(names, plant.sides)
     task_log.signals.update({k: v[: log.i] for k, v in signals.items()})
-    bounds = _bounds(phase_start, t)
-    metrics = evaluate_task(task_log, params.success_criteria(), true_ball)
+    bounds = _bounds(phase_start, t, phases)
+    metrics = kit.evaluate(task_log, params.success_criteria(), true_ball)
     if failure is not None:
         metrics.update(success=False, failure=failure)
     sim_time = step * dt
     metrics.update(sim_time_s=sim_time, wall_time_s=wall, realtime_factor=sim_time / wall)
     report = {
-        "phases": _phase_report(task_log, bounds),
+        "phases": _phase_report(task_log, bounds, phases),
         "contact_time_s": grip.events.contact_time,
         "contact_force_N": grip.force(),
         "slip_events_s": list(grip.events.slip_times),
@@ -221,7 +235,7 @@ def run_closed_loop(robot: RobotModel, targets: TaskTargets, params: TaskParams)
         n_slip_events=len(grip.events.slip_times),
         contact_time_s=grip.events.contact_time,
     )
-    return TaskResult(task_log, metrics, bounds, report)
+    return task_log, metrics, bounds, report
 
 
 def _palm_levers(robot: RobotModel, data, q: np.ndarray) -> np.ndarray:
@@ -254,10 +268,12 @@ def _settled(grip: GripController) -> bool:
     return grip.contact and abs(grip.force() - grip.set_point) < 1.0
 
 
-def _bounds(phase_start: dict[str, float], t_end: float) -> dict[str, tuple[float, float]]:
-    out, names = {}, [p for p in PHASES if p in phase_start]
+def _bounds(
+    phase_start: dict[str, float], t_end: float, phases: tuple[str, ...]
+) -> dict[str, tuple[float, float]]:
+    out, names = {}, [p for p in phases if p in phase_start]
     for a, b in zip(names, [*names[1:], None], strict=True):
         out[a] = (phase_start[a], phase_start[b] if b else t_end)
-    for p in PHASES:
+    for p in phases:
         out.setdefault(p, (t_end, t_end))
     return out

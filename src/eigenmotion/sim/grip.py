@@ -33,9 +33,8 @@ of side s is n_s = σ_s F_s · u (σ_l = 1, σ_r = −1) and the tangential forc
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -43,12 +42,6 @@ from eigenmotion.control.vdm import VDMGains
 from eigenmotion.errors import InputError
 
 GRAVITY = 9.81
-
-
-def _hold_gains() -> VDMGains:
-    from eigenmotion.sim.task import grasp_hold_gains
-
-    return grasp_hold_gains()
 
 
 @dataclass(frozen=True)
@@ -75,7 +68,8 @@ class GripParams:
             estimated payload) fed back to the VDM once in contact (1: the whole wrench, eq. 12;
             0: hybrid force/position control, the VDM yielding only along the squeeze, which
             dropped the ball in our runs).
-        hold_gains: VDM gains from the grasp on (blended in from the reach gains).
+        hold_gains: point springs from the grasp on (blended in from the reach gains);
+            ``None``: the task's ``hold_gains``.
     """
 
     set_point: float = 7.0
@@ -97,7 +91,7 @@ class GripParams:
     payload_filter_time: float = 0.2
     lift: float = 0.02
     tangential_feedback: float = 1.0
-    hold_gains: VDMGains = field(default_factory=lambda: _hold_gains())
+    hold_gains: VDMGains | None = None
 
     def __post_init__(self) -> None:
         positive = {

@@ -168,7 +168,7 @@ def _models(robot_spec: str):
     """Robot, robot-scaled trials (cached per process)."""
     if robot_spec not in _CACHE:
         from eigenmotion import synthetic
-        from eigenmotion.evaluate.experiments import robot_scaled
+        from eigenmotion.prepare import robot_scaled
         from eigenmotion.robot import default_robot, load_robot
 
         robot = default_robot() if robot_spec == "default" else load_robot(robot_spec)
@@ -181,12 +181,13 @@ def _models(robot_spec: str):
 def run_condition(cond: dict[str, Any]) -> dict[str, Any]:
     """Simulate one condition; returns ``{"conditions": cond, **metrics}`` with the keys of
     :data:`RUN_KEYS` (``failure`` is ``"unreachable"``/``"colliding: ..."`` etc. when refused)."""
-    from eigenmotion.evaluate.experiments import task_targets
     from eigenmotion.robot.scene import BallParams
     from eigenmotion.sim.feasibility import check_request
     from eigenmotion.sim.observation import PerceptionParams
     from eigenmotion.sim.plant import PlantParams
-    from eigenmotion.sim.task import TaskParams, TaskTargets, minimum_jerk_targets, run_task
+    from eigenmotion.sim.targets import minimum_jerk_targets, task_targets
+    from eigenmotion.sim.task import TaskParams, TaskTargets, run_task
+    from eigenmotion.sim.world import TaskWorld
 
     wall = time.perf_counter()
     robot, reach, move = _models(cond["robot"])
@@ -203,13 +204,14 @@ def run_condition(cond: dict[str, Any]) -> dict[str, Any]:
         check_request(robot, true)
         check_request(robot, plan)
         if cond["targets"] == "eigenmotion":
-            targets = task_targets(robot, reach, move, ball=plan)
+            targets = task_targets(robot, reach, move, TaskWorld(ball=plan))
         else:
-            targets = minimum_jerk_targets(robot, plan)
+            targets = minimum_jerk_targets(robot, TaskWorld(ball=plan))
         targets = TaskTargets(targets.reach, targets.move, targets.grasp, plan)
         params = TaskParams(
             mode=cond["mode"],
-            plant=PlantParams(ball=true, ft_noise=cond["ft_noise"], ft_seed=cond["seed"]),
+            world=TaskWorld(ball=true),
+            plant=PlantParams(ft_noise=cond["ft_noise"], ft_seed=cond["seed"]),
             perception=PerceptionParams(noise=cond["perception_noise"], seed=cond["seed"]),
         )
         metrics = run_task(robot, targets, params).metrics

@@ -91,7 +91,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 def add_sweep_verb(subparsers: Any) -> None:
     """Register ``eigenmotion sweep``."""
-    from eigenmotion.cli import whole_number
+    from eigenmotion.cli_args import whole_number
 
     p = subparsers.add_parser(
         "sweep",

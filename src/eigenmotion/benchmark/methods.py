@@ -9,7 +9,7 @@ elevation model fitted on the same training trials.
 What each method may use of the held-out trial:
 
 * EM variants, MJ, DMP, ProMP: the start and goal of the wrist and of the shoulder, the duration.
-* VSDH (METHOD §9, the paper's baseline): additionally the start elbow (to pose the arm at the
+* VSDH (docs/method.md §9.1, the paper's baseline): additionally the start elbow (to pose the arm at the
   start by inverse kinematics: a robot knows its own posture) and the final elbow, which the paper
   gives VSDH as an elbow spring (``VSDH-no-elbow`` runs without it).
 
@@ -164,6 +164,21 @@ def nearest_trials(task: ReachTask, k: int) -> TrialSet:
     return task.train.subset(np.sort(np.argsort(d, kind="stable")[:k]))
 
 
+def _primitive_prediction(
+    baseline: type[ProMPBaseline] | type[DMPBaseline],
+    task: ReachTask,
+    n_weights_per_dim: int,
+    neighbours: int | None,
+) -> Prediction:
+    """A movement primitive fitted on the training trials (or the ``neighbours`` with the nearest
+    goals) and generated from the task's shoulder and wrist start to its goal."""
+    train = task.train if neighbours is None else nearest_trials(task, neighbours)
+    model = baseline.fit(train, task.hand_points, n_weights_per_dim)
+    idx = [SHOULDER, WRIST]
+    traj = model.generate(task.start[idx], task.goal[idx], task.duration)
+    return Prediction(*_split(traj.positions))
+
+
 @dataclass(frozen=True, eq=False)
 class ProMPMethod:
     """movement_primitives ProMP of the training trials, conditioned on the start and goal.
@@ -177,11 +192,7 @@ class ProMPMethod:
     neighbours: int | None = None
 
     def predict(self, task: ReachTask) -> Prediction:
-        train = task.train if self.neighbours is None else nearest_trials(task, self.neighbours)
-        model = ProMPBaseline.fit(train, task.hand_points, self.n_weights_per_dim)
-        idx = [SHOULDER, WRIST]
-        traj = model.generate(task.start[idx], task.goal[idx], task.duration)
-        return Prediction(*_split(traj.positions))
+        return _primitive_prediction(ProMPBaseline, task, self.n_weights_per_dim, self.neighbours)
 
 
 @dataclass(frozen=True, eq=False)
@@ -198,11 +209,7 @@ class DMPMethod:
     neighbours: int | None = None
 
     def predict(self, task: ReachTask) -> Prediction:
-        train = task.train if self.neighbours is None else nearest_trials(task, self.neighbours)
-        model = DMPBaseline.fit(train, task.hand_points, self.n_weights_per_dim)
-        idx = [SHOULDER, WRIST]
-        traj = model.generate(task.start[idx], task.goal[idx], task.duration)
-        return Prediction(*_split(traj.positions))
+        return _primitive_prediction(DMPBaseline, task, self.n_weights_per_dim, self.neighbours)
 
 
 @dataclass(eq=False)
@@ -229,10 +236,11 @@ class VSDHMethod:
 
     def _arm(self, side: str, lengths: tuple[float, float]) -> Any:
         from eigenmotion.robot.arm import build_arm_model
+        from eigenmotion.robot.mjcf import ArmParams
 
         key = (side, round(lengths[0], 4), round(lengths[1], 4))
         if key not in self._arms:
-            self._arms[key] = build_arm_model(key[1], key[2], side, n_dof=4)
+            self._arms[key] = build_arm_model(ArmParams(key[1], key[2], side, n_dof=4))
         return self._arms[key]
 
     def predict(self, task: ReachTask) -> Prediction:
@@ -419,12 +427,12 @@ def make_methods(names: Sequence[str] | None = None) -> list[Method]:
     unknown = [n for n in names if n not in METHODS]
     if unknown:
         raise InputError(
-            f"--methods: unknown method(s) {', '.join(unknown)}; choose from {', '.join(METHODS)}"
+            f"`methods`: unknown method(s) {', '.join(unknown)}; choose from {', '.join(METHODS)}"
         )
     primitives = [n for n in names if n.startswith(("DMP", "ProMP"))]
     if primitives and importlib.util.find_spec("movement_primitives") is None:
         raise InputError(
-            f"--methods: {', '.join(primitives)} need the package movement-primitives (pip install "
-            "'eigenmotion[bench]'); or leave them out with --methods"
+            f"`methods`: {', '.join(primitives)} need the package movement-primitives (pip install "
+            "'eigenmotion[bench]'); or leave them out of `methods`"
         )
     return [METHODS[n][0]() for n in dict.fromkeys(names)]
