@@ -23,11 +23,28 @@ def test_run_tests_in_two_processes_matches_one(rigid: ArmTrials) -> None:
         assert a.measures == b.measures
 
 
+@pytest.mark.slow
+def test_run_tests_on_ray_matches_one_process(rigid: ArmTrials) -> None:
+    pytest.importorskip("ray", reason="Ray not installed (pip install 'eigenmotion[cluster]')")
+    options = BenchmarkOptions(methods=("EM", "MJ"), protocols=("nearest-8",))
+    one = run_tests([rigid], options)
+    on_ray = run_tests(
+        [rigid], BenchmarkOptions(**{**options.__dict__, "executor": "ray", "jobs": 2})
+    )
+    assert [(r.protocol, r.test, r.measures) for r in one] == [
+        (r.protocol, r.test, r.measures) for r in on_ray
+    ]
+
+
 def test_options_and_data_errors(rigid: ArmTrials, tmp_path: Path) -> None:
     with pytest.raises(InputError, match="unknown method"):
         BenchmarkOptions(methods=("EM", "nope"))
     with pytest.raises(InputError, match="`jobs`"):
         BenchmarkOptions(jobs=0)
+    with pytest.raises(InputError, match="`executor`"):
+        BenchmarkOptions(executor="threads")
+    with pytest.raises(InputError, match="`address`"):
+        BenchmarkOptions(address="10.0.0.1:6379")
     with pytest.raises(InputError, match="`targets`"):
         splits_for(rigid, BenchmarkOptions(targets=("zzz",)))
     with pytest.raises(InputError, match="nothing to run"):

@@ -9,7 +9,7 @@ import pytest
 
 from eigenmotion.cli import main
 from eigenmotion.errors import InputError
-from eigenmotion.sim.executor import run_jobs
+from eigenmotion.executor import run_jobs
 from eigenmotion.sim.sweep import conditions, parse_spec, run_condition
 
 SPEC = """

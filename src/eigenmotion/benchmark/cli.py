@@ -82,6 +82,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--methods", type=_csv_list, metavar="NAME,...", help="methods (default all)")
     p.add_argument("--jobs", type=whole_number(1), default=1, help="worker processes (default 1)")
     p.add_argument(
+        "--executor", choices=("process", "ray"), default="process", help="default process"
+    )
+    p.add_argument("--address", help="Ray cluster address (--executor ray; default: local)")
+    p.add_argument(
         "--segment",
         choices=("auto", "labels", "speed", "none"),
         default="auto",
@@ -110,6 +114,10 @@ def command_line(args: argparse.Namespace, out: Path) -> str:
             words.append("--" + flag.replace("_", "-"))
     if args.jobs != 1:
         words += ["--jobs", str(args.jobs)]
+    if args.executor != "process":
+        words += ["--executor", args.executor]
+    if args.address is not None:
+        words += ["--address", args.address]
     for flag in ("segment", "participant_from"):
         if getattr(args, flag) != "auto":
             words += ["--" + flag.replace("_", "-"), getattr(args, flag)]
@@ -133,6 +141,8 @@ def options_from(args: argparse.Namespace) -> BenchmarkOptions:
         targets=args.targets,
         quick=args.quick,
         jobs=args.jobs,
+        executor=args.executor,
+        address=args.address,
         data=data,
     )
 

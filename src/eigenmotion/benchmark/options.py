@@ -42,7 +42,9 @@ class BenchmarkOptions:
         targets: test only the trials with these labels (training sets are unchanged).
         quick: test only a few targets (:func:`~.runner.quick_targets`); not with ``targets``.
         neighbours: k of the nearest-goal protocol (data without a grid).
-        jobs: worker processes (1 = run here).
+        jobs: worker processes (1 = run here), or CPUs of a local Ray instance.
+        executor: ``"process"`` (this machine) or ``"ray"`` (extra ``eigenmotion[cluster]``).
+        address: Ray cluster to join (``executor="ray"``; default: start a local instance).
         data: how the recordings are read and cut into trials.
     """
 
@@ -52,12 +54,18 @@ class BenchmarkOptions:
     quick: bool = False
     neighbours: int = 8
     jobs: int = 1
+    executor: str = "process"
+    address: str | None = None
     data: DataOptions = field(default_factory=DataOptions)
 
     def __post_init__(self) -> None:
         make_methods(self.methods)  # validates the names
         if self.jobs < 1:
             raise InputError(f"`jobs` must be >= 1, got {self.jobs}")
+        if self.executor not in ("process", "ray"):
+            raise InputError(f"`executor` must be 'process' or 'ray', got {self.executor!r}")
+        if self.address is not None and self.executor != "ray":
+            raise InputError("`address` is only for `executor` 'ray'")
         if self.quick and self.targets:
             raise InputError("`quick` and `targets`: give one of them")
         unknown = [p for p in self.protocols or () if p not in PROTOCOL_DESCRIPTIONS]

@@ -171,7 +171,14 @@ def run_tests(
             f"{elapsed:6.1f} s elapsed, ~{eta:5.0f} s left"
         )
 
-    if options.jobs == 1 or len(units) == 1:
+    if options.executor == "ray":
+        from eigenmotion.executor import run_jobs
+
+        outs = run_jobs(_run_unit, units, "ray", options.jobs, options.address)
+        for unit, out in zip(units, outs, strict=True):
+            results.extend(out)
+            report(unit, out)
+    elif options.jobs == 1 or len(units) == 1:
         for unit in units:
             out = _run_unit(unit)
             results.extend(out)

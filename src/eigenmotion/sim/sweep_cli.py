@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from eigenmotion.errors import InputError
-from eigenmotion.sim.executor import EXECUTORS, run_jobs
+from eigenmotion.executor import EXECUTORS, run_jobs
 from eigenmotion.sim.sweep import RUN_KEYS, conditions, read_spec, run_condition, summary
 
 
