@@ -116,7 +116,13 @@ def build_metrics(
             "n_trials": moving.n_trials,
         },
         "task": {
-            k: (bool(v) if isinstance(v, (bool, np.bool_)) else float(v))
+            k: (
+                bool(v)
+                if isinstance(v, (bool, np.bool_))
+                else v
+                if v is None or isinstance(v, str)
+                else float(v)
+            )
             for k, v in task.metrics.items()
         },
         "wall_time_s": timings,

@@ -192,6 +192,10 @@ class Plant:
             bias.reshape(len(self.sides), 6) if bias.size else np.zeros((len(self.sides), 6))
         )
         self.bias = np.zeros((len(self.sides), 6))
+        self._at_wrist = pin.SE3.Identity()
+        self._sensor_index = np.array(
+            [[fa + i for i in range(3)] + [ta + i for i in range(3)] for fa, ta in self._sensors]
+        ).reshape(len(self.sides), 6)
         self._noise_sigma = self.params.noise_sigma()
         self._noisy = bool(np.any(self._noise_sigma > 0))
         self._rng = np.random.default_rng(self.params.ft_seed)
@@ -267,11 +271,11 @@ class Plant:
     def raw_wrist_readings(self) -> np.ndarray:
         """Raw F/T readings ``(K, 6)`` (force N, torque N·m) in each wrist site frame, including
         the simulated sensor bias and noise (one draw per physics step)."""
-        out = np.empty((len(self.sides), 6))
-        for k, (fa, ta) in enumerate(self._sensors):
-            out[k, :3] = self.data.sensordata[fa : fa + 3]
-            out[k, 3:] = self.data.sensordata[ta : ta + 3]
-        return out + self._raw_bias + self._noise
+        out = self.data.sensordata[self._sensor_index]  # (K, 6), one gather
+        out += self._raw_bias
+        if self._noisy:
+            out += self._noise
+        return out
 
     def _kinematics(self, mode: str) -> None:
         """One Pinocchio pass at the measured state: frame placements and, unless ``mode`` is
@@ -291,22 +295,19 @@ class Plant:
             return out
         pd = self._pin_data
         for k, (j, f) in enumerate(zip(self._hand_joint, self._wrist_frame, strict=True)):
-            oMi, oMf = pd.oMi[j], pd.oMf[f]
-            rot = oMi.rotation
-            force = rot @ pd.f[j].linear
-            out[k, :3] = force
-            out[k, 3:] = rot @ pd.f[j].angular + _cross(oMi.translation - oMf.translation, force)
+            # The joint wrench in world axes about the wrist point: one SE3 action in C++
+            # (world-aligned frame at the wrist point) instead of NumPy on 3-vectors.
+            self._at_wrist.translation = pd.oMf[f].translation
+            out[k] = self._at_wrist.actInv(pd.oMi[j].act(pd.f[j])).vector
         return out
 
     def _measured(self) -> np.ndarray:
         raw = self.raw_wrist_readings() - self.bias
         pd = self._pin_data
-        out = np.empty_like(raw)
-        for k, f in enumerate(self._wrist_frame):
-            rot = pd.oMf[f].rotation
-            out[k, :3] = rot @ raw[k, :3]
-            out[k, 3:] = rot @ raw[k, 3:]
-        return out
+        out = np.empty((len(self._wrist_frame), 2, 3))
+        for k, f in enumerate(self._wrist_frame):  # force and torque rows, rotated at once
+            np.matmul(raw[k].reshape(2, 3), pd.oMf[f].rotation.T, out=out[k])
+        return out.reshape(raw.shape)
 
     def hand_wrenches(self, mode: str | None = None) -> np.ndarray:
         """Wrench ``(K, 6)`` the forearm must exert on each free hand for its weight (and motion),
