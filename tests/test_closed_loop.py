@@ -34,3 +34,20 @@ def test_placement_error_is_recovered(robot):
     assert 6.0 <= m["grip_force_mean_N"] <= 8.0
     assert result.report["phases"]["move"]["ft_normal_mean_N"] == pytest.approx(7.0, abs=1.0)
     assert result.report["payload_estimate_N"] == pytest.approx(true.mass * 9.81, abs=1.0)
+
+
+def test_fed_wrench_keeps_the_normal_and_moves_the_rest():
+    import numpy as np
+
+    from eigenmotion.sim.closed_loop import _fed_wrench
+
+    rng = np.random.default_rng(0)
+    wrench, levers = rng.normal(size=(2, 6)), rng.normal(size=(2, 3))
+    u = np.array([0.0, 1.0, 0.0])
+    np.testing.assert_allclose(_fed_wrench(wrench, u, levers, 0.0, 1.0), wrench)  # identity
+    hybrid = _fed_wrench(wrench, u, levers, 2.0, 0.0)
+    np.testing.assert_allclose(hybrid[:, [0, 2]], 0.0, atol=1e-15)  # only the normal force
+    np.testing.assert_allclose(hybrid[:, 1], wrench[:, 1])
+    lifted = _fed_wrench(wrench, u, levers, 2.0, 1.0)  # + the payload share, at the palm
+    np.testing.assert_allclose(lifted[:, 2], wrench[:, 2] + 2.0)
+    np.testing.assert_allclose(lifted[:, 3:], wrench[:, 3:] + np.cross(levers, [0.0, 0.0, 2.0]))

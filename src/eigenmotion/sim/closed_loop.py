@@ -252,15 +252,14 @@ def _fed_wrench(
     ±u plus ``tangential`` × (the rest of the force + the estimated payload ``share`` N upward),
     the measured moment (about the wrist point) changed by lever × (the force added or removed,
     taken to act at the palm centre)."""
-    out = np.zeros((2, 6))
-    for k in (0, 1):
-        f = wrench[k, :3]
-        normal = (f @ u) * u
-        rest = f - normal
-        rest[2] += share
-        force = normal + tangential * rest
-        out[k, :3] = force
-        out[k, 3:] = wrench[k, 3:] + np.cross(levers[k], force - f)
+    out = wrench.copy()
+    f = wrench[:, :3]
+    along = f @ u  # (2,)
+    force = (1.0 - tangential) * along[:, None] * u + tangential * f
+    force[:, 2] += tangential * share
+    added = force - f
+    out[:, :3] = force
+    out[:, 3:] += np.cross(levers, added)  # one call for both hands
     return out
 
 
