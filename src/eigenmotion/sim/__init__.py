@@ -1,7 +1,11 @@
 """Simulation: the MuJoCo plant (stiff joint servos, gravity, contacts, wrist F/T), the task and
 its targets."""
 
+from eigenmotion.sim.feasibility import check_request
+from eigenmotion.sim.grip import GripParams
+from eigenmotion.sim.observation import PerceptionParams
 from eigenmotion.sim.plant import Plant, PlantParams, ServoGains
+from eigenmotion.sim.replan import ReplanParams
 from eigenmotion.sim.targets import grasp_pose, minimum_jerk_targets, task_targets
 from eigenmotion.sim.task import (
     GraspRamp,
@@ -21,14 +25,18 @@ __all__ = [
     "SQUEEZE_RADIUS",
     "STIFF_SQUEEZE_RADIUS",
     "GraspRamp",
+    "GripParams",
+    "PerceptionParams",
     "Plant",
     "PlantParams",
+    "ReplanParams",
     "ServoGains",
     "TaskCriteria",
     "TaskParams",
     "TaskResult",
     "TaskTargets",
     "TaskWorld",
+    "check_request",
     "evaluate_task",
     "grasp_hold_gains",
     "grasp_pose",
