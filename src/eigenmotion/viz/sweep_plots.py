@@ -17,6 +17,12 @@ def _positions(runs: Sequence[dict[str, Any]]) -> np.ndarray:
     ).reshape(-1, 3)
 
 
+def _mean(values: list[float]) -> float:
+    """Mean of the finite values (NaN if none: every run there was refused)."""
+    finite = [v for v in values if np.isfinite(v)]
+    return float(np.mean(finite)) if finite else float("nan")
+
+
 def plot_maps(runs: Sequence[dict[str, Any]], folder: Path) -> list[Path]:
     """``success_map.png`` (share of successful runs per ball position, one panel per height) and
     ``force_map.png`` (mean grip force, N) in ``folder``; returns the paths."""
@@ -35,9 +41,7 @@ def plot_maps(runs: Sequence[dict[str, Any]], folder: Path) -> list[Path]:
         axes = fig.subplots(1, len(heights), squeeze=False)[0]
         for ax, z in zip(axes, heights, strict=True):
             here = [c for c in cells if c[2] == z]
-            mean = [
-                np.nanmean([v for k, v in zip(keys, values, strict=True) if k == c]) for c in here
-            ]
+            mean = [_mean([v for k, v in zip(keys, values, strict=True) if k == c]) for c in here]
             xy = np.array([c[:2] for c in here]).reshape(-1, 2)
             art = ax.scatter(xy[:, 1], xy[:, 0], c=mean, s=240, cmap="RdYlGn" if "success" in name else "viridis",
                              vmin=limits[0], vmax=limits[1], edgecolors="k")  # fmt: skip
