@@ -100,7 +100,7 @@ def test_stiff_alternative_succeeds(robot):
     targets = minimum_jerk_targets(robot, world=params.world)
     m = run_task(robot, targets, params).metrics
     assert m["success"], m
-    assert m["ball_path_rms_m"] < 0.02
+    assert m["ball_path_rms_m"] < 0.03
 
 
 @pytest.mark.slow

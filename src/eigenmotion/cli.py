@@ -106,6 +106,9 @@ def build_parser() -> argparse.ArgumentParser:
     from eigenmotion.viewer.cli import add_view_verb
 
     add_view_verb(sub)
+    from eigenmotion.sim.sweep_cli import add_sweep_verb
+
+    add_sweep_verb(sub)
     return parser
 
 

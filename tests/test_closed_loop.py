@@ -1,0 +1,53 @@
+"""The task in closed-loop mode: a placement error recovered with the grip regulated."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import pytest
+
+from eigenmotion import synthetic
+from eigenmotion.prepare import robot_scaled
+from eigenmotion.robot.scene import BallParams
+from eigenmotion.sim.observation import PerceptionParams
+from eigenmotion.sim.targets import task_targets
+from eigenmotion.sim.task import TaskParams, TaskTargets, run_task
+from eigenmotion.sim.world import TaskWorld
+
+
+@pytest.mark.slow
+def test_placement_error_is_recovered(robot):
+    plan = BallParams()
+    true = replace(plan, position=(plan.position[0] + 0.03, 0.03, plan.position[2] - 0.03))
+    reach = robot_scaled(robot, synthetic.reaching_trials(seed=0))
+    move = robot_scaled(robot, synthetic.moving_trials(seed=0))
+    t = task_targets(robot, reach, move, TaskWorld(ball=plan))
+    params = TaskParams(
+        mode="closed_loop",
+        world=TaskWorld(ball=true),
+        perception=PerceptionParams(noise=0.005, seed=0),
+    )
+    result = run_task(robot, TaskTargets(t.reach, t.move, t.grasp, plan), params)
+    m = result.metrics
+    assert m["success"], (m, result.report)
+    assert m["n_replans"] >= 1 and result.report["replans_s"][0] < result.phase_times["reach"][1]
+    assert 6.0 <= m["grip_force_mean_N"] <= 8.0
+    assert result.report["phases"]["move"]["ft_normal_mean_N"] == pytest.approx(7.0, abs=1.0)
+    assert result.report["payload_estimate_N"] == pytest.approx(true.mass * 9.81, abs=1.0)
+
+
+def test_fed_wrench_keeps_the_normal_and_moves_the_rest():
+    import numpy as np
+
+    from eigenmotion.sim.closed_loop import _fed_wrench
+
+    rng = np.random.default_rng(0)
+    wrench, levers = rng.normal(size=(2, 6)), rng.normal(size=(2, 3))
+    u = np.array([0.0, 1.0, 0.0])
+    np.testing.assert_allclose(_fed_wrench(wrench, u, levers, 0.0, 1.0), wrench)  # identity
+    hybrid = _fed_wrench(wrench, u, levers, 2.0, 0.0)
+    np.testing.assert_allclose(hybrid[:, [0, 2]], 0.0, atol=1e-15)  # only the normal force
+    np.testing.assert_allclose(hybrid[:, 1], wrench[:, 1])
+    lifted = _fed_wrench(wrench, u, levers, 2.0, 1.0)  # + the payload share, at the palm
+    np.testing.assert_allclose(lifted[:, 2], wrench[:, 2] + 2.0)
+    np.testing.assert_allclose(lifted[:, 3:], wrench[:, 3:] + np.cross(levers, [0.0, 0.0, 2.0]))
