@@ -36,31 +36,17 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from types import MappingProxyType
 
 import numpy as np
 import pinocchio as pin
 
 from eigenmotion.control import vdm_kernel
 from eigenmotion.errors import DivergenceError, InputError
+from eigenmotion.robot.config import lookup
+from eigenmotion.robot.loader import DEFAULT_VDM_DAMPING
 from eigenmotion.robot.model import RobotModel
 from eigenmotion.robot.tree import RevoluteTree, extract_tree, numba_available
 from eigenmotion.types import POINTS_OF_INTEREST
-
-#: C₀ of METHOD §7, N·m·s/rad, by joint-name suffix; other joints get ``DEFAULT_DAMPING``.
-JOINT_DAMPING = MappingProxyType(
-    {
-        "waist": 0.05,
-        "shoulder_pitch": 0.05,
-        "shoulder_roll": 0.05,
-        "upper_arm_yaw": 0.03,
-        "elbow_pitch": 0.03,
-        "forearm_yaw": 0.005,
-        "wrist_pitch": 0.005,
-        "wrist_roll": 0.005,
-    }
-)
-DEFAULT_DAMPING = 0.05
 
 
 @dataclass(frozen=True)
@@ -72,8 +58,10 @@ class VDMGains:
         k_d: damper of every point, N·s/m.
         point_k_p, point_k_d: per-point overrides (point name -> value).
         alpha: force scaling coefficient α of eq. (12), 0 < α < 1 (0 disables force feedback).
-        joint_damping: C₀: one value for every joint, or joint name (or name suffix) -> value,
-            N·m·s/rad; unmatched joints get ``DEFAULT_DAMPING``.
+        joint_damping: C₀, N·m·s/rad: ``None`` (default) takes the robot config's
+            ``[joints.vdm_damping]`` (:attr:`RobotModel.vdm_damping`); a number sets every joint;
+            a mapping of joint name or glob pattern -> value overrides the robot's values for the
+            joints it matches (exact name first, then the first matching pattern).
         limit_stiffness, limit_damping, limit_margin: τ_v of METHOD §7 step 5: k_l N·m/rad,
             c_l N·m·s/rad and the margin δ inside each limit where it acts, rad.
 
@@ -92,7 +80,7 @@ class VDMGains:
     point_k_p: Mapping[str, float] = field(default_factory=dict)
     point_k_d: Mapping[str, float] = field(default_factory=dict)
     alpha: float = 0.6
-    joint_damping: float | Mapping[str, float] = field(default_factory=lambda: dict(JOINT_DAMPING))
+    joint_damping: float | Mapping[str, float] | None = None
     limit_stiffness: float = 50.0
     limit_damping: float = 1.0
     limit_margin: float = float(np.deg2rad(5.0))
@@ -110,17 +98,20 @@ class VDMGains:
             raise InputError("VDM spring and damper gains must be >= 0")
         return k_p, k_d
 
-    def damping_vector(self, joint_names: Sequence[str]) -> np.ndarray:
-        """C₀ as a ``(nv,)`` vector for the joints ``joint_names``."""
+    def damping_vector(self, robot: RobotModel) -> np.ndarray:
+        """C₀ as a ``(nv,)`` vector for the robot's joints (see :attr:`joint_damping`)."""
+        base = np.array(robot.vdm_damping, dtype=float)
+        if base.shape != (robot.nv,):
+            base = np.full(robot.nv, DEFAULT_VDM_DAMPING)
+        if self.joint_damping is None:
+            return base
         if not isinstance(self.joint_damping, Mapping):
-            return np.full(len(joint_names), float(self.joint_damping))
-        out = np.full(len(joint_names), DEFAULT_DAMPING)
-        for i, name in enumerate(joint_names):
-            for key, value in self.joint_damping.items():
-                if name == key or name.endswith("_" + key) or name.endswith(key):
-                    out[i] = float(value)
-                    break
-        return out
+            return np.full(robot.nv, float(self.joint_damping))
+        for i, name in enumerate(robot.joint_names):
+            value = lookup(self.joint_damping, name)
+            if value is not None:
+                base[i] = float(value)
+        return base
 
 
 @dataclass(frozen=True)
@@ -272,7 +263,7 @@ def make_vdm(
         raise InputError("backend 'numba' needs the numba package (pip install numba)")
     tree = extract_tree(pm, options.inertia_scale, gravity=False)
     offset = np.ascontiguousarray(offset)
-    damping = gains.damping_vector(robot.joint_names)
+    damping = gains.damping_vector(robot)
     return VDMModel(
         robot=robot,
         point_names=points,
@@ -476,19 +467,41 @@ def vdm_step(
     data.kinetic_energy = energy
 
 
+def _worst_joint(model: VDMModel, q: np.ndarray, v: np.ndarray) -> str:
+    """``name (q = ..., range [lo, hi])`` of the joint with the largest share ½ M_ii v_i² of the
+    kinetic energy (the one that ran away), for the divergence message."""
+    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+        bad = ~(np.isfinite(q) & np.isfinite(v))
+        i = int(np.argmax(bad))
+    else:
+        diag = np.diag(pin.crba(model.nominal, model.nominal.createData(), q))
+        i = int(np.argmax(diag * v * v))
+    robot = model.robot
+    lo, hi = robot.q_min[i], robot.q_max[i]
+    margin = model.gains.limit_margin
+    near = q[i] < lo + margin or q[i] > hi - margin if np.isfinite(q[i]) else False
+    where = ", inside the joint-limit margin" if near else ""
+    return (
+        f"joint {robot.joint_names[i]!r} (q = {q[i]:.3g} rad, v = {v[i]:.3g} rad/s, range "
+        f"[{lo:.3g}, {hi:.3g}]{where})"
+    )
+
+
 def _diverged(model: VDMModel, data: VDMData, energy: float) -> None:
+    joint = _worst_joint(model, data._q_new, data._v_new)
     if not (
         np.isfinite(energy)
         and np.all(np.isfinite(data._q_new))
         and np.all(np.isfinite(data._v_new))
     ):
         raise DivergenceError(
-            f"VDM diverged at t = {data.t:.4f} s: non-finite joint state (check the gains, the "
-            f"time step dt = {model.options.dt} s and the targets)"
+            f"VDM diverged at t = {data.t:.4f} s: non-finite joint state at {joint} (check the "
+            f"gains, the time step dt = {model.options.dt} s, the targets and the joint's "
+            "inertia, limits and armature)"
         )
     raise DivergenceError(
         f"VDM diverged at t = {data.t:.4f} s: kinetic energy {energy:.3g} J exceeds "
-        f"max_kinetic_energy = {model.options.max_kinetic_energy:g} J"
+        f"max_kinetic_energy = {model.options.max_kinetic_energy:g} J, mostly in {joint}"
     )
 
 

@@ -16,13 +16,12 @@ upper body's ten points, or a single human arm's elbow and wrist from
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
 
 from eigenmotion.control.vdm import (
-    JOINT_DAMPING,
     VDMGains,
     VDMOptions,
     make_data,
@@ -52,7 +51,7 @@ class VSDHParams:
     k: float = 15.0
     zeta: float = 0.8
     ramp_rate: float | None = None
-    joint_damping: float | Mapping[str, float] = field(default_factory=lambda: dict(JOINT_DAMPING))
+    joint_damping: float | Mapping[str, float] | None = None
     joint_limits: bool = True
     inertia_scale: float = 0.1
     dt: float = 1e-3

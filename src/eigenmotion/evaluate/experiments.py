@@ -42,7 +42,7 @@ from eigenmotion.generate import (
 from eigenmotion.generate.hand import measure_wrist_offsets, wrists_from_hands
 from eigenmotion.prepare import ArmDimensions, scale_to_robot
 from eigenmotion.robot.model import RobotModel, point_positions, rest_pose
-from eigenmotion.robot.scene import BallParams
+from eigenmotion.robot.scene import BallParams, placed
 from eigenmotion.sim.task import SQUEEZE_RADIUS, TaskTargets
 from eigenmotion.synthetic import CENTRE_LABEL, CORNER_LABELS
 from eigenmotion.types import POINTS_OF_INTEREST, Trajectory, TrialSet
@@ -335,8 +335,10 @@ def moving_experiment(
 def robot_hand_offsets(robot: RobotModel) -> HandOffsets:
     """The robot's hand points as object-frame offsets (at the grasp the hand frames are the
     object frame: fingers forward, thumbs up)."""
-    rows = np.stack([robot.hand_points[p] for p in ("thumb", "middle", "pinky")])
-    return HandOffsets(rows.copy(), rows.copy())
+    left, right = (
+        np.stack([robot.hand_offsets[s][p] for p in ("thumb", "middle", "pinky")]) for s in "lr"
+    )
+    return HandOffsets(left, right)
 
 
 def grasp_pose(
@@ -370,7 +372,7 @@ def task_targets(
     hold pose with the hands rebuilt at ``squeeze_radius``. Elbows by the elbow elevation model
     with the robot's link lengths and wrists.
     """
-    ball = ball or BallParams()
+    ball, _ = placed(robot, ball)
     rest_q = rest_pose(robot)
     rest = point_positions(robot, robot.create_data(), rest_q, EM_POINTS)
     pre, pre_names = grasp_pose(robot, ball.position, ball.radius + clearance)
@@ -378,7 +380,7 @@ def task_targets(
     reach = EigenMotion.fit(reach_trials, points=EM_POINTS, npc=npc).generate(rest, pre)
     lengths = _lengths(robot)
     reach = ElbowElevationModel.fit(reach_trials).add_elbows(
-        wrists_from_hands(reach, robot.wrist_offset), lengths
+        wrists_from_hands(reach, robot.wrist_offsets), lengths
     )
     hold, hold_names = grasp_pose(robot, ball.position, squeeze_radius)
     move_model = ObjectMotionModel.fit(move_trials, npc=npc)
@@ -386,7 +388,7 @@ def task_targets(
         hold, hold, hold_names, radius=squeeze_radius, offsets=robot_hand_offsets(robot)
     )
     move = ElbowElevationModel.fit(move_trials).add_elbows(
-        wrists_from_hands(move, robot.wrist_offset), lengths
+        wrists_from_hands(move, robot.wrist_offsets), lengths
     )
     names = tuple(n for n in POINTS_OF_INTEREST if n in robot.point_names)
     return TaskTargets(reach.select(names), move.select(names))

@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from eigenmotion.robot.mjcf import arm_mjcf
-from eigenmotion.robot.model import RobotModel, robot_from_mjcf_text
+from eigenmotion.robot.loader import robot_from_mjcf_text
+from eigenmotion.robot.mjcf import ARM_JOINTS, arm_mjcf
+from eigenmotion.robot.model import RobotModel
 
 
 def build_arm_model(
@@ -32,14 +33,19 @@ def build_arm_model(
         upper_arm_mass, forearm_mass, hand_mass: segment masses, kg (uniform rods).
     """
     mjcf = arm_mjcf(l_upper, l_fore, side, n_dof, upper_arm_mass, forearm_mass, hand_mass)
-    point_map = {
+    joints = [f"{side}_{j}" for j in ARM_JOINTS[: 7 if n_dof == 7 else 4]]
+    table = {
+        "joints": {
+            "waist": [],
+            "left_arm" if side == "l" else "right_arm": joints,
+            "rest": {f"{side}_elbow_pitch": float(np.deg2rad(20.0))},
+        },
         # Pinocchio 4.1 drops sites of the fixed root body: the shoulder is the root body frame.
         "points": {
-            f"{side}_shoulder": {"frame": "base_mount", "offset": [0.0, 0.0, 0.0]},
+            f"{side}_shoulder": "base_mount",
             f"{side}_elbow": f"{side}_elbow",
             f"{side}_wrist": f"{side}_wrist",
         },
         "link_lengths": {"upper_arm": float(l_upper), "forearm": float(l_fore)},
-        "rest_pose": {f"{side}_elbow_pitch": float(np.deg2rad(20.0))},
     }
-    return robot_from_mjcf_text(mjcf, point_map, name=f"arm_{side}")
+    return robot_from_mjcf_text(mjcf, table, name=f"arm_{side}")

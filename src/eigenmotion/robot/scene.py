@@ -1,11 +1,13 @@
 """The MuJoCo scene of the task: robot + stand + free ball + floor, lights and cameras.
 
-Built on the MuJoCo side only, by ``<include>``-ing the robot-only MJCF (Pinocchio reads the robot
-file alone: it would drop or choke on the ball, see ENVIRONMENT.md). The scene adds one servo
-actuator per robot joint (``general`` actuators with position and velocity feedback whose gains
-the plant sets), the world options (1 kHz, implicit-in-velocity integration), a stand carrying
-the ball on three small supports, and two cameras for 640x480 offscreen rendering (``front`` and
-``three_quarter``).
+Built on the MuJoCo side only, with ``mujoco.MjSpec`` around the robot of
+:func:`eigenmotion.robot.mjspec.robot_spec` (made from the robot's own URDF or MJCF; Pinocchio
+reads the robot alone: it would drop or choke on the ball, see docs/method.md). The scene adds one
+servo actuator per active joint (``general`` actuators with position and velocity feedback whose
+gains the plant sets, force range = the joint's effort limit), the world options (1 kHz,
+implicit-in-velocity integration), a stand carrying the ball on three small supports and two
+cameras for 640x480 offscreen rendering (``front`` and ``three_quarter``), all placed from the
+robot's :class:`~eigenmotion.robot.model.TaskPlacement` unless given.
 
 Collision filtering: the ball (contype 1, conaffinity 3) touches the stand and floor (1/1) and
 the palms (contype 2, conaffinity 0); nothing else of the robot collides.
@@ -13,26 +15,28 @@ the palms (contype 2, conaffinity 0); nothing else of the robot collides.
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
 
 from eigenmotion.errors import InputError
+from eigenmotion.robot.mjspec import robot_spec
 from eigenmotion.robot.model import RobotModel
-
-ROBOT_FILE = "robot.xml"
 
 
 @dataclass(frozen=True)
 class BallParams:
-    """The ball (METHOD §12: R = 0.15 m, 0.28 kg; hollow-sphere inertia 2/3 m R²)."""
+    """The ball (METHOD §12: R = 0.15 m, 0.28 kg; hollow-sphere inertia 2/3 m R²).
+
+    ``position`` (robot frame, m): where it rests on the stand; ``None`` places it from the
+    robot's reach (:func:`placed`).
+    """
 
     radius: float = 0.15
     mass: float = 0.28
     friction: float = 0.8
-    position: tuple[float, float, float] = (0.40, 0.0, 0.20)
+    position: tuple[float, float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -41,28 +45,35 @@ class SceneParams:
 
     Attributes:
         timestep: physics step, s (1 kHz default).
-        floor_height: floor z in the robot frame (origin on the waist axis), m.
+        floor_height: floor z in the robot frame (origin on the waist axis), m; ``None``: from
+            the robot's placement.
         support_radius: radius of the circle of the three ball supports on the stand, m.
         support_size: radius of each support sphere, m.
         integrator: MuJoCo integrator name.
     """
 
     timestep: float = 1e-3
-    floor_height: float = -0.95
+    floor_height: float | None = None
     support_radius: float = 0.06
     support_size: float = 0.015
     integrator: str = "implicitfast"
 
 
-def _fmt(values: object) -> str:
-    return " ".join(f"{v:.10g}" for v in np.atleast_1d(np.asarray(values, dtype=float)))
-
-
-def _sub(parent: ET.Element, tag: str, **attrs: object) -> ET.Element:
-    el = ET.SubElement(parent, tag)
-    for k, v in attrs.items():
-        el.set(k, v if isinstance(v, str) else _fmt(v))
-    return el
+def placed(
+    robot: RobotModel, ball: BallParams | None = None, scene: SceneParams | None = None
+) -> tuple[BallParams, SceneParams]:
+    """``ball`` and ``scene`` with what they leave open (``None``) taken from the robot's
+    :class:`~eigenmotion.robot.model.TaskPlacement` (ball position and radius, floor height)."""
+    ball = ball or BallParams()
+    scene = scene or SceneParams()
+    where = robot.placement
+    if ball.position is None:
+        ball = replace(ball, position=tuple(where.ball_position))
+        if where.ball_radius is not None:
+            ball = replace(ball, radius=where.ball_radius)
+    if scene.floor_height is None:
+        scene = replace(scene, floor_height=where.floor_height)
+    return ball, scene
 
 
 def look_at(position: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -77,153 +88,174 @@ def look_at(position: np.ndarray, target: np.ndarray) -> np.ndarray:
 
 def support_height(ball: BallParams, scene: SceneParams) -> float:
     """z of the support-sphere centres that hold the ball at ``ball.position``, m."""
+    if ball.position is None:
+        raise InputError("the ball has no position: place it with scene.placed(robot, ball)")
     reach = ball.radius + scene.support_size
     if scene.support_radius >= reach:
         raise InputError("the stand supports are wider than the ball")
     return float(ball.position[2] - np.sqrt(reach**2 - scene.support_radius**2))
 
 
-def scene_mjcf(
-    robot: RobotModel, ball: BallParams | None = None, scene: SceneParams | None = None
-) -> str:
-    """MJCF text of the scene; it includes the robot as ``robot.xml`` (see :func:`build_scene`)."""
-    if not robot.mjcf_text:
-        raise InputError("the MuJoCo scene needs a robot described in MJCF (got a URDF robot)")
-    ball = ball or BallParams()
-    scene = scene or SceneParams()
-    root = ET.Element("mujoco", model="eigenmotion_scene")
-    _sub(root, "include", file=ROBOT_FILE)
-    _sub(
-        root,
-        "option",
-        timestep=(scene.timestep,),
-        integrator=scene.integrator,
-        gravity=(0, 0, -9.81),
+def _world(spec: mujoco.MjSpec, scene: SceneParams) -> None:
+    spec.option.timestep = scene.timestep
+    try:
+        spec.option.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{scene.integrator.upper()}")
+    except AttributeError:
+        raise InputError(f"unknown MuJoCo integrator {scene.integrator!r}") from None
+    spec.option.gravity = [0.0, 0.0, -9.81]
+    spec.visual.global_.offwidth, spec.visual.global_.offheight = 640, 480
+    spec.visual.quality.shadowsize = 1024
+    spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
+    spec.visual.headlight.diffuse = [0.5, 0.5, 0.5]
+    tex = mujoco.mjtTexture
+    spec.add_texture(
+        name="eigenmotion_sky",
+        type=tex.mjTEXTURE_SKYBOX,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+        width=256,
+        height=256,
+        rgb1=[0.75, 0.82, 0.9],
+        rgb2=[0.35, 0.4, 0.5],
     )
-    visual = _sub(root, "visual")
-    _sub(visual, "global", offwidth="640", offheight="480")
-    _sub(visual, "quality", shadowsize="1024")
-    _sub(visual, "headlight", ambient=(0.35, 0.35, 0.35), diffuse=(0.5, 0.5, 0.5))
-    asset = _sub(root, "asset")
-    _sub(
-        asset,
-        "texture",
-        name="sky",
-        type="skybox",
-        builtin="gradient",
-        width="256",
-        height="256",
-        rgb1=(0.75, 0.82, 0.9),
-        rgb2=(0.35, 0.4, 0.5),
+    spec.add_texture(
+        name="eigenmotion_grid",
+        type=tex.mjTEXTURE_2D,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+        width=256,
+        height=256,
+        rgb1=[0.82, 0.84, 0.86],
+        rgb2=[0.7, 0.72, 0.75],
     )
-    _sub(
-        asset,
-        "texture",
-        name="grid",
-        type="2d",
-        builtin="checker",
-        width="256",
-        height="256",
-        rgb1=(0.82, 0.84, 0.86),
-        rgb2=(0.7, 0.72, 0.75),
-    )
-    _sub(asset, "material", name="floor", texture="grid", texrepeat=(6, 6), reflectance="0.05")
-    world = _sub(root, "worldbody")
-    _sub(
-        world,
-        "light",
-        name="key",
-        pos=(1.5, 1.0, 2.5),
-        dir=(-0.5, -0.3, -1.0),
-        diffuse=(0.6, 0.6, 0.6),
-        castshadow="false",
-    )
-    _sub(
-        world,
-        "light",
-        name="fill",
-        pos=(-1.0, -1.5, 2.0),
-        dir=(0.4, 0.6, -1.0),
-        diffuse=(0.3, 0.3, 0.3),
-        castshadow="false",
-    )
-    _sub(
-        world,
-        "geom",
+    floor = spec.add_material(name="eigenmotion_floor", texrepeat=[6, 6], reflectance=0.05)
+    floor.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "eigenmotion_grid"
+
+
+def _stand_and_ball(world: mujoco.MjsBody, ball: BallParams, scene: SceneParams) -> None:
+    box = mujoco.mjtGeom
+    world.add_geom(
         name="floor",
-        type="plane",
-        size=(3, 3, 0.1),
-        pos=(0, 0, scene.floor_height),
-        material="floor",
-        contype="1",
-        conaffinity="1",
+        type=box.mjGEOM_PLANE,
+        size=[3.0, 3.0, 0.1],
+        pos=[0.0, 0.0, scene.floor_height],
+        material="eigenmotion_floor",
+        contype=1,
+        conaffinity=1,
     )
-    # Stand: a pillar up to the supports, three small spheres the ball rests on.
     bx, by, _ = ball.position
     z_sup = support_height(ball, scene)
-    stand = _sub(world, "body", name="stand", pos=(bx, by, 0.0))
-    _sub(
-        stand,
-        "geom",
+    stand = world.add_body(name="stand", pos=[bx, by, 0.0])
+    stand.add_geom(
         name="stand_pillar",
-        type="cylinder",
-        fromto=(0, 0, scene.floor_height, 0, 0, z_sup),
-        size=(scene.support_radius + 0.02,),
-        rgba=(0.45, 0.35, 0.25, 1),
-        contype="1",
-        conaffinity="1",
+        type=box.mjGEOM_CYLINDER,
+        fromto=[0.0, 0.0, scene.floor_height, 0.0, 0.0, z_sup],
+        size=[scene.support_radius + 0.02, 0.0, 0.0],
+        rgba=[0.45, 0.35, 0.25, 1.0],
+        contype=1,
+        conaffinity=1,
     )
     for k in range(3):
         ang = 2 * np.pi * k / 3
-        _sub(
-            stand,
-            "geom",
+        stand.add_geom(
             name=f"stand_support_{k}",
-            type="sphere",
-            pos=(scene.support_radius * np.cos(ang), scene.support_radius * np.sin(ang), z_sup),
-            size=(scene.support_size,),
-            rgba=(0.3, 0.3, 0.3, 1),
-            contype="1",
-            conaffinity="1",
+            type=box.mjGEOM_SPHERE,
+            pos=[scene.support_radius * np.cos(ang), scene.support_radius * np.sin(ang), z_sup],
+            size=[scene.support_size, 0.0, 0.0],
+            rgba=[0.3, 0.3, 0.3, 1.0],
+            contype=1,
+            conaffinity=1,
         )
-    body = _sub(world, "body", name="ball", pos=ball.position)
-    _sub(body, "freejoint", name="ball_free")
-    inertia = 2.0 / 3.0 * ball.mass * ball.radius**2
-    _sub(body, "inertial", pos=(0, 0, 0), mass=ball.mass, diaginertia=(inertia,) * 3)
-    _sub(
-        body,
-        "geom",
+    body = world.add_body(name="ball", pos=list(ball.position))
+    body.add_freejoint(name="ball_free")
+    body.mass = ball.mass
+    body.inertia = [2.0 / 3.0 * ball.mass * ball.radius**2] * 3
+    body.ipos = [0.0, 0.0, 0.0]
+    body.explicitinertial = True
+    body.add_geom(
         name="ball_geom",
-        type="sphere",
-        size=(ball.radius,),
-        friction=(ball.friction, 0.01, 0.0001),
-        rgba=(0.9, 0.35, 0.2, 1),
-        contype="1",
-        conaffinity="3",
+        type=box.mjGEOM_SPHERE,
+        size=[ball.radius, 0.0, 0.0],
+        friction=[ball.friction, 0.01, 0.0001],
+        rgba=[0.9, 0.35, 0.2, 1.0],
+        contype=1,
+        conaffinity=3,
+        density=0.0,
     )
-    _sub(body, "site", name="ball_centre", size=(0.01,), rgba=(1, 1, 1, 1))
-    centre = np.array([0.25, 0.0, 0.15])
-    for name, pos in (("front", (1.9, 0.0, 0.35)), ("three_quarter", (1.45, 1.25, 0.75))):
-        _sub(world, "camera", name=name, pos=pos, xyaxes=look_at(np.array(pos), centre), fovy="45")
-    actuators = _sub(root, "actuator")
-    for joint in robot.joint_names:
-        _sub(
-            actuators,
-            "general",
+    site = body.add_site(name="ball_centre", size=[0.01, 0.01, 0.01])
+    site.rgba = [1.0, 1.0, 1.0, 1.0]
+
+
+def _lights_and_cameras(world: mujoco.MjsBody, robot: RobotModel, ball: BallParams) -> None:
+    """Lights and cameras placed around the ball and the robot, scaled by its reach."""
+    target = np.asarray(ball.position, float)
+    reach = robot.link_lengths.get("upper_arm", 0.25) + robot.link_lengths.get("forearm", 0.23)
+    centre = 0.5 * target + 0.5 * np.array([0.0, 0.0, target[2]])  # between robot and ball
+    scale = reach / 0.48
+    world.add_light(
+        name="key",
+        pos=list(target + scale * np.array([1.1, 1.0, 2.3])),
+        dir=[-0.5, -0.3, -1.0],
+        diffuse=[0.6, 0.6, 0.6],
+        castshadow=False,
+    )
+    world.add_light(
+        name="fill",
+        pos=list(target + scale * np.array([-1.4, -1.5, 1.8])),
+        dir=[0.4, 0.6, -1.0],
+        diffuse=[0.3, 0.3, 0.3],
+        castshadow=False,
+    )
+    for name, offset in (("front", (1.65, 0.0, 0.2)), ("three_quarter", (1.2, 1.25, 0.6))):
+        pos = centre + scale * np.array(offset)
+        camera = world.add_camera(name=name, pos=list(pos), fovy=45.0)
+        camera.alt.type = mujoco.mjtOrientation.mjORIENTATION_XYAXES
+        camera.alt.xyaxes = look_at(pos, centre)
+
+
+def _servos(spec: mujoco.MjSpec, robot: RobotModel) -> None:
+    for i, joint in enumerate(robot.joint_names):
+        k_p, k_d = float(robot.servo_kp[i]), float(robot.servo_kd[i])
+        act = spec.add_actuator(
             name=f"servo_{joint}",
-            joint=joint,
-            gaintype="fixed",
-            gainprm=(400.0,),
-            biastype="affine",
-            biasprm=(0.0, -400.0, -15.0),
+            target=joint,
+            trntype=mujoco.mjtTrn.mjTRN_JOINT,
+            gaintype=mujoco.mjtGain.mjGAIN_FIXED,
+            biastype=mujoco.mjtBias.mjBIAS_AFFINE,
         )
-    ET.indent(root)
-    return ET.tostring(root, encoding="unicode") + "\n"
+        act.gainprm[0] = k_p
+        act.biasprm[:3] = [0.0, -k_p, -k_d]
+        limit = float(robot.effort_limit[i])
+        if np.isfinite(limit):
+            act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            act.forcerange = [-limit, limit]
+
+
+def scene_spec(
+    robot: RobotModel, ball: BallParams | None = None, scene: SceneParams | None = None
+) -> mujoco.MjSpec:
+    """The scene's ``MjSpec``: robot + stand + free ball + floor + lights + cameras + servos."""
+    ball, scene = placed(robot, ball, scene)
+    spec = robot_spec(robot)
+    _world(spec, scene)
+    _stand_and_ball(spec.worldbody, ball, scene)
+    _lights_and_cameras(spec.worldbody, robot, ball)
+    _servos(spec, robot)
+    return spec
+
+
+def scene_mjcf(
+    robot: RobotModel, ball: BallParams | None = None, scene: SceneParams | None = None
+) -> str:
+    """MJCF text of the scene (for inspection; meshes are referenced by absolute path)."""
+    spec = scene_spec(robot, ball, scene)
+    spec.compile()
+    return spec.to_xml()
 
 
 def build_scene(
     robot: RobotModel, ball: BallParams | None = None, scene: SceneParams | None = None
 ) -> mujoco.MjModel:
     """Compile the scene (robot + stand + free ball + floor + lights + cameras + servos)."""
-    xml = scene_mjcf(robot, ball, scene)
-    return mujoco.MjModel.from_xml_string(xml, {ROBOT_FILE: robot.mjcf_text.encode()})
+    try:
+        return scene_spec(robot, ball, scene).compile()
+    except ValueError as exc:
+        raise InputError(f"{robot.description}: MuJoCo cannot compile the scene: {exc}") from None

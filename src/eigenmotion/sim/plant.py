@@ -5,10 +5,13 @@ Each joint is an independent PD position servo tracking the VDM set-points,
 
     τ_i = K_s (q_d,i − q_i) + D_s (q̇_d,i − q̇_i) + g_i(q)   (gravity feed-forward optional),
 
-with K_s = 400 N·m/rad and D_s = 15 N·m·s/rad by default. The position and velocity feedback are
-MuJoCo actuators (so the ``implicitfast`` integrator treats the servo damping implicitly); the
-velocity feed-forward D_s q̇_d and the gravity feed-forward g(q) (Pinocchio, measured angles) are
-applied as joint forces.
+with per-joint gains K_s, D_s from the robot config (``[joints.servo]``; 400 N·m/rad and
+15 N·m·s/rad by default) unless :class:`ServoGains` sets one pair for every joint. The position and
+velocity feedback are MuJoCo actuators (so the ``implicitfast`` integrator treats the servo damping
+implicitly); the velocity feed-forward D_s q̇_d and the gravity feed-forward g(q) (Pinocchio,
+measured angles) are applied as joint forces. The whole command respects the joint's effort
+limit τ_max: the actuator's force range clips the feedback and the feed-forward is clipped so that
+feedback + feed-forward stays within ±τ_max.
 
 Wrist F/T: MuJoCo's force and torque sensors at the wrist sites give the wrench the forearm exerts
 on the hand (site frame). The plant turns that into the wrench the *environment* exerts on the
@@ -32,8 +35,9 @@ import numpy as np
 import pinocchio as pin
 
 from eigenmotion.errors import InputError
+from eigenmotion.robot.mjspec import palm_geom_name
 from eigenmotion.robot.model import RobotModel
-from eigenmotion.robot.scene import BallParams, SceneParams, build_scene
+from eigenmotion.robot.scene import BallParams, SceneParams, build_scene, placed
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -48,13 +52,14 @@ class ServoGains:
     """Independent joint servo gains (METHOD §7 step 6).
 
     Attributes:
-        k_p: position gain, N·m/rad; k_d: velocity gain, N·m·s/rad.
+        k_p: position gain of every joint, N·m/rad; k_d: velocity gain, N·m·s/rad; ``None``
+            (default): the robot config's per-joint gains.
         gravity_feedforward: add g(q) of the robot model.
         velocity_feedforward: add k_d q̇_d (track the set-point velocity, not only damp).
     """
 
-    k_p: float = 400.0
-    k_d: float = 15.0
+    k_p: float | None = None
+    k_d: float | None = None
     gravity_feedforward: bool = True
     velocity_feedforward: bool = True
 
@@ -103,7 +108,8 @@ class Plant:
     def __init__(self, robot: RobotModel, params: PlantParams | None = None) -> None:
         self.robot = robot
         self.params = params or PlantParams()
-        self.model = build_scene(robot, self.params.ball, self.params.scene)
+        self.ball, self.scene = placed(robot, self.params.ball, self.params.scene)
+        self.model = build_scene(robot, self.ball, self.scene)
         self.data = mujoco.MjData(self.model)
         m = self.model
         jid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in robot.joint_names]
@@ -118,9 +124,12 @@ class Plant:
             ]
         )
         gains = self.params.servo
-        m.actuator_gainprm[self._act, 0] = gains.k_p
-        m.actuator_biasprm[self._act, 1] = -gains.k_p
-        m.actuator_biasprm[self._act, 2] = -gains.k_d
+        self.k_p = np.array(robot.servo_kp if gains.k_p is None else np.full(robot.nv, gains.k_p))
+        self.k_d = np.array(robot.servo_kd if gains.k_d is None else np.full(robot.nv, gains.k_d))
+        m.actuator_gainprm[self._act, 0] = self.k_p
+        m.actuator_biasprm[self._act, 1] = -self.k_p
+        m.actuator_biasprm[self._act, 2] = -self.k_d
+        self.effort_limit = np.array(robot.effort_limit, dtype=float)
         ball_joint = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "ball_free")
         self._ball_qadr = int(m.jnt_qposadr[ball_joint])
         self._ball_vadr = int(m.jnt_dofadr[ball_joint])
@@ -139,7 +148,10 @@ class Plant:
                     f"{hand.force_sensor!r} / {hand.torque_sensor!r}"
                 )
             self._sensors.append((int(m.sensor_adr[f_id]), int(m.sensor_adr[t_id])))
-            self.palm_geoms[side] = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, hand.palm_geom)
+            palm = palm_geom_name(robot, side)
+            self.palm_geoms[side] = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, palm)
+            if self.palm_geoms[side] < 0:
+                raise InputError(f"the scene has no palm geom {palm!r} for hand {side!r}")
         pm = robot.pin_model
         self._pin_data = pm.createData()
         self._hand_joint = [
@@ -154,7 +166,7 @@ class Plant:
         self._q_meas = np.zeros(robot.nv)
         self._v_meas = np.zeros(robot.nv)
         self._a_meas = np.zeros(robot.nv)
-        self._ball_rest = np.array(self.params.ball.position, dtype=float)
+        self._ball_rest = np.array(self.ball.position, dtype=float)
 
     # -- state ---------------------------------------------------------------------------------
     @property
@@ -207,14 +219,33 @@ class Plant:
             ff = np.zeros(self.robot.nv)
             q = d.qpos[self._qadr]
             if gains.velocity_feedforward and v_des is not None:
-                ff += gains.k_d * np.asarray(v_des, dtype=float)
+                ff += self.k_d * np.asarray(v_des, dtype=float)
             if gains.gravity_feedforward:
                 ff += pin.computeGeneralizedGravity(self.robot.pin_model, self._pin_data, q)
-            d.qfrc_applied[self._vadr] = ff
+            d.qfrc_applied[self._vadr] = self._clip_feedforward(ff, q, d.qvel[self._vadr], q_des)
             self._q_meas[:] = q
             self._v_meas[:] = d.qvel[self._vadr]
             mujoco.mj_step(m, d)
             self._a_meas[:] = d.qacc[self._vadr]
+
+    def servo_feedback(self, q: np.ndarray, v: np.ndarray, q_des: np.ndarray) -> np.ndarray:
+        """The servo feedback K_s (q_d − q) − D_s q̇ ``(nv,)`` N·m, clipped to the effort limits."""
+        fb = self.k_p * (np.asarray(q_des, dtype=float) - q) - self.k_d * v
+        return np.clip(fb, -self.effort_limit, self.effort_limit)
+
+    def _clip_feedforward(
+        self, ff: np.ndarray, q: np.ndarray, v: np.ndarray, q_des: np.ndarray
+    ) -> np.ndarray:
+        """Feed-forward clipped so that feedback + feed-forward stays within ±τ_max."""
+        if not np.any(np.isfinite(self.effort_limit)):
+            return ff
+        fb = self.servo_feedback(q, v, q_des)
+        return np.clip(ff, -self.effort_limit - fb, self.effort_limit - fb)
+
+    def joint_command(self) -> np.ndarray:
+        """The whole servo command ``(nv,)`` N·m of the last physics step (actuator force +
+        feed-forward)."""
+        return self.data.actuator_force[self._act] + self.data.qfrc_applied[self._vadr]
 
     # -- sensing -------------------------------------------------------------------------------
     def raw_wrist_readings(self) -> np.ndarray:

@@ -70,7 +70,7 @@ from eigenmotion.errors import InputError
 from eigenmotion.generate.baselines import minimum_jerk_profile
 from eigenmotion.generate.elbow import elbow_elevation_angle, elbow_position
 from eigenmotion.robot.model import RobotModel, hand_pose, point_positions, rest_pose
-from eigenmotion.robot.scene import BallParams, support_height
+from eigenmotion.robot.scene import BallParams, placed, support_height
 from eigenmotion.sim.plant import Plant, PlantParams
 from eigenmotion.types import POINTS_OF_INTEREST, Trajectory
 
@@ -419,7 +419,7 @@ def run_task(
             log.add(vdm, plant, data, t, schedule, k, wrench)
     wall = time.perf_counter() - wall
     task_log = log.finish(names, plant.sides)
-    metrics = evaluate_task(task_log, params.criteria, params.plant.ball)
+    metrics = evaluate_task(task_log, params.criteria, plant.ball)
     sim_time = n_steps * dt
     metrics.update(sim_time_s=sim_time, wall_time_s=wall, realtime_factor=sim_time / wall)
     return TaskResult(task_log, metrics, schedule.bounds)
@@ -525,7 +525,8 @@ def evaluate_task(
     step = float(np.median(np.diff(log.times))) if len(log.times) > 1 else 1.0
     both = np.all(log.palm_contact, axis=1) if log.palm_contact.size else np.zeros(len(held), bool)
     gap = _longest_run(~both[held]) * step
-    floor = ball.position[2] - criteria.drop_height
+    rest_z = ball.position[2] if ball.position is not None else log.ball_position[0, 2]
+    floor = rest_z - criteria.drop_height
     dropped = bool(np.any(log.ball_position[held, 2] < floor) or gap > criteria.max_contact_gap)
     lo, hi = criteria.grip_force
     grip_mean = float(grip.mean()) if grip.size else float("nan")
@@ -574,9 +575,9 @@ def minimum_jerk_targets(
     loop ``(a_x sin 2πs, a_y sin 2πs, a_z (1 − cos 2πs) / 2)`` (s minimum jerk in time, up first)
     with hands rebuilt at ``squeeze_radius`` and the same elbow angle.
     """
-    ball = ball or BallParams()
+    ball, _ = placed(robot, ball)
     names = tuple(n for n in POINTS_OF_INTEREST if n in robot.point_names)
-    if len(names) != 10 or not robot.hand_points or set(robot.hands) != {"l", "r"}:
+    if len(names) != 10 or set(robot.hand_offsets) != {"l", "r"}:
         raise InputError("minimum_jerk_targets needs a two-handed robot with the ten points")
     data = robot.create_data()
     q0 = rest_pose(robot)
@@ -589,10 +590,10 @@ def minimum_jerk_targets(
     def arm_points(side, hand_c, hand_r, eea):
         shoulder = np.broadcast_to(rest[f"{side}_shoulder"], hand_c.shape)
         pts = {
-            f"{side}_{p}": hand_c + np.einsum("tij,j->ti", hand_r, robot.hand_points[p])
+            f"{side}_{p}": hand_c + np.einsum("tij,j->ti", hand_r, robot.hand_offsets[side][p])
             for p in _HAND
         }
-        wrist = hand_c + np.einsum("tij,j->ti", hand_r, robot.wrist_offset)
+        wrist = hand_c + np.einsum("tij,j->ti", hand_r, robot.wrist_offsets[side])
         pts[f"{side}_elbow"] = elbow_position(shoulder, wrist, eea, l_u, l_f, side)
         pts[f"{side}_shoulder"] = shoulder.copy()
         return pts
@@ -614,7 +615,7 @@ def minimum_jerk_targets(
         hand_c = h0 + np.outer(b, h1 - h0) + np.outer(4 * b * (1 - b) * bulge, out)
         slerp = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([rot0, np.eye(3)])))
         hand_r = slerp(b).as_matrix()
-        wrist0 = h0 + rot0 @ robot.wrist_offset
+        wrist0 = h0 + rot0 @ robot.wrist_offsets[side]
         eea0 = float(
             elbow_elevation_angle(rest[f"{side}_shoulder"], rest[f"{side}_elbow"], wrist0, side)
         )
@@ -661,7 +662,7 @@ def stiff_task_params(**overrides) -> TaskParams:
     return TaskParams(hold_gains=VDMGains(k_p=150.0, k_d=6.0, alpha=0.6), **overrides)
 
 
-def stand_height(params: PlantParams | None = None) -> float:
-    """z of the stand supports' centres, m (for plots and checks)."""
+def stand_height(robot: RobotModel, params: PlantParams | None = None) -> float:
+    """z of the stand supports' centres for ``robot``, m (for plots and checks)."""
     params = params or PlantParams()
-    return support_height(params.ball, params.scene)
+    return support_height(*placed(robot, params.ball, params.scene))
