@@ -128,14 +128,14 @@ def test_result_folder_is_atomic(tmp_path: Path) -> None:
 
 def test_video_renders_a_short_log(tmp_path: Path) -> None:
     from eigenmotion.robot.model import default_robot, rest_pose
-    from eigenmotion.robot.scene import BallParams, build_scene
+    from eigenmotion.robot.scene import build_scene, placed
     from eigenmotion.viz.video import RenderingUnavailable, render_task
 
     robot = default_robot()
     times = np.linspace(0.0, 0.3, 10)
     q = np.tile(rest_pose(robot), (10, 1))
     q[:, 1] -= np.linspace(0, 1.2, 10)  # raise the left arm so the frames differ
-    ball = np.tile(BallParams().position, (10, 1))
+    ball = np.tile(placed(robot)[0].position, (10, 1))
     quat = np.tile([1.0, 0, 0, 0], (10, 1))
     try:
         path = render_task(

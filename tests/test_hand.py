@@ -20,7 +20,7 @@ def test_wrists_match_robot_forward_kinematics() -> None:
     data = robot.create_data()
     qs = [rest_pose(robot) + rng.uniform(-0.4, 0.4, robot.nv) for _ in range(5)]
     pts = np.array([point_positions(robot, data, q, HANDS) for q in qs])
-    out = wrists_from_hands(Trajectory(pts, HANDS, 1.0), robot.wrist_offset)
+    out = wrists_from_hands(Trajectory(pts, HANDS, 1.0), robot.wrist_offsets)
     wrists = np.array([point_positions(robot, data, q, ["l_wrist", "r_wrist"]) for q in qs])
     np.testing.assert_allclose(out.point("l_wrist"), wrists[:, 0], atol=1e-12)
     np.testing.assert_allclose(out.point("r_wrist"), wrists[:, 1], atol=1e-12)

@@ -9,7 +9,7 @@ from eigenmotion.control.vdm import VDMGains, make_data, make_vdm, point_states,
 from eigenmotion.errors import InputError
 from eigenmotion.robot.ik import palms_on_ball
 from eigenmotion.robot.model import rest_pose
-from eigenmotion.robot.scene import BallParams
+from eigenmotion.robot.scene import placed
 from eigenmotion.sim.plant import Plant, PlantParams, ServoGains
 
 
@@ -70,7 +70,7 @@ def test_tare_removes_a_sensor_bias(robot):
 
 
 def test_pressing_the_ball_gives_the_contact_force(robot):
-    ball = BallParams()
+    ball, _ = placed(robot)
     centre = np.array(ball.position)
     q_pre, err = palms_on_ball(robot, centre, ball.radius + 0.01)
     assert err < 1e-6

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 
 import mujoco
 import numpy as np
@@ -17,14 +16,14 @@ from eigenmotion.robot.ik import palms_on_ball
 from eigenmotion.robot.mjcf import upper_body_mjcf
 from eigenmotion.robot.model import (
     ASSETS,
-    DEFAULT_POINT_MAP,
+    DEFAULT_CONFIG,
     hand_pose,
     load_robot,
     point_jacobians,
     point_positions,
     rest_pose,
 )
-from eigenmotion.robot.scene import BallParams, build_scene
+from eigenmotion.robot.scene import build_scene, placed
 from eigenmotion.robot.tree import (
     extract_tree,
     tree_inverse_dynamics,
@@ -36,7 +35,7 @@ from eigenmotion.types import POINTS_OF_INTEREST
 
 @pytest.fixture(scope="module")
 def mj(robot):
-    model = mujoco.MjModel.from_xml_string(robot.mjcf_text)
+    model = mujoco.MjModel.from_xml_path(robot.description)
     return model, mujoco.MjData(model)
 
 
@@ -174,13 +173,13 @@ def test_rest_pose_is_symmetric_with_hands_below_shoulders(robot):
     np.testing.assert_allclose(
         pts["l_middle"], centre + rot @ robot.hand_points["middle"], atol=1e-12
     )
-    np.testing.assert_allclose(pts["l_wrist"], centre + rot @ robot.wrist_offset, atol=1e-12)
+    np.testing.assert_allclose(pts["l_wrist"], centre + rot @ robot.wrist_offsets["l"], atol=1e-12)
     np.testing.assert_allclose((pts["l_thumb"] + pts["l_pinky"]) / 2, centre, atol=1e-12)
 
 
 def test_arms_reach_the_ball_with_palms_on_its_sides(robot):
-    ball = np.array(BallParams().position)
-    q, err = palms_on_ball(robot, ball, BallParams().radius)
+    ball = np.array(placed(robot)[0].position)
+    q, err = palms_on_ball(robot, ball, placed(robot)[0].radius)
     assert err < 1e-6
     data = robot.create_data()
     for side, sign in (("l", 1.0), ("r", -1.0)):
@@ -198,7 +197,11 @@ def test_scene_has_a_free_ball_stand_and_cameras(robot):
     np.testing.assert_allclose(model.body_mass[ball], 0.28)
     geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "ball_geom")
     np.testing.assert_allclose(model.geom_size[geom, 0], 0.15)
-    assert model.nu == robot.nv and model.nsensor == 4
+    assert model.nu == robot.nv
+    for side in ("l", "r"):
+        hand = robot.hands[side]
+        for sensor in (hand.force_sensor, hand.torque_sensor):
+            assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, sensor) >= 0
     for cam in ("front", "three_quarter"):
         assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, cam) >= 0
     assert (model.vis.global_.offwidth, model.vis.global_.offheight) == (640, 480)
@@ -209,21 +212,34 @@ def test_scene_has_a_free_ball_stand_and_cameras(robot):
     for _ in range(500):
         mujoco.mj_step(model, data)
     adr = model.jnt_qposadr[joint]
-    np.testing.assert_allclose(data.qpos[adr : adr + 3], BallParams().position, atol=2e-3)
+    np.testing.assert_allclose(data.qpos[adr : adr + 3], placed(robot)[0].position, atol=2e-3)
     assert data.ncon >= 3
     # ... and it is free: a push moves it.
     data.xfrc_applied[ball, :3] = [0.0, 0.0, 10.0]
     for _ in range(100):
         mujoco.mj_step(model, data)
-    assert data.qpos[adr + 2] > BallParams().position[2] + 0.05
+    assert data.qpos[adr + 2] > placed(robot)[0].position[2] + 0.05
+
+
+def _config_copy(tmp_path, edit=lambda text: text, name="robot.toml"):
+    """The built-in config, pointing at the built-in description, edited by ``edit``."""
+    text = DEFAULT_CONFIG.read_text().replace(
+        'description = "upper_body.xml"', f'description = "{ASSETS / "upper_body.xml"}"'
+    )
+    path = tmp_path / name
+    path.write_text(edit(text))
+    return path
 
 
 def test_offset_point_spec(tmp_path, robot):
-    raw = json.loads(DEFAULT_POINT_MAP.read_text())
-    raw["points"]["l_middle"] = {"frame": "l_hand", "offset": [0.06, 0.0, 0.0]}
-    path = tmp_path / "map.json"
-    path.write_text(json.dumps(raw))
-    other = load_robot(path, ASSETS / "upper_body.xml")
+    path = _config_copy(
+        tmp_path,
+        lambda t: t.replace(
+            'l_middle = "l_middle"',
+            'l_middle = { frame = "l_hand_link", translation = [0.0, 0.0, -0.15] }',
+        ),
+    )
+    other = load_robot(path)
     q = _random_q(robot, np.random.default_rng(0))
     np.testing.assert_allclose(
         point_positions(other, other.create_data(), q, ["l_middle"]),
@@ -232,25 +248,37 @@ def test_offset_point_spec(tmp_path, robot):
     )
 
 
-def test_bad_point_maps(tmp_path):
-    raw = json.loads(DEFAULT_POINT_MAP.read_text())
-    raw["points"]["l_elbow"] = "no_such_site"
-    path = tmp_path / "bad.json"
-    path.write_text(json.dumps(raw))
-    with pytest.raises(InputError, match=r"bad\.json.*no_such_site"):
-        load_robot(path, ASSETS / "upper_body.xml")
-    broken = tmp_path / "broken.json"
-    broken.write_text("{ not json")
-    with pytest.raises(DataFormatError, match=r"broken\.json"):
-        load_robot(broken)
-    with pytest.raises(DataFormatError, match=r"missing\.json"):
-        load_robot(tmp_path / "missing.json")
-    empty = tmp_path / "empty.json"
-    empty.write_text(json.dumps({"points": {}}))
-    with pytest.raises(DataFormatError, match="points"):
-        load_robot(empty)
-    with pytest.raises(InputError, match="does not exist"):
-        load_robot(DEFAULT_POINT_MAP, tmp_path / "nothing.xml")
+@pytest.mark.parametrize(
+    ("edit", "match"),
+    [
+        (('l_elbow = "l_elbow"', 'l_elbow = "no_such_site"'), r"points\.l_elbow.*no_such_site"),
+        (('"l_forearm_yaw", ', '"l_forarm_yaw", '), r"joints\.left_arm.*unknown joint 'l_forarm_yaw'"),
+        (('l_thumb = "l_thumb"', 'l_thumb = "r_thumb"'), r"points\.l_thumb.*right arm"),
+        (('frame = "l_hand"', 'frame = "r_hand"'), r"hands\.l\.frame.*right arm"),
+        (('[joints.locked]', '[joints.locked]\nl_knee = 0.0'), r"joints\.locked\.l_knee.*matches no joint"),
+        (('[joints.locked]', '[joints.locked]\nwaist = 0.0'), r"joints\.locked\.waist.*active"),
+        (('"*_elbow_pitch" = 0.3491', '"*_elbow_pitch" = 3.0'), r"joints\.rest.*elbow_pitch.*limits"),
+        (('"*" = 0.01', '"*" = -0.01'), r"joints\.armature.*>= 0"),
+        (('palm_geom = "l_palm"', 'palm_geom = "l_palm"\ncolour = 1'), r"hands\.l\.colour.*unknown key"),
+        (('description = "', 'description = "nothing/'), r"description.*does not exist"),
+        (('name = "', 'name = = "'), r"not valid TOML"),
+    ],
+)
+def test_bad_configs_name_the_key(tmp_path, edit, match):
+    path = _config_copy(tmp_path, lambda t: t.replace(*edit, 1))
+    with pytest.raises(InputError, match=match):
+        load_robot(path)
+
+
+def test_missing_config_and_package(tmp_path):
+    with pytest.raises(InputError, match=r"missing\.toml.*cannot read"):
+        load_robot(tmp_path / "missing.toml")
+    path = _config_copy(
+        tmp_path,
+        lambda t: t.replace(f'description = "{ASSETS / "upper_body.xml"}"', 'description = "package://no-such-package/robot.urdf"'),
+    )
+    with pytest.raises(InputError, match=r"description.*package 'no-such-package' is not installed"):
+        load_robot(path)
 
 
 def test_unknown_point_subset(robot):
@@ -301,24 +329,21 @@ _URDF = """<robot name="two_link">
 
 def test_urdf_robot_with_offset_points(tmp_path):
     (tmp_path / "arm.urdf").write_text(_URDF)
-    (tmp_path / "arm.json").write_text(
-        json.dumps(
-            {
-                "description": "arm.urdf",
-                "points": {
-                    "r_elbow": "fore",
-                    "r_wrist": {"frame": "fore", "offset": [0, 0, -0.25]},
-                },
-                "link_lengths": {"upper_arm": 0.3, "forearm": 0.25},
-                "rest_pose": {"elbow": 0.5},
-            }
-        )
+    (tmp_path / "arm.toml").write_text(
+        """description = "arm.urdf"
+[joints]
+right_arm = ["shoulder", "elbow"]
+rest = { elbow = 0.5 }
+[points]
+r_elbow = "fore"
+r_wrist = { frame = "fore", translation = [0, 0, -0.25] }
+"""
     )
-    arm = load_robot(tmp_path / "arm.json")
+    arm = load_robot(tmp_path / "arm.toml")
     assert arm.joint_names == ("shoulder", "elbow") and not arm.mjcf_text
     np.testing.assert_allclose(arm.q_rest, [0.0, 0.5])
+    np.testing.assert_allclose(arm.effort_limit, [10.0, 10.0])
+    assert arm.link_lengths == {"forearm": pytest.approx(0.25)}  # measured: no shoulder point
     elbow, wrist = point_positions(arm, arm.create_data(), np.array([0.0, np.pi / 2]))
     np.testing.assert_allclose(elbow, [0, 0, -0.3], atol=1e-12)
     np.testing.assert_allclose(wrist, [0.25, 0, -0.3], atol=1e-12)  # elbow flexed forward
-    with pytest.raises(InputError, match="MJCF"):
-        build_scene(arm)

@@ -8,7 +8,7 @@ import pytest
 from eigenmotion.errors import InputError
 from eigenmotion.generate.hand import wrists_from_hands
 from eigenmotion.robot.model import point_positions, rest_pose
-from eigenmotion.robot.scene import BallParams
+from eigenmotion.robot.scene import BallParams, placed
 from eigenmotion.sim.task import (
     PHASES,
     SQUEEZE_RADIUS,
@@ -115,8 +115,8 @@ def test_task_log_is_consistent(robot, result):
     held = log.mask("hold")
     assert np.all(log.wrist[held, 0, 1] > 2.0) and np.all(log.wrist[held, 1, 1] < -2.0)
     # The ball went up with the hands and came back onto the stand.
-    assert log.ball_position[log.mask("move"), 2].max() > BallParams().position[2] + 0.07
-    np.testing.assert_allclose(log.ball_position[-1], BallParams().position, atol=0.03)
+    assert log.ball_position[log.mask("move"), 2].max() > placed(robot)[0].position[2] + 0.07
+    np.testing.assert_allclose(log.ball_position[-1], placed(robot)[0].position, atol=0.03)
 
 
 def test_criteria_fail_when_violated(result):
@@ -162,7 +162,7 @@ def test_minimum_jerk_targets_geometry(robot):
     rest = point_positions(robot, robot.create_data(), rest_pose(robot), names)
     np.testing.assert_allclose(targets.reach.positions[0], rest, atol=1e-12)
     np.testing.assert_allclose(targets.move.positions[0], targets.move.positions[-1], atol=1e-12)
-    centre = np.array(BallParams().position)
+    centre = np.array(placed(robot)[0].position)
     np.testing.assert_allclose(object_centre(targets.move.positions[0], names), centre, atol=1e-12)
     # Elbows at link lengths from the shoulders and from the wrists.
     l_u = robot.link_lengths["upper_arm"]
@@ -209,14 +209,14 @@ def test_task_with_generated_targets(robot):
     pre = guide.reach.select(hands).positions[-1]
     reach = EigenMotion.fit(reach_set, points=hands).generate(rest, pre, duration=1.5)
     reach = ElbowElevationModel.fit(reach_set).add_elbows(
-        wrists_from_hands(reach, robot.wrist_offset), lengths
+        wrists_from_hands(reach, robot.wrist_offsets), lengths
     )
     post = guide.move.select(hands).positions[0]
     move = ObjectMotionModel.fit(move_set).generate(
         post, post, hands, radius=SQUEEZE_RADIUS, offsets=HandOffsets.robot(), duration=3.6
     )
     move = ElbowElevationModel.fit(move_set).add_elbows(
-        wrists_from_hands(move, robot.wrist_offset), lengths
+        wrists_from_hands(move, robot.wrist_offsets), lengths
     )
     targets = TaskTargets(reach.select(POINTS_OF_INTEREST), move.select(POINTS_OF_INTEREST))
     metrics = run_task(robot, targets).metrics

@@ -3,7 +3,7 @@
 The hand frame of one hand: origin at the hand centre ``h = (T + Pk) / 2``, ``z`` from pinky to
 thumb, ``x`` towards the middle finger (made orthogonal to ``z``), ``y = z × x``. The ten points of
 interest have no wrist; where an elbow model needs one it is ``W = h + R_hand a`` with a constant
-offset ``a`` in the hand frame: the robot's own (``RobotModel.wrist_offset``) or one measured from
+offset ``a`` in the hand frame: the robot's own (``RobotModel.wrist_offsets``) or one measured from
 demonstrations that have a wrist point (METHOD §6).
 """
 

@@ -127,10 +127,10 @@ def _check_keys(cfg: RobotConfig, table: str, candidates: list[str]) -> None:
 def _lock(cfg: RobotConfig, full: pin.Model) -> tuple[pin.Model, dict[str, float]]:
     active = set(cfg.active_joints)
     inactive = [n for n in list(full.names)[1:] if n not in active]
-    _check_keys(cfg, "locked", inactive)
     for key in cfg.locked:
         if key in active:
             raise InputError(f"{cfg.where(f'joints.locked.{key}')}: the joint is active")
+    _check_keys(cfg, "locked", inactive)
     q_ref = pin.neutral(full)
     locked: dict[str, float] = {}
     ids = []
