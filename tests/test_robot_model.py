@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-
 import mujoco
 import numpy as np
 import pinocchio as pin
@@ -10,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from eigenmotion.errors import DataFormatError, InputError
+from eigenmotion.errors import InputError
 from eigenmotion.robot.arm import build_arm_model
 from eigenmotion.robot.ik import palms_on_ball
 from eigenmotion.robot.mjcf import upper_body_mjcf
@@ -252,14 +251,26 @@ def test_offset_point_spec(tmp_path, robot):
     ("edit", "match"),
     [
         (('l_elbow = "l_elbow"', 'l_elbow = "no_such_site"'), r"points\.l_elbow.*no_such_site"),
-        (('"l_forearm_yaw", ', '"l_forarm_yaw", '), r"joints\.left_arm.*unknown joint 'l_forarm_yaw'"),
+        (
+            ('"l_forearm_yaw", ', '"l_forarm_yaw", '),
+            r"joints\.left_arm.*unknown joint 'l_forarm_yaw'",
+        ),
         (('l_thumb = "l_thumb"', 'l_thumb = "r_thumb"'), r"points\.l_thumb.*right arm"),
         (('frame = "l_hand"', 'frame = "r_hand"'), r"hands\.l\.frame.*right arm"),
-        (('[joints.locked]', '[joints.locked]\nl_knee = 0.0'), r"joints\.locked\.l_knee.*matches no joint"),
-        (('[joints.locked]', '[joints.locked]\nwaist = 0.0'), r"joints\.locked\.waist.*active"),
-        (('"*_elbow_pitch" = 0.3491', '"*_elbow_pitch" = 3.0'), r"joints\.rest.*elbow_pitch.*limits"),
+        (
+            ("[joints.locked]", "[joints.locked]\nl_knee = 0.0"),
+            r"joints\.locked\.l_knee.*matches no joint",
+        ),
+        (("[joints.locked]", "[joints.locked]\nwaist = 0.0"), r"joints\.locked\.waist.*active"),
+        (
+            ('"*_elbow_pitch" = 0.3491', '"*_elbow_pitch" = 3.0'),
+            r"joints\.rest.*elbow_pitch.*limits",
+        ),
         (('"*" = 0.01', '"*" = -0.01'), r"joints\.armature.*>= 0"),
-        (('palm_geom = "l_palm"', 'palm_geom = "l_palm"\ncolour = 1'), r"hands\.l\.colour.*unknown key"),
+        (
+            ('palm_geom = "l_palm"', 'palm_geom = "l_palm"\ncolour = 1'),
+            r"hands\.l\.colour.*unknown key",
+        ),
         (('description = "', 'description = "nothing/'), r"description.*does not exist"),
         (('name = "', 'name = = "'), r"not valid TOML"),
     ],
@@ -275,9 +286,14 @@ def test_missing_config_and_package(tmp_path):
         load_robot(tmp_path / "missing.toml")
     path = _config_copy(
         tmp_path,
-        lambda t: t.replace(f'description = "{ASSETS / "upper_body.xml"}"', 'description = "package://no-such-package/robot.urdf"'),
+        lambda t: t.replace(
+            f'description = "{ASSETS / "upper_body.xml"}"',
+            'description = "package://no-such-package/robot.urdf"',
+        ),
     )
-    with pytest.raises(InputError, match=r"description.*package 'no-such-package' is not installed"):
+    with pytest.raises(
+        InputError, match=r"description.*package 'no-such-package' is not installed"
+    ):
         load_robot(path)
 
 

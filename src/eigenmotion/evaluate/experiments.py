@@ -43,7 +43,7 @@ from eigenmotion.generate.hand import measure_wrist_offsets, wrists_from_hands
 from eigenmotion.prepare import ArmDimensions, scale_to_robot
 from eigenmotion.robot.model import RobotModel, point_positions, rest_pose
 from eigenmotion.robot.scene import BallParams, placed
-from eigenmotion.sim.task import SQUEEZE_RADIUS, TaskTargets
+from eigenmotion.sim.task import TaskTargets, squeeze_radius_for
 from eigenmotion.synthetic import CENTRE_LABEL, CORNER_LABELS
 from eigenmotion.types import POINTS_OF_INTEREST, Trajectory, TrialSet
 
@@ -361,7 +361,7 @@ def task_targets(
     move_trials: TrialSet,
     ball: BallParams | None = None,
     clearance: float = 0.05,
-    squeeze_radius: float = SQUEEZE_RADIUS,
+    squeeze_radius: float | None = None,
     npc: int = 4,
 ) -> TaskTargets:
     """Reach and move targets for the task from robot-scaled demonstrations (library defaults).
@@ -373,6 +373,8 @@ def task_targets(
     with the robot's link lengths and wrists.
     """
     ball, _ = placed(robot, ball)
+    if squeeze_radius is None:
+        squeeze_radius = squeeze_radius_for(ball)
     rest_q = rest_pose(robot)
     rest = point_positions(robot, robot.create_data(), rest_q, EM_POINTS)
     pre, pre_names = grasp_pose(robot, ball.position, ball.radius + clearance)

@@ -53,21 +53,29 @@ def _mesh_path(filename: str, urdf: Path, robot: RobotModel) -> Path | None:
     return path if path.is_absolute() else urdf.parent / path
 
 
-def _urdf_text(path: Path, robot: RobotModel) -> str:
-    """URDF text for MuJoCo's importer: absolute mesh paths (geoms with meshes it cannot find
-    or read are dropped), static links kept, visuals kept, inertia only from <inertial>."""
+def _urdf_text(path: Path, robot: RobotModel, meshes: bool = True) -> str:
+    """URDF text for MuJoCo's importer: visuals only (the robot does not collide; the palms are
+    the config's), with absolute mesh paths (meshes it cannot find or read are dropped), static
+    links kept as bodies, inertia only from <inertial>."""
     try:
         root = ET.parse(path).getroot()
     except (OSError, ET.ParseError) as exc:
         raise DataFormatError(path, f"cannot read the URDF ({exc})") from None
     for link in root.iter("link"):
-        for tag in ("visual", "collision"):
+        for element in list(link.findall("collision")):  # nothing of the robot collides
+            link.remove(element)
+        for tag in ("visual",):
             for element in list(link.findall(tag)):
                 mesh = element.find("geometry/mesh")
                 if mesh is None:
                     continue
                 file = _mesh_path(mesh.get("filename", ""), path, robot)
-                if file is None or not file.is_file() or file.suffix.lower() not in MESH_FORMATS:
+                if (
+                    not meshes
+                    or file is None
+                    or not file.is_file()
+                    or file.suffix.lower() not in MESH_FORMATS
+                ):
                     link.remove(element)
                 else:
                     mesh.set("filename", str(file))
@@ -86,13 +94,13 @@ def _urdf_text(path: Path, robot: RobotModel) -> str:
     return ET.tostring(root, encoding="unicode")
 
 
-def _load(robot: RobotModel) -> mujoco.MjSpec:
+def _load(robot: RobotModel, meshes: bool = True) -> mujoco.MjSpec:
     try:
         if robot.mjcf_text:
             return mujoco.MjSpec.from_string(robot.mjcf_text)
         path = Path(robot.description)
         if path.suffix.lower() == ".urdf":
-            return mujoco.MjSpec.from_string(_urdf_text(path, robot))
+            return mujoco.MjSpec.from_string(_urdf_text(path, robot, meshes))
         return mujoco.MjSpec.from_file(str(path))
     except ValueError as exc:
         raise DataFormatError(robot.description, f"MuJoCo cannot load it: {exc}") from None
@@ -117,12 +125,9 @@ def _set_pose(element, pos: np.ndarray, rot: np.ndarray) -> None:
     element.alt.type = mujoco.mjtOrientation.mjORIENTATION_QUAT
 
 
-def _lock_joints(spec: mujoco.MjSpec, robot: RobotModel) -> None:
-    """Weld every joint that is not active at its locked value."""
-    active = set(robot.joint_names)
-    locked = [j for j in spec.joints if j.name not in active]
-    if not locked:
-        return
+def _posed(spec: mujoco.MjSpec, robot: RobotModel) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """The description compiled once and posed with the locked joints at their values and the
+    active joints at 0 (the pose of Pinocchio's reduced model at q = 0)."""
     m = _compile(spec, robot)
     d = mujoco.MjData(m)
     for name, value in robot.locked.items():
@@ -132,14 +137,22 @@ def _lock_joints(spec: mujoco.MjSpec, robot: RobotModel) -> None:
             mujoco.mjtJoint.mjJNT_SLIDE,
         ):
             d.qpos[m.jnt_qposadr[jid]] = value
-    mujoco.mj_kinematics(m, d)
-    bodies = {}
-    for joint in locked:
-        jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, joint.name) if joint.name else -1
-        body = joint.parent
-        bodies[body.name] = body
+    for name in robot.joint_names:
+        jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
         if jid < 0:
-            continue
+            raise InputError(f"{robot.description}: MuJoCo has no joint {name!r}")
+        d.qpos[m.jnt_qposadr[jid]] = 0.0
+    mujoco.mj_kinematics(m, d)
+    return m, d
+
+
+def _lock_joints(
+    spec: mujoco.MjSpec, robot: RobotModel, m: mujoco.MjModel, d: mujoco.MjData
+) -> None:
+    """Weld every joint that is not active: its body keeps the pose it has in ``d``."""
+    active = set(robot.joint_names)
+    locked = [j for j in spec.joints if j.name not in active]
+    bodies = {j.parent.name: j.parent for j in locked}
     for name, body in bodies.items():
         if any(j.name in active for j in body.joints):
             raise InputError(
@@ -155,22 +168,15 @@ def _lock_joints(spec: mujoco.MjSpec, robot: RobotModel) -> None:
 
 
 def _joint_bodies(
-    spec: mujoco.MjSpec, robot: RobotModel
+    spec: mujoco.MjSpec, robot: RobotModel, m: mujoco.MjModel, d: mujoco.MjData
 ) -> dict[int, tuple[mujoco.MjsBody, pin.SE3]]:
     """Pinocchio joint id -> (MuJoCo body it moves, Pinocchio joint frame in that body)."""
-    m = _compile(spec, robot)
-    d = mujoco.MjData(m)
-    mujoco.mj_kinematics(m, d)
     pm = robot.pin_model
     pd = pm.createData()
     pin.forwardKinematics(pm, pd, np.zeros(pm.nq))
     out = {0: (spec.worldbody, pin.SE3.Identity())}
     for jid in range(1, pm.njoints):
-        name = pm.names[jid]
-        mj_joint = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
-        if mj_joint < 0:
-            raise InputError(f"{robot.description}: MuJoCo has no joint {name!r}")
-        b = m.jnt_bodyid[mj_joint]
+        b = m.jnt_bodyid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, pm.names[jid])]
         body_pose = pin.SE3(d.xmat[b].reshape(3, 3).copy(), d.xpos[b].copy())
         out[jid] = (spec.body(m.body(b).name), body_pose.inverse() * pd.oMi[jid])
     return out
@@ -184,10 +190,13 @@ def _frame_in_body(
     return body, body_from_joint * frame.placement
 
 
-def robot_spec(robot: RobotModel) -> mujoco.MjSpec:
-    """The robot-only MuJoCo spec of ``robot`` (see the module docstring)."""
-    spec = _load(robot)
-    _lock_joints(spec, robot)
+def robot_spec(robot: RobotModel, meshes: bool = True) -> mujoco.MjSpec:
+    """The robot-only MuJoCo spec of ``robot`` (see the module docstring); ``meshes=False``
+    drops a URDF's mesh visuals (faster to build when nothing is rendered)."""
+    spec = _load(robot, meshes)
+    m, d = _posed(_load(robot, meshes=False), robot)
+    bodies = _joint_bodies(spec, robot, m, d)
+    _lock_joints(spec, robot, m, d)
     for i, name in enumerate(robot.joint_names):
         joint = spec.joint(name)
         if joint is None:
@@ -198,7 +207,6 @@ def robot_spec(robot: RobotModel) -> mujoco.MjSpec:
     for geom in spec.geoms:
         if geom.name not in palms:
             geom.contype, geom.conaffinity = 0, 0
-    bodies = _joint_bodies(spec, robot)
     frames = dict(zip(robot.point_names, robot.point_frame_ids, strict=True))
     for hand in robot.hands.values():
         frames[hand.frame] = hand.frame_id

@@ -4,7 +4,7 @@ Built on the MuJoCo side only, with ``mujoco.MjSpec`` around the robot of
 :func:`eigenmotion.robot.mjspec.robot_spec` (made from the robot's own URDF or MJCF; Pinocchio
 reads the robot alone: it would drop or choke on the ball, see docs/method.md). The scene adds one
 servo actuator per active joint (``general`` actuators with position and velocity feedback whose
-gains the plant sets, force range = the joint's effort limit), the world options (1 kHz,
+gains the plant sets; the plant keeps the whole command within the effort limits), the world options (1 kHz,
 implicit-in-velocity integration), a stand carrying the ball on three small supports and two
 cameras for 640x480 offscreen rendering (``front`` and ``three_quarter``), all placed from the
 robot's :class:`~eigenmotion.robot.model.TaskPlacement` unless given.
@@ -50,6 +50,7 @@ class SceneParams:
         support_radius: radius of the circle of the three ball supports on the stand, m.
         support_size: radius of each support sphere, m.
         integrator: MuJoCo integrator name.
+        meshes: load the robot description's mesh visuals (only rendering needs them).
     """
 
     timestep: float = 1e-3
@@ -57,6 +58,7 @@ class SceneParams:
     support_radius: float = 0.06
     support_size: float = 0.015
     integrator: str = "implicitfast"
+    meshes: bool = True
 
 
 def placed(
@@ -223,10 +225,6 @@ def _servos(spec: mujoco.MjSpec, robot: RobotModel) -> None:
         )
         act.gainprm[0] = k_p
         act.biasprm[:3] = [0.0, -k_p, -k_d]
-        limit = float(robot.effort_limit[i])
-        if np.isfinite(limit):
-            act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-            act.forcerange = [-limit, limit]
 
 
 def scene_spec(
@@ -234,7 +232,7 @@ def scene_spec(
 ) -> mujoco.MjSpec:
     """The scene's ``MjSpec``: robot + stand + free ball + floor + lights + cameras + servos."""
     ball, scene = placed(robot, ball, scene)
-    spec = robot_spec(robot)
+    spec = robot_spec(robot, scene.meshes)
     _world(spec, scene)
     _stand_and_ball(spec.worldbody, ball, scene)
     _lights_and_cameras(spec.worldbody, robot, ball)

@@ -10,8 +10,9 @@ with per-joint gains K_s, D_s from the robot config (``[joints.servo]``; 400 N·
 velocity feedback are MuJoCo actuators (so the ``implicitfast`` integrator treats the servo damping
 implicitly); the velocity feed-forward D_s q̇_d and the gravity feed-forward g(q) (Pinocchio,
 measured angles) are applied as joint forces. The whole command respects the joint's effort
-limit τ_max: the actuator's force range clips the feedback and the feed-forward is clipped so that
-feedback + feed-forward stays within ±τ_max.
+limit τ_max: the feed-forward is clipped so that feedback + feed-forward stays within ±τ_max
+(clipping the feedback alone, as a force range on the actuator would, breaks the cancellation of
+D_s q̇_d and −D_s q̇ on a fast light joint and loses it).
 
 Wrist F/T: MuJoCo's force and torque sensors at the wrist sites give the wrench the forearm exerts
 on the hand (site frame). The plant turns that into the wrench the *environment* exerts on the
@@ -229,9 +230,8 @@ class Plant:
             self._a_meas[:] = d.qacc[self._vadr]
 
     def servo_feedback(self, q: np.ndarray, v: np.ndarray, q_des: np.ndarray) -> np.ndarray:
-        """The servo feedback K_s (q_d − q) − D_s q̇ ``(nv,)`` N·m, clipped to the effort limits."""
-        fb = self.k_p * (np.asarray(q_des, dtype=float) - q) - self.k_d * v
-        return np.clip(fb, -self.effort_limit, self.effort_limit)
+        """The servo feedback K_s (q_d − q) − D_s q̇ ``(nv,)`` N·m (the actuators' force)."""
+        return self.k_p * (np.asarray(q_des, dtype=float) - q) - self.k_d * v
 
     def _clip_feedforward(
         self, ff: np.ndarray, q: np.ndarray, v: np.ndarray, q_des: np.ndarray

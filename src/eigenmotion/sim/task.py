@@ -149,6 +149,18 @@ def _default_hold_gains() -> VDMGains:
 #: commanded 0.10 m inside the ball; with :func:`grasp_hold_gains` about 7 N of grip.
 SQUEEZE_RADIUS = 0.05
 
+#: Commanded penetration R − r_o of the paper's squeeze (0.10 m): targets built for another ball
+#: size command r_o = R − this (:func:`squeeze_radius_for`).
+SQUEEZE_DEPTH = 0.10
+
+
+def squeeze_radius_for(ball: BallParams) -> float:
+    """The commanded radius r_o for ``ball``: the paper's penetration :data:`SQUEEZE_DEPTH`
+    (r_o = 0.05 m on the 0.15 m ball), but at least a fifth of the radius (the object frame needs
+    the two hands apart)."""
+    return max(ball.radius - SQUEEZE_DEPTH, 0.2 * ball.radius)
+
+
 #: Squeeze radius of :func:`stiff_task_params`: r_o = 0.133 m (17 mm inside the ball) with
 #: k_p = 150 N/m per point gives about 7.5 N.
 STIFF_SQUEEZE_RADIUS = 0.133
@@ -558,7 +570,7 @@ def minimum_jerk_targets(
     reach_duration: float = 1.5,
     move_duration: float = 3.0,
     clearance: float = 0.05,
-    squeeze_radius: float = SQUEEZE_RADIUS,
+    squeeze_radius: float | None = None,
     move_amplitude: tuple[float, float, float] = (0.0, 0.08, 0.10),
     grasp_eea: float = np.deg2rad(25.0),
     bulge: float = 0.04,
@@ -573,9 +585,12 @@ def minimum_jerk_targets(
     hand points follow rigidly; elbows from the link lengths with the elbow elevation angle going
     from its rest value to ``grasp_eea``; shoulders fixed. Move: the ball centre traces the closed
     loop ``(a_x sin 2πs, a_y sin 2πs, a_z (1 − cos 2πs) / 2)`` (s minimum jerk in time, up first)
-    with hands rebuilt at ``squeeze_radius`` and the same elbow angle.
+    with hands rebuilt at ``squeeze_radius`` (default :func:`squeeze_radius_for` the ball) and the
+    same elbow angle. The ball is the robot's placed ball unless given.
     """
     ball, _ = placed(robot, ball)
+    if squeeze_radius is None:
+        squeeze_radius = squeeze_radius_for(ball)
     names = tuple(n for n in POINTS_OF_INTEREST if n in robot.point_names)
     if len(names) != 10 or set(robot.hand_offsets) != {"l", "r"}:
         raise InputError("minimum_jerk_targets needs a two-handed robot with the ten points")
