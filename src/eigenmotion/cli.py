@@ -210,8 +210,14 @@ def _add_benchmark(subparsers: Any) -> None:
     add_benchmark_verb(subparsers)
 
 
+def _add_robot(subparsers: Any) -> None:
+    from eigenmotion.robot_cli import add_robot_verbs
+
+    add_robot_verbs(subparsers)
+
+
 #: Functions adding further verbs (``register(subparsers)``); each sets ``func``.
-_EXTRA_VERBS: list[Callable[[Any], None]] = [_add_benchmark]
+_EXTRA_VERBS: list[Callable[[Any], None]] = [_add_benchmark, _add_robot]
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -363,12 +363,13 @@ def task_targets(
     clearance: float = 0.05,
     squeeze_radius: float | None = None,
     npc: int = 4,
+    reach_model: EigenMotion | None = None,
 ) -> TaskTargets:
     """Reach and move targets for the task from robot-scaled demonstrations (library defaults).
 
     Reach: eigenmotion fitted on every reaching trial, from the robot's rest points to the hands
     ``clearance`` off the ball's sides (fingers forward, thumbs up), duration from the learned
-    duration model; move: the object-frame eigenmotion of the moving trials from and back to the
+    duration model (or ``reach_model``, fitted on the same eight points); move: the object-frame eigenmotion of the moving trials from and back to the
     hold pose with the hands rebuilt at ``squeeze_radius``. Elbows by the elbow elevation model
     with the robot's link lengths and wrists.
     """
@@ -379,7 +380,8 @@ def task_targets(
     rest = point_positions(robot, robot.create_data(), rest_q, EM_POINTS)
     pre, pre_names = grasp_pose(robot, ball.position, ball.radius + clearance)
     pre = np.array([pre[pre_names.index(n)] for n in EM_POINTS])
-    reach = EigenMotion.fit(reach_trials, points=EM_POINTS, npc=npc).generate(rest, pre)
+    model = reach_model or EigenMotion.fit(reach_trials, points=EM_POINTS, npc=npc)
+    reach = model.generate(rest, pre)
     lengths = _lengths(robot)
     reach = ElbowElevationModel.fit(reach_trials).add_elbows(
         wrists_from_hands(reach, robot.wrist_offsets), lengths

@@ -378,6 +378,15 @@ def _schedule(targets: TaskTargets, params: TaskParams, dt: float) -> _Schedule:
     return _Schedule(all_p, np.concatenate(parts_v), np.concatenate(phase), obj, bounds)
 
 
+def schedule_targets(
+    targets: TaskTargets, params: TaskParams | None = None, dt: float = 1e-3
+) -> tuple[np.ndarray, np.ndarray, dict[str, tuple[float, float]]]:
+    """The task's commanded points at ``dt`` (the end of each control period): positions
+    ``(N, P, 3)`` m, velocities ``(N, P, 3)`` m/s and each phase's (start, end) time, s."""
+    schedule = _schedule(targets, params or TaskParams(), dt)
+    return schedule.targets, schedule.velocities, schedule.bounds
+
+
 # -- run ------------------------------------------------------------------------------------------
 def run_task(
     robot: RobotModel, targets: TaskTargets, params: TaskParams | None = None
