@@ -2,7 +2,7 @@
 """Set up a local virtual environment (``.venv``) if needed, then run the demo or the tests.
 
     python3 dev.py demo [ARGS...]   # installs eigenmotion, runs `eigenmotion demo ARGS...`
-    python3 dev.py test [ARGS...]   # installs eigenmotion[dev,bench], runs `pytest ARGS...`
+    python3 dev.py test [ARGS...]   # installs eigenmotion[dev,bench,ros], runs `pytest ARGS...`
 
 Needs only Python 3.11+ with venv and pip. Re-installs when pyproject.toml changes.
 """
@@ -18,7 +18,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent
 VENV = ROOT / ".venv"
-EXTRAS = {"demo": "", "test": "[dev,bench]"}
+EXTRAS = {"demo": "", "test": "[dev,bench,ros]"}
 
 
 def _bin(name: str) -> Path:

@@ -132,10 +132,8 @@ def _posed(spec: mujoco.MjSpec, robot: RobotModel) -> tuple[mujoco.MjModel, mujo
     d = mujoco.MjData(m)
     for name, value in robot.locked.items():
         jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
-        if jid >= 0 and m.jnt_type[jid] in (
-            mujoco.mjtJoint.mjJNT_HINGE,
-            mujoco.mjtJoint.mjJNT_SLIDE,
-        ):
+        one_dof = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
+        if jid >= 0 and int(m.jnt_type[jid]) in one_dof:
             d.qpos[m.jnt_qposadr[jid]] = value
     for name in robot.joint_names:
         jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
