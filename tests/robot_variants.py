@@ -77,7 +77,16 @@ def _links(model: pin.Model, v: Variant):
             if f.parentJoint == i and f.type == pin.FrameType.OP_FRAME:
                 frames.append((f.name, q[i].inverse() * _scaled(f.placement, s)))
         out.append(
-            (model.names[i], model.parents[i], placement, rot.T @ np.array(axis, float), mass, com, inertia, frames)
+            (
+                model.names[i],
+                model.parents[i],
+                placement,
+                rot.T @ np.array(axis, float),
+                mass,
+                com,
+                inertia,
+                frames,
+            )
         )
     shoulders = [
         (f.name, _scaled(f.placement, s))
@@ -105,8 +114,12 @@ def _urdf(model: pin.Model, v: Variant) -> str:
             ET.SubElement(
                 inert,
                 "inertia",
-                ixx=repr(float(inertia[0, 0])), ixy=repr(float(inertia[0, 1])), ixz=repr(float(inertia[0, 2])),
-                iyy=repr(float(inertia[1, 1])), iyz=repr(float(inertia[1, 2])), izz=repr(float(inertia[2, 2])),
+                ixx=repr(float(inertia[0, 0])),
+                ixy=repr(float(inertia[0, 1])),
+                ixz=repr(float(inertia[0, 2])),
+                iyy=repr(float(inertia[1, 1])),
+                iyz=repr(float(inertia[1, 2])),
+                izz=repr(float(inertia[2, 2])),
             )
 
     def joint(name, kind, parent, child, m: pin.SE3, axis=None, limits=None):
@@ -118,7 +131,14 @@ def _urdf(model: pin.Model, v: Variant) -> str:
         if axis is not None:
             ET.SubElement(el, "axis", xyz=_fmt(axis))
         if limits is not None:
-            ET.SubElement(el, "limit", lower=repr(float(limits[0])), upper=repr(float(limits[1])), effort="200", velocity="10")
+            ET.SubElement(
+                el,
+                "limit",
+                lower=repr(float(limits[0])),
+                upper=repr(float(limits[1])),
+                effort="200",
+                velocity="10",
+            )
 
     for k, (name, parent, m, axis, mass, com, inertia, frames) in enumerate(links):
         i = k + 1
@@ -128,19 +148,39 @@ def _urdf(model: pin.Model, v: Variant) -> str:
         joint(rename(name), "revolute", parent_link, _link_name(name), m, axis, (lo, hi))
         for fname, fm in frames:
             link(rename(fname)[:-1] + "Frame")
-            joint(rename(fname)[:-1] + "Fixed", "fixed", _link_name(name), rename(fname)[:-1] + "Frame", fm)
+            joint(
+                rename(fname)[:-1] + "Fixed",
+                "fixed",
+                _link_name(name),
+                rename(fname)[:-1] + "Frame",
+                fm,
+            )
         if v.extra_joints and name.endswith("wrist_roll"):
             side = name[0]
             finger = f"{side}_finger"
             link(_link_name(finger), 0.01, np.zeros(3), np.eye(3) * 1e-6)
-            joint(rename(finger), "revolute", _link_name(name), _link_name(finger),
-                  pin.SE3(np.eye(3), np.array([0.0, 0.0, -0.1 * v.scale])), (1.0, 0.0, 0.0), (0.0, 0.8))
+            joint(
+                rename(finger),
+                "revolute",
+                _link_name(name),
+                _link_name(finger),
+                pin.SE3(np.eye(3), np.array([0.0, 0.0, -0.1 * v.scale])),
+                (1.0, 0.0, 0.0),
+                (0.0, 0.8),
+            )
     for fname, fm in shoulders:  # sites on the torso (waist joint) are handled above; on the base:
         pass
     if v.extra_joints:
         link("HeadLink", 0.5, np.zeros(3), np.eye(3) * 1e-3)
-        joint("HeadSlideJ", "prismatic", _link_name("waist"), "HeadLink",
-              pin.SE3(np.eye(3), np.array([0.0, 0.0, 0.6 * v.scale])), (0.0, 0.0, 1.0), (-0.05, 0.05))
+        joint(
+            "HeadSlideJ",
+            "prismatic",
+            _link_name("waist"),
+            "HeadLink",
+            pin.SE3(np.eye(3), np.array([0.0, 0.0, 0.6 * v.scale])),
+            (0.0, 0.0, 1.0),
+            (-0.05, 0.05),
+        )
     ET.indent(robot)
     return ET.tostring(robot, encoding="unicode")
 
@@ -160,27 +200,71 @@ def _mjcf(model: pin.Model, v: Variant) -> str:
 
     for k, (name, parent, m, axis, mass, com, inertia, frames) in enumerate(links):
         i = k + 1
-        body = ET.SubElement(bodies[parent], "body", name=_link_name(name), pos=_fmt(m.translation), quat=quat(m.rotation))
+        body = ET.SubElement(
+            bodies[parent],
+            "body",
+            name=_link_name(name),
+            pos=_fmt(m.translation),
+            quat=quat(m.rotation),
+        )
         lo, hi = model.lowerPositionLimit[i - 1], model.upperPositionLimit[i - 1]
-        ET.SubElement(body, "joint", name=rename(name), type="hinge", axis=_fmt(axis), range=_fmt([lo, hi]))
-        full = [inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2], inertia[1, 2]]
-        ET.SubElement(body, "inertial", pos=_fmt(com), mass=repr(float(mass)), fullinertia=_fmt(full))
+        ET.SubElement(
+            body, "joint", name=rename(name), type="hinge", axis=_fmt(axis), range=_fmt([lo, hi])
+        )
+        full = [
+            inertia[0, 0],
+            inertia[1, 1],
+            inertia[2, 2],
+            inertia[0, 1],
+            inertia[0, 2],
+            inertia[1, 2],
+        ]
+        ET.SubElement(
+            body, "inertial", pos=_fmt(com), mass=repr(float(mass)), fullinertia=_fmt(full)
+        )
         for fname, fm in frames:
-            ET.SubElement(body, "site", name=rename(fname)[:-1] + "Frame", pos=_fmt(fm.translation), quat=quat(fm.rotation))
+            ET.SubElement(
+                body,
+                "site",
+                name=rename(fname)[:-1] + "Frame",
+                pos=_fmt(fm.translation),
+                quat=quat(fm.rotation),
+            )
         bodies[i] = body
         if v.extra_joints and name.endswith("wrist_roll"):
-            finger = ET.SubElement(body, "body", name=_link_name(f"{name[0]}_finger"), pos=_fmt([0, 0, -0.1 * v.scale]))
-            ET.SubElement(finger, "joint", name=rename(f"{name[0]}_finger"), type="hinge", axis="1 0 0", range="0 0.8")
-            ET.SubElement(finger, "inertial", pos="0 0 0", mass="0.01", diaginertia="1e-6 1e-6 1e-6")
+            finger = ET.SubElement(
+                body, "body", name=_link_name(f"{name[0]}_finger"), pos=_fmt([0, 0, -0.1 * v.scale])
+            )
+            ET.SubElement(
+                finger,
+                "joint",
+                name=rename(f"{name[0]}_finger"),
+                type="hinge",
+                axis="1 0 0",
+                range="0 0.8",
+            )
+            ET.SubElement(
+                finger, "inertial", pos="0 0 0", mass="0.01", diaginertia="1e-6 1e-6 1e-6"
+            )
     if v.extra_joints:
         head = ET.SubElement(bodies[1], "body", name="HeadLink", pos=_fmt([0, 0, 0.6 * v.scale]))
-        ET.SubElement(head, "joint", name="HeadSlideJ", type="slide", axis="0 0 1", range="-0.05 0.05")
+        ET.SubElement(
+            head, "joint", name="HeadSlideJ", type="slide", axis="0 0 1", range="-0.05 0.05"
+        )
         ET.SubElement(head, "inertial", pos="0 0 0", mass="0.5", diaginertia="1e-3 1e-3 1e-3")
     ET.indent(root)
     return ET.tostring(root, encoding="unicode")
 
 
-_ARM = ("shoulder_pitch", "shoulder_roll", "upper_arm_yaw", "elbow_pitch", "forearm_yaw", "wrist_pitch", "wrist_roll")
+_ARM = (
+    "shoulder_pitch",
+    "shoulder_roll",
+    "upper_arm_yaw",
+    "elbow_pitch",
+    "forearm_yaw",
+    "wrist_pitch",
+    "wrist_roll",
+)
 
 
 def write_variant(folder: Path, v: Variant) -> Path:
@@ -223,15 +307,28 @@ def write_variant(folder: Path, v: Variant) -> Path:
             lines.append(f'{side}_{p} = "{frame(side + "_" + p)}"')
         hand = model.frames[model.getFrameId(f"{side}_hand")].placement
         q = rots[wrist_joint[side]]
-        for p, offset in (("thumb", (0, 0, 0.04)), ("middle", (0.06, 0, 0)), ("pinky", (0, 0, -0.04))):
+        for p, offset in (
+            ("thumb", (0, 0, 0.04)),
+            ("middle", (0.06, 0, 0)),
+            ("pinky", (0, 0, -0.04)),
+        ):
             off = np.array(offset, float)
             if v.asymmetric and side == "r":
-                off = {"thumb": np.array([0.01, 0, 0.05]), "middle": np.array([0.085, 0, 0.005]),
-                       "pinky": np.array([0.01, 0, -0.035])}[p]
+                off = {
+                    "thumb": np.array([0.01, 0, 0.05]),
+                    "middle": np.array([0.085, 0, 0.005]),
+                    "pinky": np.array([0.01, 0, -0.035]),
+                }[p]
             local = q.inverse() * _scaled(hand, v.scale) * pin.SE3(np.eye(3), off * v.scale)
-            lines.append(f'{side}_{p} = {{ frame = "{hand_link[side]}", translation = [{_fmt(local.translation).replace(" ", ", ")}] }}')
+            lines.append(
+                f'{side}_{p} = {{ frame = "{hand_link[side]}", translation = [{_fmt(local.translation).replace(" ", ", ")}] }}'
+            )
     for side in "lr":
-        lines += [f"[hands.{side}]", f'frame = "{hand_link[side]}"', f'wrist_ft = "{frame(side + "_wrist")}"']
+        lines += [
+            f"[hands.{side}]",
+            f'frame = "{hand_link[side]}"',
+            f'wrist_ft = "{frame(side + "_wrist")}"',
+        ]
     lines += ["[scene]", "forward = 0.8333", "below = 0.4167", "floor_below = 2.8"]
     config = folder / "variant.toml"
     config.write_text("\n".join(lines) + "\n")

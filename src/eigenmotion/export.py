@@ -100,6 +100,8 @@ class JointTrajectory:
         central differences."""
         t = np.asarray(t, dtype=float)
         q = np.asarray(q, dtype=float)
+        if len(t) > 1 and not np.all(np.diff(t) > 0):
+            raise InputError("trajectory times must increase")
         qd = np.gradient(q, t, axis=0) if len(t) > 1 else np.zeros_like(q)
         fps = 1.0 / float(np.median(np.diff(t))) if len(t) > 1 else 0.0
         return JointTrajectory(

@@ -371,7 +371,8 @@ def task_targets(
     ``clearance`` off the ball's sides (fingers forward, thumbs up), duration from the learned
     duration model (or ``reach_model``, fitted on the same eight points); move: the object-frame eigenmotion of the moving trials from and back to the
     hold pose with the hands rebuilt at ``squeeze_radius``. Elbows by the elbow elevation model
-    with the robot's link lengths and wrists.
+    with the robot's link lengths and wrists (during the move: of the hands at the ball's
+    surface).
     """
     ball, _ = placed(robot, ball)
     if squeeze_radius is None:
@@ -386,13 +387,22 @@ def task_targets(
     reach = ElbowElevationModel.fit(reach_trials).add_elbows(
         wrists_from_hands(reach, robot.wrist_offsets), lengths
     )
-    hold, hold_names = grasp_pose(robot, ball.position, squeeze_radius)
     move_model = ObjectMotionModel.fit(move_trials, npc=npc)
-    move = move_model.generate(
-        hold, hold, hold_names, radius=squeeze_radius, offsets=robot_hand_offsets(robot)
-    )
-    move = ElbowElevationModel.fit(move_trials).add_elbows(
-        wrists_from_hands(move, robot.wrist_offsets), lengths
-    )
+    elbow_model = ElbowElevationModel.fit(move_trials)
+
+    def held(radius: float) -> Trajectory:
+        hold, hold_names = grasp_pose(robot, ball.position, radius)
+        move = move_model.generate(
+            hold, hold, hold_names, radius=radius, offsets=robot_hand_offsets(robot)
+        )
+        return elbow_model.add_elbows(wrists_from_hands(move, robot.wrist_offsets), lengths)
+
+    # Hands commanded at r_o; elbows from the hands at the ball's surface, where the squeezing
+    # hands really are (elbows built for hands at r_o pull the arms inwards: on a small robot,
+    # e.g. G1, they twist the hands off the ball).
+    move = held(squeeze_radius)
+    at_surface = held(ball.radius)
+    elbows = [n for n in move.point_names if n.endswith("_elbow")]
+    move = move.with_points(elbows, np.stack([at_surface.point(n) for n in elbows], axis=1))
     names = tuple(n for n in POINTS_OF_INTEREST if n in robot.point_names)
     return TaskTargets(reach.select(names), move.select(names))
