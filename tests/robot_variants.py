@@ -101,11 +101,11 @@ def _link_name(joint: str) -> str:
 
 
 def _urdf(model: pin.Model, v: Variant) -> str:
-    links, shoulders, _ = _links(model, v)
+    links, _, _ = _links(model, v)
     robot = ET.Element("robot", name="variant")
     ET.SubElement(robot, "link", name="BaseLink")
 
-    def link(name, mass=0.0, com=np.zeros(3), inertia=np.zeros((3, 3))):
+    def link(name, mass=0.0, com=None, inertia=None):
         el = ET.SubElement(robot, "link", name=name)
         if mass > 0:
             inert = ET.SubElement(el, "inertial")
@@ -168,8 +168,6 @@ def _urdf(model: pin.Model, v: Variant) -> str:
                 (1.0, 0.0, 0.0),
                 (0.0, 0.8),
             )
-    for fname, fm in shoulders:  # sites on the torso (waist joint) are handled above; on the base:
-        pass
     if v.extra_joints:
         link("HeadLink", 0.5, np.zeros(3), np.eye(3) * 1e-3)
         joint(

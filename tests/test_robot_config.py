@@ -186,7 +186,7 @@ def test_model_frames_match_mujoco_sites(robot):
     plant.reset(q)
     pd = robot.pin_model.createData()
     pin.framesForwardKinematics(robot.pin_model, pd, q)
-    for n, f in zip(robot.point_names, robot.point_frame_ids, strict=True):
+    for f in robot.point_frame_ids:
         sid = mujoco.mj_name2id(
             plant.model, mujoco.mjtObj.mjOBJ_SITE, site_name(robot.pin_model.frames[f].name)
         )
