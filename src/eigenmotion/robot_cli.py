@@ -66,9 +66,9 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     robot = _robot(args.robot)
     ball = None
     if args.goal is None:
-        ball = BallParams(position=args.ball)
-        if args.radius is not None:
-            ball = BallParams(position=args.ball, radius=args.radius)
+        given = robot.placement.ball_radius if robot.placement else None
+        radius = args.radius or given or BallParams().radius
+        ball = BallParams(position=args.ball, radius=radius)
     request = MotionRequest(
         ball=ball,
         start=read_points(args.start) if args.start else None,

@@ -1,4 +1,5 @@
-"""Robot models: the 15-DOF upper body after MAHRU, single arms, the MuJoCo task scene."""
+"""Robot models from robot configs (the built-in 15-DOF upper body, G1, any URDF/MJCF), single
+arms, the MuJoCo task scene."""
 
 from eigenmotion.robot.arm import build_arm_model
 from eigenmotion.robot.model import (

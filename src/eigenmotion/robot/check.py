@@ -19,6 +19,7 @@ import pinocchio as pin
 from eigenmotion.errors import DivergenceError
 from eigenmotion.robot.mjspec import site_name
 from eigenmotion.robot.model import RobotModel, point_positions, rest_pose
+from eigenmotion.robot.scene import placed
 
 #: Agreement tolerances of Pinocchio and MuJoCo: mass matrix (relative), points (m), wrench.
 MASS_TOL = 1e-6
@@ -142,7 +143,7 @@ def check_settle(robot: RobotModel, duration: float = 0.5) -> list[str]:
     vdm = make_vdm(robot, names, VDMGains(k_p=150.0, k_d=6.0), VDMOptions(damper="relative"))
     data = make_data(vdm, rest_pose(robot))
     start = point_positions(robot, robot.create_data(), rest_pose(robot), names)
-    ball = np.asarray(robot.placement.ball_position)
+    ball = np.asarray(placed(robot)[0].position)
     direction = ball - start
     direction /= np.maximum(np.linalg.norm(direction, axis=1, keepdims=True), 1e-9)
     movable = np.array([not n.endswith("_shoulder") for n in names])
@@ -167,10 +168,11 @@ def check_robot(robot: RobotModel, seed: int = 0) -> CheckResult:
         "link lengths: "
         + ", ".join(f"{k} {100 * v:.1f} cm" for k, v in sorted(robot.link_lengths.items())),
     ]
-    ball = np.asarray(robot.placement.ball_position)
+    placed_ball, scene = placed(robot)
+    ball = np.asarray(placed_ball.position)
     facts.append(
-        f"task scene: ball at ({ball[0]:.3f}, {ball[1]:.3f}, {ball[2]:.3f}) m, floor at "
-        f"{robot.placement.floor_height:.3f} m"
+        f"task scene: ball of radius {placed_ball.radius:g} m at ({ball[0]:.3f}, {ball[1]:.3f}, "
+        f"{ball[2]:.3f}) m, floor at {scene.floor_height:.3f} m"
     )
     for side, box in workspace(robot, seed=seed).items():
         lo, hi = box
@@ -178,7 +180,7 @@ def check_robot(robot: RobotModel, seed: int = 0) -> CheckResult:
             f"hand {side!r} workspace: x [{lo[0]:.2f}, {hi[0]:.2f}], y [{lo[1]:.2f}, "
             f"{hi[1]:.2f}], z [{lo[2]:.2f}, {hi[2]:.2f}] m"
         )
-        radius = robot.placement.ball_radius or 0.15
+        radius = placed_ball.radius
         grasp = ball + np.array([0.0, (radius if side == "l" else -radius), 0.0])
         if np.any(grasp < lo) or np.any(grasp > hi):
             problems.append(

@@ -65,8 +65,8 @@ class TaskPlacement:
         ball_radius: ball radius, or ``None`` for the task default.
     """
 
-    ball_position: tuple[float, float, float] = (0.4, 0.0, 0.2)
-    floor_height: float = -0.95
+    ball_position: tuple[float, float, float]
+    floor_height: float
     ball_radius: float | None = None
 
 
@@ -93,7 +93,7 @@ class RobotModel:
         vdm_damping: ``(nv,)`` joint damping C₀ of the VDM, N·m·s/rad.
         servo_kp, servo_kd: ``(nv,)`` joint servo gains, N·m/rad and N·m·s/rad.
         effort_limit: ``(nv,)`` joint effort limits, N·m (inf: none).
-        placement: where the task scene goes.
+        placement: where the task scene goes (``None``: nowhere; give the ball's position).
         description: the robot description file ('' for text).
         config: the parsed robot config.
         mjcf_text: MJCF text of a robot built in code, else ''.
@@ -117,7 +117,7 @@ class RobotModel:
     servo_kp: np.ndarray = field(default_factory=lambda: np.zeros(0))
     servo_kd: np.ndarray = field(default_factory=lambda: np.zeros(0))
     effort_limit: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    placement: TaskPlacement = field(default_factory=TaskPlacement)
+    placement: TaskPlacement | None = None
     description: str = ""
     config: RobotConfig | None = None
     mjcf_text: str = ""

@@ -64,15 +64,22 @@ class SceneParams:
 def placed(
     robot: RobotModel, ball: BallParams | None = None, scene: SceneParams | None = None
 ) -> tuple[BallParams, SceneParams]:
-    """``ball`` and ``scene`` with what they leave open (``None``) taken from the robot's
-    :class:`~eigenmotion.robot.model.TaskPlacement` (ball position and radius, floor height)."""
+    """``ball`` and ``scene`` with what they leave open taken from the robot's
+    :class:`~eigenmotion.robot.model.TaskPlacement`: the ball position and floor height when
+    ``None``, the ball radius when it is the default one and the robot's config gives one."""
     ball = ball or BallParams()
     scene = scene or SceneParams()
     where = robot.placement
+    if where is None:
+        if ball.position is None or scene.floor_height is None:
+            raise InputError(
+                f"{robot.description}: no task placement; give the ball position and floor"
+            )
+        return ball, scene
     if ball.position is None:
         ball = replace(ball, position=tuple(where.ball_position))
-        if where.ball_radius is not None:
-            ball = replace(ball, radius=where.ball_radius)
+    if where.ball_radius is not None and ball.radius == BallParams().radius:
+        ball = replace(ball, radius=where.ball_radius)
     if scene.floor_height is None:
         scene = replace(scene, floor_height=where.floor_height)
     return ball, scene
