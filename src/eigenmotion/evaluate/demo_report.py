@@ -158,6 +158,14 @@ def _gains(g: VDMGains) -> str:
 def _parameter_lines(params: TaskParams, squeeze_radius: float, vsdh_k: float) -> list[str]:
     ball = params.plant.ball
     servo = params.plant.servo
+    if servo.k_p is None or servo.k_d is None:  # the robot config's gains (the built-in robot)
+        from eigenmotion.robot.model import default_robot
+
+        robot = default_robot()
+        k_p = servo.k_p if servo.k_p is not None else float(np.median(robot.servo_kp))
+        k_d = servo.k_d if servo.k_d is not None else float(np.median(robot.servo_kd))
+    else:
+        k_p, k_d = servo.k_p, servo.k_d
     return [
         "- PCA: 4 components per coordinate, 101 frames. Elbow elevation model: response surface "
         "on the hand position and orientation (rotation vector) relative to the shoulder, order "
@@ -172,7 +180,7 @@ def _parameter_lines(params: TaskParams, squeeze_radius: float, vsdh_k: float) -
         f"{ball.mass:g} kg ball (friction {ball.friction:g}); hold {params.hold_time:g} s before "
         "and after the move.",
         f"- Plant: MuJoCo at {1 / params.plant.scene.timestep:g} Hz, independent PD joint servos "
-        f"(k_p {servo.k_p:g} N·m/rad, k_d {servo.k_d:g} N·m·s/rad, gravity feed-forward "
+        f"(k_p {k_p:g} N·m/rad, k_d {k_d:g} N·m·s/rad, gravity feed-forward "
         f"{'on' if servo.gravity_feedforward else 'off'}), wrist F/T with the hand's weight and "
         f"motion removed ({params.plant.ft_compensation} compensation).",
         f"- VSDH: ζ = 0.8, C = C₀, inertia x 0.1, k = {vsdh_k:.1f} N/m from the sweep.",

@@ -161,6 +161,10 @@ def _lock_joints(
         rot_p = d.xmat[p].reshape(3, 3)
         rot_b = d.xmat[b].reshape(3, 3)
         _set_pose(body, rot_p.T @ (d.xpos[b] - d.xpos[p]), rot_p.T @ rot_b)
+    gone = {j.name for j in locked}
+    for eq in list(spec.equalities):  # e.g. URDF <mimic> couplings of locked gripper joints
+        if eq.type == mujoco.mjtEq.mjEQ_JOINT and {eq.name1, eq.name2} & gone:
+            spec.delete(eq)
     for joint in locked:
         spec.delete(joint)
 
@@ -188,11 +192,22 @@ def _frame_in_body(
     return body, body_from_joint * frame.placement
 
 
+def _strip(spec: mujoco.MjSpec) -> None:
+    """Remove what the scene replaces or what no longer fits once joints are locked: the
+    description's actuators (the scene adds its servos), keyframes (their qpos size changes) and
+    tendons."""
+    for element in [*spec.actuators, *spec.keys, *spec.tendons]:
+        spec.delete(element)
+
+
 def robot_spec(robot: RobotModel, meshes: bool = True) -> mujoco.MjSpec:
     """The robot-only MuJoCo spec of ``robot`` (see the module docstring); ``meshes=False``
     drops a URDF's mesh visuals (faster to build when nothing is rendered)."""
     spec = _load(robot, meshes)
-    m, d = _posed(_load(robot, meshes=False), robot)
+    _strip(spec)
+    posing = _load(robot, meshes=False)
+    _strip(posing)
+    m, d = _posed(posing, robot)
     bodies = _joint_bodies(spec, robot, m, d)
     _lock_joints(spec, robot, m, d)
     for i, name in enumerate(robot.joint_names):
