@@ -191,3 +191,36 @@ def test_model_frames_match_mujoco_sites(robot):
             plant.model, mujoco.mjtObj.mjOBJ_SITE, site_name(robot.pin_model.frames[f].name)
         )
         np.testing.assert_allclose(plant.data.site_xpos[sid], pd.oMf[f].translation, atol=1e-12)
+
+
+@pytest.mark.skipif(not HAS_ERD, reason="example-robot-data is not installed (eigenmotion[robots])")
+def test_g1_scene_resolves_package_meshes():
+    from eigenmotion.robot.scene import build_scene
+
+    model = build_scene(load_robot(G1))
+    assert model.nmesh > 20  # the STL visuals found through package://example-robot-data
+    assert model.nu == 15
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not HAS_ERD, reason="example-robot-data is not installed (eigenmotion[robots])")
+def test_g1_task_succeeds_with_eigenmotion_targets():
+    from eigenmotion.motion import MotionRequest, generate_motion
+
+    robot = load_robot(G1)
+    traj, metrics = generate_motion(robot, MotionRequest(simulate=True))
+    assert metrics["success"], metrics
+    assert traj.joint_names == robot.joint_names
+    assert np.all(traj.q >= robot.q_min - 1e-3) and np.all(traj.q <= robot.q_max + 1e-3)
+
+
+def test_divergence_names_the_joint(robot):
+    from eigenmotion.control.vdm import make_data, vdm_step
+    from eigenmotion.errors import DivergenceError
+
+    vdm = make_vdm(robot, gains=VDMGains(k_p=1e9, k_d=0.0))
+    data = make_data(vdm, rest_pose(robot))
+    targets = point_positions(robot, robot.create_data(), rest_pose(robot), vdm.point_names) + 0.3
+    with pytest.raises(DivergenceError, match=r"joint '\w+' \(q = .* range \["):
+        for _ in range(200):
+            vdm_step(vdm, data, targets)
