@@ -77,3 +77,16 @@ def test_generate_bad_arguments(tmp_path, capsys):
         main(["generate", "--ball", "1,2", "--out", str(tmp_path / "x")])
     assert exc.value.code == 2
     assert not (tmp_path / "x").exists()
+
+
+def test_generate_without_the_ros_packages_says_so(tmp_path, capsys, monkeypatch):
+    import eigenmotion.robot_cli as robot_cli
+
+    monkeypatch.setattr(robot_cli, "_mcap_available", lambda: False)
+    assert main(["generate", "--out", str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert (
+        len(err.splitlines()) == 1
+        and "pip install 'eigenmotion[ros]'" in err
+        and "--no-mcap" in err
+    )
