@@ -224,3 +224,47 @@ def test_divergence_names_the_joint(robot):
     with pytest.raises(DivergenceError, match=r"joint '\w+' \(q = .* range \["):
         for _ in range(200):
             vdm_step(vdm, data, targets)
+
+
+def test_free_floating_mjcf_root_is_locked_at_the_origin(tmp_path):
+    """A humanoid MJCF with a free root joint (as MuJoCo models have): locked, and both
+    simulators agree."""
+    config = write_variant(tmp_path, Variant("mjcf", 1.0, 2, False))
+    xml = tmp_path / "variant.xml"
+    xml.write_text(
+        xml.read_text().replace(
+            '<body name="BaseMount">',
+            '<body name="BaseMount" pos="0.1 0 1.0"><freejoint name="root"/>',
+        )
+    )
+    robot = load_robot(config)
+    assert robot.nv == 15 and "root" not in robot.locked
+    assert check_robot(robot).problems == []
+
+
+def test_massless_links_between_joints(tmp_path):
+    (tmp_path / "arm.urdf").write_text(
+        """<robot name="t"><link name="base"/><link name="dummy"/>
+  <link name="upper"><inertial><origin xyz="0 0 -0.15"/><mass value="1.5"/>
+    <inertia ixx="0.01" iyy="0.01" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="dummy"/>
+    <axis xyz="0 1 0"/><limit lower="-3" upper="1" effort="10" velocity="5"/></joint>
+  <joint name="j2" type="revolute"><parent link="dummy"/><child link="upper"/>
+    <axis xyz="1 0 0"/><limit lower="-3" upper="1" effort="10" velocity="5"/></joint>
+</robot>"""
+    )
+    (tmp_path / "arm.toml").write_text(
+        """description = "arm.urdf"
+[joints]
+right_arm = ["j1", "j2"]
+rest = { j1 = -0.5, j2 = -0.5 }
+armature = { "*" = 0.01 }
+[points]
+r_elbow = "upper"
+r_wrist = { frame = "upper", translation = [0, 0, -0.3] }
+[scene]
+ball_position = [0.3, 0, 0]
+floor_height = -1
+"""
+    )
+    assert check_robot(load_robot(tmp_path / "arm.toml")).problems == []

@@ -56,7 +56,8 @@ def _mesh_path(filename: str, urdf: Path, robot: RobotModel) -> Path | None:
 def _urdf_text(path: Path, robot: RobotModel, meshes: bool = True) -> str:
     """URDF text for MuJoCo's importer: visuals only (the robot does not collide; the palms are
     the config's), with absolute mesh paths (meshes it cannot find or read are dropped), static
-    links kept as bodies, inertia only from <inertial>."""
+    links kept as bodies, inertia only from <inertial> (at least 1 mg and 1e-10 kg·m², which a
+    massless link between two joints needs in MuJoCo)."""
     try:
         root = ET.parse(path).getroot()
     except (OSError, ET.ParseError) as exc:
@@ -90,6 +91,8 @@ def _urdf_text(path: Path, robot: RobotModel, meshes: bool = True) -> str:
         fusestatic="false",
         inertiafromgeom="false",
         angle="radian",
+        boundmass="1e-6",  # massless links between joints (MuJoCo refuses moving massless bodies)
+        boundinertia="1e-10",
     )
     return ET.tostring(root, encoding="unicode")
 
@@ -126,8 +129,8 @@ def _set_pose(element, pos: np.ndarray, rot: np.ndarray) -> None:
 
 
 def _posed(spec: mujoco.MjSpec, robot: RobotModel) -> tuple[mujoco.MjModel, mujoco.MjData]:
-    """The description compiled once and posed with the locked joints at their values and the
-    active joints at 0 (the pose of Pinocchio's reduced model at q = 0)."""
+    """The description compiled once and posed with the locked joints at their values (a free
+    root at the origin), the active joints at 0: the pose of Pinocchio's reduced model at q = 0."""
     m = _compile(spec, robot)
     d = mujoco.MjData(m)
     for name, value in robot.locked.items():
@@ -135,6 +138,12 @@ def _posed(spec: mujoco.MjSpec, robot: RobotModel) -> tuple[mujoco.MjModel, mujo
         one_dof = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
         if jid >= 0 and int(m.jnt_type[jid]) in one_dof:
             d.qpos[m.jnt_qposadr[jid]] = value
+    for jid in range(m.njnt):  # free and ball joints lock at identity, as Pinocchio's neutral
+        adr = m.jnt_qposadr[jid]
+        if int(m.jnt_type[jid]) == int(mujoco.mjtJoint.mjJNT_FREE):
+            d.qpos[adr : adr + 7] = (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
+        elif int(m.jnt_type[jid]) == int(mujoco.mjtJoint.mjJNT_BALL):
+            d.qpos[adr : adr + 4] = (1.0, 0.0, 0.0, 0.0)
     for name in robot.joint_names:
         jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
         if jid < 0:
