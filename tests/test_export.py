@@ -116,3 +116,19 @@ def test_generated_reach_replays_onto_its_targets(tmp_path, robot):
     np.testing.assert_array_equal(q_mcap, traj.q)
     summary = json.loads((out / "summary.json").read_text())
     assert summary["task"] == "reach" and summary["samples"] == len(traj.t)
+
+
+def test_task_log_resampled_at_fps():
+    from types import SimpleNamespace
+
+    times = np.arange(1, 101) * 0.005
+    q = np.stack([times, 2 * times], axis=1)
+    targets = np.repeat(times[:, None, None], 3, axis=2)[:, :, :] * np.ones((1, 1, 3))
+    log = SimpleNamespace(times=times, q=q, targets=targets, point_names=("a",))
+    from eigenmotion.export import from_task_log
+
+    traj = from_task_log(log, ["j0", "j1"], fps=50.0)
+    np.testing.assert_allclose(np.diff(traj.t), 0.02)
+    np.testing.assert_allclose(traj.q[:, 1], 2 * (traj.t + 0.005), atol=1e-12)
+    np.testing.assert_allclose(traj.qd, [[1.0, 2.0]] * len(traj.t), atol=1e-9)
+    assert traj.fps == pytest.approx(50.0)

@@ -109,12 +109,22 @@ class JointTrajectory:
         )
 
 
-def from_task_log(log, joint_names: Sequence[str]) -> JointTrajectory:
+def from_task_log(log, joint_names: Sequence[str], fps: float | None = None) -> JointTrajectory:
     """The joint angles the robot had in a task run (:class:`~eigenmotion.sim.task.TaskLog`),
-    with the commanded targets; time from the start of the reach."""
-    return JointTrajectory.from_samples(
-        log.times - log.times[0], log.q, joint_names, log.targets, log.point_names
-    )
+    with the commanded targets; time from the start of the reach, at the log's rate or resampled
+    (linearly) at ``fps``."""
+    t, q, points = log.times - log.times[0], log.q, log.targets
+    if fps is not None:
+        if not fps > 0:
+            raise InputError(f"fps must be > 0, got {fps}")
+        new_t = np.arange(0.0, t[-1] + 1e-9, 1.0 / fps)
+        q = np.stack([np.interp(new_t, t, col) for col in q.T], axis=1)
+        flat = points.reshape(len(t), -1)
+        points = np.stack([np.interp(new_t, t, col) for col in flat.T], axis=1).reshape(
+            len(new_t), *points.shape[1:]
+        )
+        t = new_t
+    return JointTrajectory.from_samples(t, q, joint_names, points, log.point_names)
 
 
 def _replace(tmp: Path, path: Path) -> Path:

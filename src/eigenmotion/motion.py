@@ -152,7 +152,7 @@ def ball_motion(
 
         params = TaskParams(plant=PlantParams(ball=ball, scene=replace(scene, meshes=False)))
         result = run_task(robot, targets, params)
-        return from_task_log(result.log, robot.joint_names), result.metrics
+        return from_task_log(result.log, robot.joint_names, request.fps), result.metrics
     dt = 1.0 / request.fps
     positions, _, _ = schedule_targets(targets, TaskParams(), dt)
     times, dense = _dense(positions, targets.reach.positions[0], dt)
