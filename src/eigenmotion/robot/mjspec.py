@@ -56,8 +56,7 @@ def _mesh_path(filename: str, urdf: Path, robot: RobotModel) -> Path | None:
 def _urdf_text(path: Path, robot: RobotModel, meshes: bool = True) -> str:
     """URDF text for MuJoCo's importer: visuals only (the robot does not collide; the palms are
     the config's), with absolute mesh paths (meshes it cannot find or read are dropped), static
-    links kept as bodies, inertia only from <inertial> (at least 1 mg and 1e-10 kg·m², which a
-    massless link between two joints needs in MuJoCo)."""
+    links kept as bodies, inertia only from <inertial>."""
     try:
         root = ET.parse(path).getroot()
     except (OSError, ET.ParseError) as exc:
@@ -91,8 +90,6 @@ def _urdf_text(path: Path, robot: RobotModel, meshes: bool = True) -> str:
         fusestatic="false",
         inertiafromgeom="false",
         angle="radian",
-        boundmass="1e-6",  # massless links between joints (MuJoCo refuses moving massless bodies)
-        boundinertia="1e-10",
     )
     return ET.tostring(root, encoding="unicode")
 
@@ -201,6 +198,19 @@ def _frame_in_body(
     return body, body_from_joint * frame.placement
 
 
+#: Mass (kg) and inertia (kg·m²) given to a massless moving link (a URDF link without
+#: <inertial> between two joints), which MuJoCo refuses; Pinocchio keeps it massless.
+TINY_MASS, TINY_INERTIA = 1e-6, 1e-10
+
+
+def _massless_moving_links(spec: mujoco.MjSpec) -> None:
+    for body in spec.bodies:
+        if body.joints and body.mass <= 0.0:
+            body.mass = TINY_MASS
+            body.inertia = [TINY_INERTIA] * 3
+            body.explicitinertial = True
+
+
 def _strip(spec: mujoco.MjSpec) -> None:
     """Remove what the scene replaces or what no longer fits once joints are locked: the
     description's actuators (the scene adds its servos), keyframes (their qpos size changes) and
@@ -214,8 +224,10 @@ def robot_spec(robot: RobotModel, meshes: bool = True) -> mujoco.MjSpec:
     drops a URDF's mesh visuals (faster to build when nothing is rendered)."""
     spec = _load(robot, meshes)
     _strip(spec)
+    _massless_moving_links(spec)
     posing = _load(robot, meshes=False)
     _strip(posing)
+    _massless_moving_links(posing)
     m, d = _posed(posing, robot)
     bodies = _joint_bodies(spec, robot, m, d)
     _lock_joints(spec, robot, m, d)
