@@ -475,7 +475,8 @@ def _worst_joint(model: VDMModel, q: np.ndarray, v: np.ndarray) -> str:
         i = int(np.argmax(bad))
     else:
         diag = np.diag(pin.crba(model.nominal, model.nominal.createData(), q))
-        i = int(np.argmax(diag * v * v))
+        with np.errstate(over="ignore"):
+            i = int(np.argmax(diag * v * v))
     robot = model.robot
     lo, hi = robot.q_min[i], robot.q_max[i]
     margin = model.gains.limit_margin
