@@ -8,7 +8,8 @@ import pytest
 from eigenmotion import synthetic
 from eigenmotion.errors import InputError
 from eigenmotion.generate.hand import hand_frame, measure_wrist_offsets, wrists_from_hands
-from eigenmotion.robot.model import default_robot, point_positions, rest_pose
+from eigenmotion.robot.loader import default_robot
+from eigenmotion.robot.model import point_positions, rest_pose
 from eigenmotion.types import Trajectory
 
 HANDS = ("l_thumb", "l_middle", "l_pinky", "r_thumb", "r_middle", "r_pinky")

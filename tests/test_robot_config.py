@@ -11,14 +11,17 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from eigenmotion.control.vdm import VDMGains, make_vdm
+from eigenmotion.control.vdm import VDMGains, VDMOptions, make_vdm
 from eigenmotion.errors import InputError
 from eigenmotion.robot.check import check_robot
 from eigenmotion.robot.config import lookup, read_config
-from eigenmotion.robot.model import ASSETS, load_robot, point_positions, rest_pose
+from eigenmotion.robot.loader import load_robot
+from eigenmotion.robot.model import ASSETS, point_positions, rest_pose
 from eigenmotion.robot.scene import SceneParams
-from eigenmotion.sim.plant import Plant, PlantParams
-from eigenmotion.sim.task import minimum_jerk_targets, run_task
+from eigenmotion.sim.plant import Plant
+from eigenmotion.sim.targets import minimum_jerk_targets
+from eigenmotion.sim.task import run_task
+from eigenmotion.sim.world import TaskWorld
 from robot_variants import Variant, rename, write_variant
 
 G1 = ASSETS / "g1.toml"
@@ -61,7 +64,7 @@ def test_builtin_config_is_one_config_among_others(robot):
 def test_vdm_damping_follows_the_config_and_overrides(robot):
     vdm = make_vdm(robot)
     np.testing.assert_array_equal(vdm.joint_damping, robot.vdm_damping)
-    vdm = make_vdm(robot, gains=VDMGains(joint_damping={"*_elbow_*": 0.2}))
+    vdm = make_vdm(robot, options=VDMOptions(joint_damping={"*_elbow_*": 0.2}))
     i = robot.joint_names.index("l_elbow_pitch")
     assert vdm.joint_damping[i] == 0.2
     assert vdm.joint_damping[0] == robot.vdm_damping[0]
@@ -105,7 +108,7 @@ def test_asymmetric_hands_get_their_own_offsets(variants, robot):
 
 def test_locked_joints_are_welded_in_mujoco_at_their_value(variants):
     robot = variants["mjcf"]
-    plant = Plant(robot, PlantParams(scene=SceneParams(meshes=False)))
+    plant = Plant(robot, world=TaskWorld(scene=SceneParams(meshes=False)))
     names = {plant.model.joint(i).name for i in range(plant.model.njnt)}
     assert "HeadSlideJ" not in names and "LeftFingerJ" not in names
     assert plant.model.nu == robot.nv
@@ -128,7 +131,7 @@ def test_effort_limits_bound_the_whole_servo_command(tmp_path):
     path.write_text(text)
     robot = load_robot(path)
     np.testing.assert_allclose(robot.effort_limit, 3.0)
-    plant = Plant(robot, PlantParams(scene=SceneParams(meshes=False)))
+    plant = Plant(robot, world=TaskWorld(scene=SceneParams(meshes=False)))
     q0 = rest_pose(robot)
     plant.reset(q0, np.array([100.0, 0.0, 0.0]))
     worst = 0.0

@@ -5,14 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from eigenmotion.control.vdm import VDMGains, VDMOptions
 from eigenmotion.errors import InputError
 from eigenmotion.generate.hand import wrists_from_hands
 from eigenmotion.robot.model import point_positions, rest_pose
 from eigenmotion.robot.scene import BallParams, placed
+from eigenmotion.sim.targets import minimum_jerk_targets
 from eigenmotion.sim.task import (
     PHASES,
-    SQUEEZE_RADIUS,
-    STIFF_SQUEEZE_RADIUS,
     GraspRamp,
     TaskCriteria,
     TaskParams,
@@ -20,13 +20,12 @@ from eigenmotion.sim.task import (
     evaluate_task,
     grasp_hold_gains,
     grasp_targets,
-    minimum_jerk_targets,
-    object_centre,
     paper_task_params,
     run_task,
     stiff_task_params,
 )
-from eigenmotion.types import Trajectory
+from eigenmotion.sim.world import SQUEEZE_RADIUS, STIFF_SQUEEZE_RADIUS, TaskWorld
+from eigenmotion.types import HAND_POINTS, Trajectory
 
 
 @pytest.fixture(scope="module")
@@ -34,6 +33,7 @@ def result(robot):
     return run_task(robot, minimum_jerk_targets(robot))
 
 
+@pytest.mark.slow
 def test_task_succeeds(result):
     m = result.metrics
     assert m["success"], m
@@ -45,17 +45,26 @@ def test_task_succeeds(result):
     assert m["wall_time_s"] > 0
 
 
-def test_default_is_the_papers_squeeze(robot, result):
-    """The default commands the paper's r_o = 0.05 m: hands 0.10 m inside the 0.15 m ball, and
-    the grip comes from that penetration through α F_FT (about 7 N, issue 4)."""
-    assert SQUEEZE_RADIUS == 0.05
-    targets = minimum_jerk_targets(robot)
+def _held_radius(targets: TaskTargets) -> float:
+    """Half the distance between the hand centres (T + Pk) / 2 at the start of the move, m."""
     names = list(targets.move.point_names)
     pos = targets.move.positions[0]
     hand = {
         s: 0.5 * (pos[names.index(f"{s}_thumb")] + pos[names.index(f"{s}_pinky")]) for s in "lr"
     }
-    assert np.linalg.norm(hand["l"] - hand["r"]) / 2 == pytest.approx(0.05)
+    return float(np.linalg.norm(hand["l"] - hand["r"]) / 2)
+
+
+@pytest.mark.slow
+def test_default_is_the_papers_squeeze(robot, result):
+    """The default commands the paper's r_o = 0.05 m: hands 0.10 m inside the 0.15 m ball, and
+    the grip comes from that penetration through α F_FT (about 7 N, issue 4)."""
+    targets = minimum_jerk_targets(robot)
+    names = list(targets.move.point_names)
+    assert _held_radius(targets) == pytest.approx(0.05)
+    assert _held_radius(
+        minimum_jerk_targets(robot, world=TaskWorld(squeeze_radius=0.07))
+    ) == pytest.approx(0.07)
     gains = TaskParams().hold_gains
     k_p, _ = gains.spring_gains(names)
     stiffness = {n: k for n, k in zip(names, k_p, strict=True)}
@@ -64,18 +73,19 @@ def test_default_is_the_papers_squeeze(robot, result):
         45.0
     )
     assert stiffness["l_thumb"] == stiffness["l_pinky"] and stiffness["l_middle"] == 0.0
-    assert gains.alpha == pytest.approx(0.6)
+    assert TaskParams().vdm_options.alpha == pytest.approx(0.6)
     # The criteria hold with margin against the issue's 7 ± 2 N.
     m = result.metrics
     assert 6.0 <= m["grip_force_mean_N"] <= 8.0
     assert m["grip_force_min_N"] > 3.0  # the palms never let go while holding
 
 
+@pytest.mark.slow
 def test_method_uniform_gains_twist_the_hands(robot):
     """METHOD's uniform 15 N/m on all three hand points at r_o = 0.05 m: the stiffness centre sits
     2 cm ahead of the palm contact, the hands twist and the ball slides between them (the measured
     reason for :func:`grasp_hold_gains`)."""
-    targets = minimum_jerk_targets(robot, squeeze_radius=0.05)
+    targets = minimum_jerk_targets(robot, world=TaskWorld(squeeze_radius=0.05))
     uniform = run_task(robot, targets, paper_task_params()).metrics
     centred = run_task(robot, targets, TaskParams(hold_gains=grasp_hold_gains())).metrics
     assert 5.0 <= uniform["grip_force_mean_N"] <= 9.0  # the squeeze itself is right
@@ -83,13 +93,17 @@ def test_method_uniform_gains_twist_the_hands(robot):
     assert centred["success"] and centred["ball_path_rms_m"] < 0.5 * uniform["ball_path_rms_m"]
 
 
+@pytest.mark.slow
 def test_stiff_alternative_succeeds(robot):
-    targets = minimum_jerk_targets(robot, squeeze_radius=STIFF_SQUEEZE_RADIUS)
-    m = run_task(robot, targets, stiff_task_params()).metrics
+    params = stiff_task_params()
+    assert params.world.squeeze_radius == STIFF_SQUEEZE_RADIUS
+    targets = minimum_jerk_targets(robot, world=params.world)
+    m = run_task(robot, targets, params).metrics
     assert m["success"], m
     assert m["ball_path_rms_m"] < 0.02
 
 
+@pytest.mark.slow
 def test_task_log_is_consistent(robot, result):
     log = result.log
     n = len(log.times)
@@ -119,6 +133,7 @@ def test_task_log_is_consistent(robot, result):
     np.testing.assert_allclose(log.ball_position[-1], placed(robot)[0].position, atol=0.03)
 
 
+@pytest.mark.slow
 def test_criteria_fail_when_violated(result):
     strict = TaskCriteria(grip_force=(20.0, 30.0))
     assert not evaluate_task(result.log, strict)["success"]
@@ -126,8 +141,11 @@ def test_criteria_fail_when_violated(result):
     assert not evaluate_task(result.log, TaskCriteria(hand_tracking_rms=1e-5))["success"]
 
 
+@pytest.mark.slow
 def test_dropping_the_ball_is_detected(robot):
-    targets = minimum_jerk_targets(robot, squeeze_radius=0.2)  # hands never close on the ball
+    targets = minimum_jerk_targets(
+        robot, world=TaskWorld(squeeze_radius=0.2)
+    )  # hands never close on the ball
     params = TaskParams(hold_time=0.2, final_hold_time=0.1)
     short = TaskTargets(
         targets.reach,
@@ -156,22 +174,6 @@ def test_grasp_ramp_meets_both_ends(robot):
     )
 
 
-def test_minimum_jerk_targets_geometry(robot):
-    targets = minimum_jerk_targets(robot)
-    names = targets.reach.point_names
-    rest = point_positions(robot, robot.create_data(), rest_pose(robot), names)
-    np.testing.assert_allclose(targets.reach.positions[0], rest, atol=1e-12)
-    np.testing.assert_allclose(targets.move.positions[0], targets.move.positions[-1], atol=1e-12)
-    centre = np.array(placed(robot)[0].position)
-    np.testing.assert_allclose(object_centre(targets.move.positions[0], names), centre, atol=1e-12)
-    # Elbows at link lengths from the shoulders and from the wrists.
-    l_u = robot.link_lengths["upper_arm"]
-    for traj in (targets.reach, targets.move):
-        s = traj.point("l_shoulder")
-        e = traj.point("l_elbow")
-        np.testing.assert_allclose(np.linalg.norm(e - s, axis=1), l_u, atol=1e-9)
-
-
 def test_bad_targets(robot):
     targets = minimum_jerk_targets(robot)
     other = targets.move.select(targets.move.point_names[:5])
@@ -181,6 +183,7 @@ def test_bad_targets(robot):
         TaskTargets(targets.reach, targets.move, GraspRamp(0.0))
 
 
+@pytest.mark.slow
 def test_task_with_generated_targets(robot):
     """Eigenmotion + EEA reach and object-frame eigenmotion move from the robot-scaled synthetic
     demonstrations (the generation module), run through the same task."""
@@ -223,6 +226,7 @@ def test_task_with_generated_targets(robot):
     assert metrics["success"], metrics
 
 
+@pytest.mark.slow
 def test_payload_compensation_removes_the_sag(robot):
     """Without removing the held ball's weight from the fed-back wrenches the soft hold springs
     let it sag (METHOD §7 feeds the whole F/T reading back); with it the ball sits higher and
@@ -236,3 +240,29 @@ def test_payload_compensation_removes_the_sag(robot):
     assert sag_off > 0.005 and abs(sag_on) < 0.7 * sag_off
     assert on.metrics["ball_path_rms_m"] < off.metrics["ball_path_rms_m"]
     assert on.metrics["success"]
+
+
+def _short_reach(robot, params):
+    """Reach-phase hand points ``(N, 6, 3)`` of a short task run with ``params``."""
+    targets = minimum_jerk_targets(robot, reach_duration=0.4, move_duration=0.1, n_frames=21)
+    short = dict(hold_time=0.02, final_hold_time=0.02, tare_steps=5, log_every=1)
+    log = run_task(robot, targets, TaskParams(**short, **params)).log
+    hands = [i for i, n in enumerate(log.point_names) if n.split("_", 1)[-1] in HAND_POINTS]
+    return log.points[log.mask("reach")][:, hands]
+
+
+def test_reach_uses_the_model_level_settings(robot):
+    """The VDM of the reach is built with the task's model-level settings (here C₀): a reach run
+    with heavy joint damping lags the default reach, and the reach springs are in use from the
+    first step (the reach gains alone decide k_p and k_d)."""
+    default = _short_reach(robot, {})
+    options = VDMOptions(damper="relative", joint_damping=2.0)
+    damped = _short_reach(robot, {"vdm_options": options})
+    assert np.abs(damped - default).max() > 5e-3
+    soft = _short_reach(robot, {"reach_gains": VDMGains.paper()})
+    assert np.abs(soft - default).max() > 5e-3
+
+
+def test_task_world_checks_the_squeeze_radius():
+    with pytest.raises(InputError, match="squeeze_radius must be > 0"):
+        TaskWorld(squeeze_radius=0.0)

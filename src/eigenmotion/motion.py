@@ -1,9 +1,9 @@
 """From an eigenmotion to a robot's joint trajectory (``eigenmotion generate``).
 
 Two tasks: the ball task (reach → grasp → hold → move → hold around a ball at a given centre and
-radius, targets as :func:`eigenmotion.evaluate.experiments.task_targets` makes them) or a reach
+radius, targets as :func:`eigenmotion.sim.targets.task_targets` makes them) or a reach
 from start to goal points. The joint angles come either from the VDM with an ideal servo
-(:func:`eigenmotion.control.rollout.track`: no inverse kinematics, METHOD §7 step 6) or, with
+(:func:`eigenmotion.control.rollout.track`: no inverse kinematics, docs/method.md §7 step 6) or, with
 ``simulate``, from the MuJoCo plant (what the robot did). The result is a
 :class:`~eigenmotion.export.JointTrajectory`.
 """
@@ -21,7 +21,7 @@ from eigenmotion.errors import InputError
 from eigenmotion.export import JointTrajectory, from_task_log
 from eigenmotion.generate import EigenMotion
 from eigenmotion.robot.model import RobotModel, point_positions, rest_pose
-from eigenmotion.robot.scene import BallParams, placed
+from eigenmotion.robot.scene import BallParams
 from eigenmotion.types import POINTS_OF_INTEREST, Trajectory
 
 
@@ -69,7 +69,7 @@ def read_points(path: str | Path) -> dict[str, np.ndarray]:
 
 def _trials(robot: RobotModel, seed: int):
     from eigenmotion import synthetic
-    from eigenmotion.evaluate.experiments import robot_scaled
+    from eigenmotion.prepare import robot_scaled
 
     return (
         robot_scaled(robot, synthetic.reaching_trials(seed=seed)),
@@ -80,7 +80,7 @@ def _trials(robot: RobotModel, seed: int):
 def reach_model(robot: RobotModel, path: str | Path | None = None, seed: int = 0) -> EigenMotion:
     """A saved eigenmotion (``path``) or one fitted on the embedded synthetic reaches scaled to
     the robot."""
-    from eigenmotion.evaluate.experiments import EM_POINTS
+    from eigenmotion.sim.targets import EM_POINTS
 
     if path is not None:
         return EigenMotion.load(path)
@@ -103,8 +103,8 @@ def _vdm_rollout(
     from eigenmotion.control.vdm import VDMGains, VDMOptions
 
     traj = Trajectory(targets, names, float(times[-1]), dataset="targets")
-    gains = VDMGains(k_p=150.0, k_d=6.0, alpha=0.0)
-    _, q = track(robot, rest_pose(robot), traj, gains, VDMOptions(damper="relative"))
+    options = VDMOptions(alpha=0.0, damper="relative")
+    _, q = track(robot, rest_pose(robot), traj, VDMGains.stiff(), options)
     return q
 
 
@@ -115,12 +115,13 @@ def _simulate_reach(
     ball: it is parked out of reach)."""
     from eigenmotion.control.vdm import VDMGains, VDMOptions, make_data, make_vdm, vdm_step
     from eigenmotion.robot.scene import SceneParams
-    from eigenmotion.sim.plant import Plant, PlantParams
+    from eigenmotion.sim.plant import Plant
+    from eigenmotion.sim.world import TaskWorld
 
-    plant = Plant(robot, PlantParams(scene=SceneParams(meshes=False)))
+    plant = Plant(robot, world=TaskWorld(scene=SceneParams(meshes=False)))
     q0 = rest_pose(robot)
     plant.reset(q0, np.array([100.0, 0.0, 0.0]))
-    vdm = make_vdm(robot, names, VDMGains(k_p=150.0, k_d=6.0), VDMOptions(damper="relative"))
+    vdm = make_vdm(robot, names, VDMGains.stiff(), VDMOptions(damper="relative"))
     data = make_data(vdm, q0)
     traj = Trajectory(targets, names, float(times[-1]))
     dt = plant.dt
@@ -140,18 +141,17 @@ def ball_motion(
     robot: RobotModel, request: MotionRequest, model: EigenMotion
 ) -> tuple[JointTrajectory, dict[str, float | bool]]:
     """The ball task: ``(trajectory, task metrics)`` (metrics only with ``simulate``)."""
-    from eigenmotion.evaluate.experiments import task_targets
+    from eigenmotion.sim.targets import task_targets
     from eigenmotion.sim.task import TaskParams, run_task, schedule_targets
+    from eigenmotion.sim.world import TaskWorld
 
-    ball, scene = placed(robot, request.ball)
+    world = TaskWorld(ball=request.ball or BallParams()).for_robot(robot)
     reach_trials, move_trials = _trials(robot, request.seed)
-    targets = task_targets(robot, reach_trials, move_trials, ball=ball, reach_model=model)
+    targets = task_targets(robot, reach_trials, move_trials, world=world, reach_model=model)
     names = targets.reach.point_names
     if request.simulate:
-        from eigenmotion.sim.plant import PlantParams
-
-        params = TaskParams(plant=PlantParams(ball=ball, scene=replace(scene, meshes=False)))
-        result = run_task(robot, targets, params)
+        world = replace(world, scene=replace(world.scene, meshes=False))
+        result = run_task(robot, targets, TaskParams(world=world))
         return from_task_log(result.log, robot.joint_names, request.fps), result.metrics
     dt = 1.0 / request.fps
     positions, _, _ = schedule_targets(targets, TaskParams(), dt)

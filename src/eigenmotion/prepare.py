@@ -1,6 +1,6 @@
 """Data preparation: segmentation, gap filling, smoothing, time normalisation, human-to-robot scaling.
 
-METHOD §3: recordings of named points become a :class:`~eigenmotion.types.TrialSet` of trials
+docs/method.md §3: recordings of named points become a :class:`~eigenmotion.types.TrialSet` of trials
 resampled to ``f`` frames on normalised time (cubic spline), each keeping its real duration, target
 and label. Geometric scaling (§3.4) removes the difference between human and robot arm lengths.
 """
@@ -10,6 +10,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -17,6 +18,9 @@ from scipy.signal import savgol_filter
 
 from eigenmotion.errors import InputError
 from eigenmotion.types import DEFAULT_FRAMES, SIDES, Recording, TrialSet
+
+if TYPE_CHECKING:
+    from eigenmotion.robot.model import RobotModel
 
 
 @dataclass(frozen=True)
@@ -377,7 +381,7 @@ def _sides(trials: TrialSet) -> list[str]:
 
 
 def measure_arms(trials: TrialSet) -> ArmDimensions:
-    """Median arm dimensions of the demonstrator in a trial set (METHOD §3.4).
+    """Median arm dimensions of the demonstrator in a trial set (docs/method.md §3.4).
 
     Upper arm = median |E - S|, forearm = median |W - E| over all frames of all trials and both
     sides (the wrist, or the middle finger if there is no wrist); the shoulder centre is the
@@ -414,7 +418,7 @@ def measure_arms(trials: TrialSet) -> ArmDimensions:
 def scale_to_robot(
     trials: TrialSet, robot: ArmDimensions, human: ArmDimensions | None = None
 ) -> TrialSet:
-    """Geometric scaling of human demonstrations to robot size (METHOD §3.4).
+    """Geometric scaling of human demonstrations to robot size (docs/method.md §3.4).
 
     With ``s = robot.reach / human.reach`` and ``w = robot.shoulder_width / human.shoulder_width``:
     the mid-shoulder point moves by ``w`` times its human displacement from the human rest centre,
@@ -458,3 +462,21 @@ def scale_to_robot(
     return replace(
         trials, positions=pos, targets=targets, dataset=f"{trials.dataset} (robot-scaled)"
     )
+
+
+def robot_dimensions(robot: RobotModel) -> ArmDimensions:
+    """The robot's arm lengths, shoulder width and mid-shoulder point at its rest pose."""
+    from eigenmotion.robot.model import point_positions, rest_pose
+
+    sh = point_positions(robot, robot.create_data(), rest_pose(robot), ["l_shoulder", "r_shoulder"])
+    return ArmDimensions(
+        upper_arm=robot.link_lengths["upper_arm"],
+        forearm=robot.link_lengths["forearm"],
+        shoulder_width=float(np.linalg.norm(sh[0] - sh[1])),
+        shoulder_centre=sh.mean(axis=0),
+    )
+
+
+def robot_scaled(robot: RobotModel, trials: TrialSet) -> TrialSet:
+    """``trials`` scaled from the demonstrator's to the robot's size (docs/method.md §3.4)."""
+    return scale_to_robot(trials, robot_dimensions(robot))

@@ -14,7 +14,7 @@ EXIT_PROBLEMS = 1
 
 
 def _robot(path: str | None):
-    from eigenmotion.robot.model import default_robot, load_robot
+    from eigenmotion.robot.loader import default_robot, load_robot
 
     return default_robot() if path is None else load_robot(path)
 
@@ -108,7 +108,7 @@ def _cmd_generate(args: argparse.Namespace) -> int:
 
 def add_robot_verbs(subparsers: Any) -> None:
     """Register ``robot check`` and ``generate``."""
-    from eigenmotion.cli import positive_float, whole_number
+    from eigenmotion.cli_args import positive_float, whole_number
 
     p = subparsers.add_parser("robot", help="robot configs: check one")
     robot_sub = p.add_subparsers(dest="robot_verb", metavar="ACTION", parser_class=type(p))

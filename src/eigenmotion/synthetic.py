@@ -23,7 +23,7 @@ the waist axis at waist height):
   turned towards the target).
 * **Trunk.** Leans just enough that the wrist targets stay within 88 % of the arm's reach, plus a
   little lean for far targets, and yaws towards lateral targets, on a slower, later profile.
-* **Elbow.** The elbow elevation angle (METHOD §6) rises from its rest value to a goal value that
+* **Elbow.** The elbow elevation angle (docs/method.md §6) rises from its rest value to a goal value that
   grows with target height and with inward (contralateral) reach, with a mid-movement bump; the
   elbow then follows from shoulder, wrist and the two link lengths exactly.
 * **Variability.** Per trial: rest pose (±1 cm), ball placement (±5 mm), duration (≈ Fitts-like

@@ -1,4 +1,4 @@
-"""Error measures between motions on normalised time (METHOD §10).
+"""Error measures between motions on normalised time (docs/method.md §10.2).
 
 The RMS error of a point is ``sqrt(mean_k |x(τ_k) - x_ref(τ_k)|^2)`` over the common normalised grid
 (Euclidean, "overall"), and per axis ``sqrt(mean_k (x_i(τ_k) - x_ref,i(τ_k))^2)``. Velocities are

@@ -4,10 +4,12 @@ The hand frame of one hand: origin at the hand centre ``h = (T + Pk) / 2``, ``z`
 thumb, ``x`` towards the middle finger (made orthogonal to ``z``), ``y = z × x``. The ten points of
 interest have no wrist; where an elbow model needs one it is ``W = h + R_hand a`` with a constant
 offset ``a`` in the hand frame: the robot's own (``RobotModel.wrist_offsets``) or one measured from
-demonstrations that have a wrist point (METHOD §6).
+demonstrations that have a wrist point (docs/method.md §6).
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -16,6 +18,24 @@ from eigenmotion.generate.rotations import normalise
 from eigenmotion.types import HAND_POINTS, SIDES, Trajectory, TrialSet
 
 _AXIS_X = np.array([1.0, 0.0, 0.0])
+
+
+def hand_centre(positions: np.ndarray, names: Sequence[str], side: str) -> np.ndarray:
+    """Hand centre ``h = (T + Pk) / 2`` ``(..., 3)`` m of ``side`` from points ``(..., P, 3)``.
+
+    Args:
+        positions: points ``(..., P, 3)``, m, named ``names``.
+        names: the ``P`` point names; must hold ``{side}_thumb`` and ``{side}_pinky``.
+        side: ``"l"`` or ``"r"``.
+    Raises:
+        InputError: a hand point is missing.
+    """
+    names = list(names)
+    thumb, pinky = f"{side}_thumb", f"{side}_pinky"
+    if thumb not in names or pinky not in names:
+        raise InputError(f"the hand centre of side {side!r} needs {thumb} and {pinky}; got {names}")
+    pos = np.asarray(positions, dtype=float)
+    return 0.5 * (pos[..., names.index(thumb), :] + pos[..., names.index(pinky), :])
 
 
 def hand_frame(

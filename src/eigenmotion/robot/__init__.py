@@ -2,13 +2,13 @@
 arms, the MuJoCo task scene."""
 
 from eigenmotion.robot.arm import build_arm_model
+from eigenmotion.robot.loader import default_robot, load_robot
+from eigenmotion.robot.mjcf import ArmParams
 from eigenmotion.robot.model import (
     HandInfo,
     RobotData,
     RobotModel,
-    default_robot,
     hand_pose,
-    load_robot,
     point_jacobians,
     point_positions,
     point_velocities,
@@ -17,6 +17,7 @@ from eigenmotion.robot.model import (
 from eigenmotion.robot.scene import BallParams, SceneParams, build_scene, scene_mjcf
 
 __all__ = [
+    "ArmParams",
     "BallParams",
     "HandInfo",
     "RobotData",

@@ -77,9 +77,10 @@ def check_points(robot: RobotModel, min_distance: float = 0.005) -> list[str]:
 def check_mujoco(robot: RobotModel, n_poses: int = 3, seed: int = 0) -> list[str]:
     """Pinocchio against MuJoCo at random poses: mass matrix, points, wrist F/T readings."""
     from eigenmotion.robot.scene import SceneParams
-    from eigenmotion.sim.plant import Plant, PlantParams
+    from eigenmotion.sim.plant import Plant
+    from eigenmotion.sim.world import TaskWorld
 
-    plant = Plant(robot, PlantParams(scene=SceneParams(meshes=False)))
+    plant = Plant(robot, world=TaskWorld(scene=SceneParams(meshes=False)))
     m, d = plant.model, plant.data
     pm = robot.pin_model
     pd = pm.createData()
@@ -140,7 +141,7 @@ def check_settle(robot: RobotModel, duration: float = 0.5) -> list[str]:
     from eigenmotion.types import POINTS_OF_INTEREST
 
     names = [n for n in POINTS_OF_INTEREST if n in robot.point_names] or list(robot.point_names)
-    vdm = make_vdm(robot, names, VDMGains(k_p=150.0, k_d=6.0), VDMOptions(damper="relative"))
+    vdm = make_vdm(robot, names, VDMGains.stiff(), VDMOptions(damper="relative"))
     data = make_data(vdm, rest_pose(robot))
     start = point_positions(robot, robot.create_data(), rest_pose(robot), names)
     ball = np.asarray(placed(robot)[0].position)

@@ -29,7 +29,7 @@ from eigenmotion.robot.config import (
     parse_config,
     read_config,
 )
-from eigenmotion.robot.model import HandInfo, RobotModel, TaskPlacement
+from eigenmotion.robot.model import DEFAULT_CONFIG, HandInfo, RobotModel, TaskPlacement
 
 REVOLUTE = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")
 PRISMATIC = ("JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned")
@@ -50,6 +50,11 @@ def load_robot(config: str | Path | RobotConfig) -> RobotModel:
     cfg = config if isinstance(config, RobotConfig) else read_config(config)
     full = _full_model(cfg)
     return _build(cfg, full)
+
+
+def default_robot() -> RobotModel:
+    """The project's 15-DOF upper body (``assets/upper_body.toml``)."""
+    return load_robot(DEFAULT_CONFIG)
 
 
 def robot_from_mjcf_text(mjcf: str, table: Mapping[str, Any], name: str = "robot") -> RobotModel:

@@ -6,7 +6,7 @@ are functions ``algorithm(model, data, q)``.
 
 A robot is one config file (TOML, :mod:`eigenmotion.robot.config`) naming its description (URDF
 or MJCF), the active joints (waist + two arms; the rest are locked, and the Pinocchio model is the
-reduced one), the point map and the hands; :func:`load_robot` reads it
+reduced one), the point map and the hands; :func:`eigenmotion.robot.loader.load_robot` reads it
 (:mod:`eigenmotion.robot.loader`), and the built-in robot is ``assets/upper_body.toml``.
 """
 
@@ -160,18 +160,6 @@ class RobotData:
     """Work buffers of a :class:`RobotModel` (a ``pinocchio.Data``)."""
 
     pin_data: pin.Data
-
-
-def load_robot(config: str | Path | RobotConfig) -> RobotModel:
-    """Load a robot from its config file (see :func:`eigenmotion.robot.loader.load_robot`)."""
-    from eigenmotion.robot.loader import load_robot as _load
-
-    return _load(config)
-
-
-def default_robot() -> RobotModel:
-    """The project's 15-DOF upper body (``assets/upper_body.toml``)."""
-    return load_robot(DEFAULT_CONFIG)
 
 
 def rest_pose(model: RobotModel) -> np.ndarray:

@@ -27,7 +27,7 @@ from eigenmotion.robot.model import RobotModel
 
 @dataclass(frozen=True)
 class BallParams:
-    """The ball (METHOD §12: R = 0.15 m, 0.28 kg; hollow-sphere inertia 2/3 m R²).
+    """The ball (docs/method.md §12: R = 0.15 m, 0.28 kg; hollow-sphere inertia 2/3 m R²).
 
     ``position`` (robot frame, m): where it rests on the stand; ``None`` places it from the
     robot's reach (:func:`placed`).

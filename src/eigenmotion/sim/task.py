@@ -1,41 +1,45 @@
-"""The dual-arm task of the paper: reach → grasp → hold → move → hold (METHOD §8, Fig. 11).
+"""The paper's dual-arm task: reach → grasp → hold → move → hold (docs/method.md §8, Fig. 11).
 
 Inputs are target point trajectories, however they were made (eigenmotion + EEA, a data set, or
-:func:`minimum_jerk_targets`):
+:func:`~eigenmotion.sim.targets.minimum_jerk_targets`):
 
 * ``reach``: a :class:`~eigenmotion.types.Trajectory` of the spring points (usually the ten
   points of interest) from the robot's rest-pose points to the pre-grasp pose, hands on the
   ball's sides (a few cm off its surface).
 * ``move``: a Trajectory of the same points for the held ball's motion, hands rebuilt for the
-  squeezing radius r_o (0.05 m on the 0.15 m ball, METHOD §8), starting (and, for the paper's
-  closed path, ending) at the post-grasp pose.
+  squeezing radius r_o (0.05 m on the 0.15 m ball, docs/method.md §8), starting (and, for the
+  paper's closed path, ending) at the post-grasp pose.
 * a :class:`GraspRamp`: how the commanded radius goes from the reach's end value to the move's
   start value (minimum jerk over 1.0 s by default). During the ramp the object pose, radius and
-  hand-point offsets of the object frame (METHOD §5) are interpolated between the reach's last
-  frame and the move's first frame and the hands rebuilt from them; other points (elbows,
-  shoulders) blend linearly with the same weight. Both ends are met exactly.
+  hand-point offsets of the object frame (docs/method.md §5,
+  :func:`~eigenmotion.generate.object_frame.object_frame`) are interpolated between the reach's
+  last frame and the move's first frame and the hands rebuilt from them; other points (elbows,
+  shoulders) blend linearly with the same weight.
 
 The squeeze comes from commanding the hands inside the ball (the paper's r_o = 0.05 m on the
-0.15 m ball, :data:`SQUEEZE_RADIUS`); the VDM's wrist-force feedback (α F_FT, the full 6-D wrench
-of eq. 12) and the ball's resistance set the force (METHOD §8). The gains switch from stiff reach
-gains to the soft hold gains over ``gain_blend_time`` at grasp onset (METHOD §8 [A]).
+0.15 m ball, :attr:`TaskWorld.squeeze_radius <eigenmotion.sim.world.TaskWorld>`); the VDM's
+wrist-force feedback (α F_FT, the full 6-D wrench of eq. 12) and the ball's resistance set the
+force (docs/method.md §8). The VDM is built once, with the model-level settings of
+:attr:`TaskParams.vdm_options` (α, C₀, joint limits) for the whole task; only the point springs
+change: from the reach gains to the hold gains over ``gain_blend_time`` at grasp onset
+(docs/method.md §8 [A]).
 
-Hold gains (:func:`grasp_hold_gains`): METHOD's soft set (45 N/m per hand, k_d = 2 N·s/m,
-α = 0.6, so F ≈ 45 N/m · 0.10 m / 0.6 ≈ 7.5 N) with each hand's stiffness on its thumb and pinky
-springs and none on the middle-finger spring. Then the hand's stiffness centre is the hand centre
-(T + Pk)/2, which is where the palm touches the ball (the object frame puts the hand centres on
-the ball's sides), so neither the squeeze nor the carried weight puts a moment on the VDM hand.
-With METHOD's uniform 15 N/m the stiffness centre is (M − h)/3 = 2 cm ahead of the contact: the
-squeeze (α · 7 N · 2 cm ≈ 0.08 N·m) and the weight twist the hand, whose rotational stiffness is
-only k Σ L² ≈ 0.1 N·m/rad, until the palms tilt 35-60° and the ball slides down between them
-(ball path ≈ 5 cm RMS, see :func:`paper_task_params`).
+Hold gains (:func:`grasp_hold_gains`): the soft set of docs/method.md §12 (45 N/m per hand,
+k_d = 2 N·s/m, with α = 0.6 a squeeze F ≈ 45 N/m · (R − r_o) / α) with each hand's stiffness on
+its thumb and pinky springs and none on the middle-finger spring. Then the hand's stiffness
+centre is the hand centre (T + Pk)/2, which is where the palm touches the ball (the object frame
+puts the hand centres on the ball's sides), so neither the squeeze nor the carried weight puts a
+moment on the VDM hand. With the uniform 15 N/m of docs/method.md §12 (:func:`paper_task_params`)
+the stiffness centre is (M − h)/3 ahead of the contact, and the squeeze and the weight twist the
+hand about it until the palms tilt and the ball slides down between them.
 
-Limits of the paper's squeeze (measured): the VDM's static compliance is fixed by the squeeze,
-not by the gains: k_p/α = F/(n Δ) for a force F from a commanded penetration Δ = R − r_o. So the
-held ball sags by about W Δ / (2 F) = 2.75 N · 0.10 m / 14 N ≈ 2 cm whatever k_p and α are,
-the largest part of the ball-path error (1.5 cm of the 2.2 cm RMS on the default move; 3 cm
-allowed). :func:`stiff_task_params` with :data:`STIFF_SQUEEZE_RADIUS` (Δ = 17 mm, k_p = 150 N/m)
-has W Δ / (2 F) ≈ 3 mm (ball path 1.2 cm RMS on the default move).
+Sag of the held ball: the VDM's static compliance is set by the squeeze, not by the gains
+(k_p/α = F/(n Δ) for a force F from a commanded penetration Δ = R − r_o), so without
+compensation the ball would sag by about W Δ / (2 F) whatever k_p and α are. The task removes
+the ball's known weight from the fed-back wrenches once the grasp ramp ends
+(``payload_compensation``). :func:`stiff_task_params` (stiff springs, r_o =
+:data:`~eigenmotion.sim.world.STIFF_SQUEEZE_RADIUS`) is the alternative with a small Δ.
+``benchmarks/bench_task.py`` and the README give the measured figures.
 
 Success criteria (:class:`TaskCriteria`), computed from the log:
 * the ball never drops: from the end of the grasp ramp on, both palms touch it (gaps shorter than
@@ -68,20 +72,26 @@ from eigenmotion.control.vdm import (
 )
 from eigenmotion.errors import InputError
 from eigenmotion.generate.baselines import minimum_jerk_profile
-from eigenmotion.generate.elbow import elbow_elevation_angle, elbow_position
-from eigenmotion.robot.model import RobotModel, hand_pose, point_positions, rest_pose
-from eigenmotion.robot.scene import BallParams, placed, support_height
+from eigenmotion.generate.hand import hand_centre
+from eigenmotion.generate.object_frame import (
+    HAND_POINT_NAMES,
+    HandOffsets,
+    hands_from_frame,
+    object_frame,
+)
+from eigenmotion.robot.model import RobotModel, point_positions, rest_pose
+from eigenmotion.robot.scene import BallParams
 from eigenmotion.sim.plant import Plant, PlantParams
-from eigenmotion.types import POINTS_OF_INTEREST, Trajectory
+from eigenmotion.sim.world import STIFF_SQUEEZE_RADIUS, TaskWorld
+from eigenmotion.types import HAND_POINTS, SIDES, Trajectory
 
 PHASES = ("reach", "grasp", "hold", "move", "final_hold")
-_HAND = ("thumb", "middle", "pinky")
 GRAVITY = 9.81
 
 
 @dataclass(frozen=True)
 class GraspRamp:
-    """Commanded-radius ramp of the grasp (METHOD §8 [A]: minimum jerk over 1.0 s)."""
+    """Commanded-radius ramp of the grasp (docs/method.md §8 [A]: minimum jerk over 1.0 s)."""
 
     duration: float = 1.0
 
@@ -110,25 +120,19 @@ class TaskTargets:
             raise InputError("the grasp ramp duration must be > 0 s")
 
 
-def _default_reach_gains() -> VDMGains:
-    return VDMGains(k_p=150.0, k_d=6.0, alpha=0.6)
-
-
 def grasp_hold_gains(
     hand_stiffness: float = 45.0,
     k_p: float = 15.0,
     k_d: float = 2.0,
-    alpha: float = 0.6,
-    sides: Sequence[str] = ("l", "r"),
+    sides: Sequence[str] = SIDES,
 ) -> VDMGains:
     """Hold gains with each hand's stiffness centred on its contact point (the default).
 
     Args:
         hand_stiffness: spring stiffness of one hand, N/m, split equally between its thumb and
-            pinky springs (METHOD §12: 3 × 15 N/m); the middle-finger spring gets 0.
+            pinky springs (docs/method.md §12: 3 × 15 N/m); the middle-finger spring gets 0.
         k_p: stiffness of every other point (elbows, shoulders), N/m.
         k_d: damper of every point, N·s/m.
-        alpha: force scaling α of eq. (12).
         sides: hand prefixes.
 
     The thumb and pinky springs pull on points symmetric about the hand centre (T + Pk)/2, the
@@ -138,37 +142,16 @@ def grasp_hold_gains(
     half = 0.5 * hand_stiffness
     point_k_p = {f"{s}_{p}": half for s in sides for p in ("thumb", "pinky")}
     point_k_p.update({f"{s}_middle": 0.0 for s in sides})
-    return VDMGains(k_p=k_p, k_d=k_d, point_k_p=point_k_p, alpha=alpha)
+    return VDMGains(k_p=k_p, k_d=k_d, point_k_p=point_k_p)
 
 
 def _default_hold_gains() -> VDMGains:
     return grasp_hold_gains()
 
 
-#: The paper's commanded object radius r_o = 0.05 m on the 0.15 m ball (METHOD §8): hands
-#: commanded 0.10 m inside the ball; with :func:`grasp_hold_gains` about 7 N of grip.
-SQUEEZE_RADIUS = 0.05
-
-#: Commanded penetration R − r_o of the paper's squeeze (0.10 m): targets built for another ball
-#: size command r_o = R − this (:func:`squeeze_radius_for`).
-SQUEEZE_DEPTH = 0.10
-
-
-def squeeze_radius_for(ball: BallParams) -> float:
-    """The commanded radius r_o for ``ball``: the paper's penetration :data:`SQUEEZE_DEPTH`
-    (r_o = 0.05 m on the 0.15 m ball), but at least a fifth of the radius (the object frame needs
-    the two hands apart)."""
-    return max(ball.radius - SQUEEZE_DEPTH, 0.2 * ball.radius)
-
-
-#: Squeeze radius of :func:`stiff_task_params`: r_o = 0.133 m (17 mm inside the ball) with
-#: k_p = 150 N/m per point gives about 7.5 N.
-STIFF_SQUEEZE_RADIUS = 0.133
-
-
 @dataclass(frozen=True)
 class TaskCriteria:
-    """Success thresholds (issue 4)."""
+    """Success thresholds."""
 
     grip_force: tuple[float, float] = (5.0, 9.0)
     ball_path_rms: float = 0.03
@@ -182,17 +165,18 @@ class TaskParams:
     """Task parameters.
 
     Attributes:
-        reach_gains: VDM gains during the reach (k_p = 150 N/m, k_d = 6 N·s/m per point with the
-            relative damper, α = 0.6: hands track within about 2 mm RMS).
-        hold_gains: VDM gains from grasp onset on (default :func:`grasp_hold_gains`: 22.5 N/m
-            on each thumb and pinky, 0 on the middle fingers, 15 N/m on elbows and shoulders,
-            k_d = 2 N·s/m, α = 0.6; at the paper's r_o = :data:`SQUEEZE_RADIUS` they squeeze
-            with about 7 N and carry the ball within about 2.2 cm RMS of its path). METHOD §12's
-            uniform set (:func:`paper_task_params`) twists the hands and lets the ball slide.
-        gain_blend_time: blend from reach to hold gains at grasp onset, s.
-        vdm_options: VDM options (default: relative damper, so moving targets are tracked
-            without velocity lag).
-        plant: plant options (ball, scene, servo gains).
+        reach_gains: point springs during the reach (default :meth:`VDMGains.stiff`:
+            k_p = 150 N/m, k_d = 6 N·s/m on every point).
+        hold_gains: point springs from grasp onset on (default :func:`grasp_hold_gains`:
+            22.5 N/m on each thumb and pinky, 0 on the middle fingers, 15 N/m on elbows and
+            shoulders, k_d = 2 N·s/m). The uniform set of docs/method.md §12
+            (:func:`paper_task_params`) twists the hands and lets the ball slide.
+        gain_blend_time: blend from reach to hold springs at grasp onset, s.
+        vdm_options: the VDM's model-level settings for the whole task (default α = 0.6, C₀
+            of :data:`~eigenmotion.control.vdm.JOINT_DAMPING`, the relative damper so moving
+            targets are tracked without velocity lag).
+        plant: plant options (servo gains, F/T compensation, sub-steps).
+        world: the ball, the stand and the squeeze radius r_o (:class:`TaskWorld`).
         hold_time: hold between grasp and move, s; final_hold_time: after the move, s.
         tare_steps: control steps at rest for the F/T bias estimate before the reach.
         log_every: keep every n-th control step in the log.
@@ -200,14 +184,15 @@ class TaskParams:
         payload_compensation: once the grasp ramp ends, remove the held ball's known weight
             (its share per hand, acting at the palm centre) from the fed-back wrist wrenches,
             ramped in over ``payload_ramp_time`` s — as the hand's own weight is removed. Without
-            it the soft hold springs let the ball sag by about α W / (2 k_hand) ≈ 2 cm.
+            it the soft hold springs let the ball sag by about α W / (2 k_hand).
     """
 
-    reach_gains: VDMGains = field(default_factory=_default_reach_gains)
+    reach_gains: VDMGains = field(default_factory=VDMGains.stiff)
     hold_gains: VDMGains = field(default_factory=_default_hold_gains)
     gain_blend_time: float = 0.3
     vdm_options: VDMOptions = field(default_factory=lambda: VDMOptions(damper="relative"))
     plant: PlantParams = field(default_factory=PlantParams)
+    world: TaskWorld = field(default_factory=TaskWorld)
     hold_time: float = 0.5
     final_hold_time: float = 0.5
     tare_steps: int = 50
@@ -266,35 +251,15 @@ class TaskResult:
     phase_times: dict[str, tuple[float, float]]
 
 
-# -- object frame (METHOD §5) -------------------------------------------------------------------
-def _object_frame(points: np.ndarray, names: Sequence[str]):
-    """Object position (3,), rotation (3, 3), radius and hand offsets {name: (3,)} of one frame,
-    or ``None`` when the hand triangles are incomplete."""
-    needed = [f"{s}_{p}" for s in ("l", "r") for p in _HAND]
-    if not all(n in names for n in needed):
-        return None
-    pt = {n: points[names.index(n)] for n in needed}
-    h = {s: 0.5 * (pt[f"{s}_thumb"] + pt[f"{s}_pinky"]) for s in ("l", "r")}
-    y = h["l"] - h["r"]
-    radius = 0.5 * np.linalg.norm(y)
-    y = y / (2 * radius)
-    xt = 0.5 * ((pt["l_middle"] - h["l"]) + (pt["r_middle"] - h["r"]))
-    x = xt - (xt @ y) * y
-    x /= np.linalg.norm(x)
-    rot = np.column_stack([x, y, np.cross(x, y)])
-    offsets = {n: rot.T @ (pt[n] - h[n[0]]) for n in needed}
-    return 0.5 * (h["l"] + h["r"]), rot, radius, offsets
-
-
+# -- object frame (docs/method.md §5) ------------------------------------------------------------
 def object_centre(positions: np.ndarray, names: Sequence[str]) -> np.ndarray:
     """Commanded object centre ``(..., 3)``: the mid-point of the two hand centres
     (thumb + pinky) / 2, or the mean of the available hand points."""
     names = list(names)
     pos = np.asarray(positions, dtype=float)
-    if all(f"{s}_{p}" in names for s in ("l", "r") for p in ("thumb", "pinky")):
-        idx = [names.index(f"{s}_{p}") for s in ("l", "r") for p in ("thumb", "pinky")]
-        return pos[..., idx, :].mean(axis=-2)
-    idx = [i for i, n in enumerate(names) if n.split("_", 1)[-1] in _HAND]
+    if all(f"{s}_{p}" in names for s in SIDES for p in ("thumb", "pinky")):
+        return 0.5 * (hand_centre(pos, names, "l") + hand_centre(pos, names, "r"))
+    idx = [i for i, n in enumerate(names) if n.split("_", 1)[-1] in HAND_POINTS]
     if not idx:
         raise InputError(f"no hand points among {names} to define the object centre")
     return pos[..., idx, :].mean(axis=-2)
@@ -311,20 +276,22 @@ def grasp_targets(
     names = list(names)
     w = np.asarray(weights, dtype=float)
     out = (1 - w)[:, None, None] * reach_end + w[:, None, None] * move_start
-    a, b = _object_frame(reach_end, names), _object_frame(move_start, names)
-    if a is None or b is None:
+    if not all(n in names for n in HAND_POINT_NAMES):
         return out
-    p0, r0, rad0, off0 = a
-    p1, r1, rad1, off1 = b
+    p0, r0, rad0, off0 = object_frame(reach_end, names)
+    p1, r1, rad1, off1 = object_frame(move_start, names)
     slerp = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([r0, r1])))
-    rot = slerp(w).as_matrix()
-    pos = (1 - w)[:, None] * p0 + w[:, None] * p1
-    radius = (1 - w) * rad0 + w * rad1
-    for n in off0:
-        side = 1.0 if n[0] == "l" else -1.0
-        offset = (1 - w)[:, None] * off0[n] + w[:, None] * off1[n]
-        centre = pos + side * radius[:, None] * rot[:, :, 1]
-        out[:, names.index(n)] = centre + np.einsum("tij,tj->ti", rot, offset)
+    ww = w[:, None, None]
+    offsets = HandOffsets(
+        (1 - ww) * off0.left + ww * off1.left, (1 - ww) * off0.right + ww * off1.right
+    )
+    hands = hands_from_frame(
+        (1 - w)[:, None] * p0 + w[:, None] * p1,
+        slerp(w).as_matrix(),
+        (1 - w) * rad0 + w * rad1,
+        offsets,
+    )
+    out[:, [names.index(n) for n in HAND_POINT_NAMES]] = hands
     return out
 
 
@@ -398,7 +365,7 @@ def run_task(
     """
     params = params or TaskParams()
     names = targets.reach.point_names
-    plant = Plant(robot, params.plant)
+    plant = Plant(robot, params.plant, params.world)
     q0 = rest_pose(robot)
     plant.reset(q0)
     plant.tare(params.tare_steps, q0)
@@ -406,13 +373,11 @@ def run_task(
     if abs(dt - params.vdm_options.dt) > 1e-12:
         raise InputError(f"VDM dt {params.vdm_options.dt} s differs from the plant's {dt} s")
     schedule = _schedule(targets, params, dt)
-    vdm = make_vdm(robot, names, params.hold_gains, params.vdm_options)
+    vdm = make_vdm(robot, names, params.reach_gains, params.vdm_options)
     data = make_data(vdm, plant.encoders()[0])
-    reach_kp, reach_kd = params.reach_gains.spring_gains(names)
-    set_gains(vdm, data, reach_kp, reach_kd)
     n_steps = len(schedule.phase)
     grasp_start, grasp_end = schedule.bounds["grasp"]
-    payload = params.plant.ball.mass * GRAVITY / max(len(plant.sides), 1)
+    payload = plant.world.ball.mass * GRAVITY / max(len(plant.sides), 1)
     rd = robot.create_data()
     keep = np.arange(params.log_every - 1, n_steps, params.log_every)
     log = _LogBuffer(len(keep), len(names), robot.nv, len(plant.sides))
@@ -440,7 +405,7 @@ def run_task(
             log.add(vdm, plant, data, t, schedule, k, wrench)
     wall = time.perf_counter() - wall
     task_log = log.finish(names, plant.sides)
-    metrics = evaluate_task(task_log, params.criteria, plant.ball)
+    metrics = evaluate_task(task_log, params.criteria, plant.world.ball)
     sim_time = n_steps * dt
     metrics.update(sim_time_s=sim_time, wall_time_s=wall, realtime_factor=sim_time / wall)
     return TaskResult(task_log, metrics, schedule.bounds)
@@ -454,10 +419,9 @@ def _payload_wrench(
     force = np.array([0.0, 0.0, share])
     out = np.zeros((len(sides), 6))
     for k, side in enumerate(sides):
-        thumb, pinky, wrist = point_positions(
-            robot, data, q, (f"{side}_thumb", f"{side}_pinky", f"{side}_wrist")
-        )
-        lever = 0.5 * (thumb + pinky) - wrist
+        names = (f"{side}_thumb", f"{side}_pinky", f"{side}_wrist")
+        points = point_positions(robot, data, q, names)
+        lever = hand_centre(points, names, side) - points[2]
         out[k, :3] = force
         out[k, 3:] = (lever[1] * share, -lever[0] * share, 0.0)  # lever × (0, 0, share)
     return out
@@ -538,7 +502,7 @@ def evaluate_task(
     reach = log.mask("reach")
     held = log.mask("hold", "move", "final_hold")
     move = log.mask("move")
-    hand_idx = [i for i, n in enumerate(names) if n.split("_", 1)[-1] in _HAND]
+    hand_idx = [i for i, n in enumerate(names) if n.split("_", 1)[-1] in HAND_POINTS]
     hand_rms = _rms((log.points - log.targets)[reach][:, hand_idx])
     path_rms = _rms(log.ball_position[move] - log.object_target[move])
     left = log.wrist_sides.index("l") if "l" in log.wrist_sides else 0
@@ -546,8 +510,7 @@ def evaluate_task(
     step = float(np.median(np.diff(log.times))) if len(log.times) > 1 else 1.0
     both = np.all(log.palm_contact, axis=1) if log.palm_contact.size else np.zeros(len(held), bool)
     gap = _longest_run(~both[held]) * step
-    rest_z = ball.position[2] if ball.position is not None else log.ball_position[0, 2]
-    floor = rest_z - criteria.drop_height
+    floor = ball.position[2] - criteria.drop_height
     dropped = bool(np.any(log.ball_position[held, 2] < floor) or gap > criteria.max_contact_gap)
     lo, hi = criteria.grip_force
     grip_mean = float(grip.mean()) if grip.size else float("nan")
@@ -572,121 +535,27 @@ def evaluate_task(
     return metrics
 
 
-# -- minimum-jerk targets -------------------------------------------------------------------------
-def minimum_jerk_targets(
-    robot: RobotModel,
-    ball: BallParams | None = None,
-    reach_duration: float = 1.5,
-    move_duration: float = 3.0,
-    clearance: float = 0.05,
-    squeeze_radius: float | None = None,
-    move_amplitude: tuple[float, float, float] = (0.0, 0.08, 0.10),
-    grasp_eea: float = np.deg2rad(25.0),
-    bulge: float = 0.04,
-    n_frames: int = 101,
-    ramp: GraspRamp | None = None,
-) -> TaskTargets:
-    """Task targets from minimum-jerk hand paths (a stand-in for eigenmotion + EEA).
-
-    Reach: each hand centre moves from its rest position to the ball's side at
-    ``radius + clearance`` along a minimum-jerk path bulging ``bulge`` m outward, its orientation
-    slerps from the rest orientation to fingers forward / thumb up with the same profile, and the
-    hand points follow rigidly; elbows from the link lengths with the elbow elevation angle going
-    from its rest value to ``grasp_eea``; shoulders fixed. Move: the ball centre traces the closed
-    loop ``(a_x sin 2πs, a_y sin 2πs, a_z (1 − cos 2πs) / 2)`` (s minimum jerk in time, up first)
-    with hands rebuilt at ``squeeze_radius`` (default :func:`squeeze_radius_for` the ball) and the
-    same elbow angle. The ball is the robot's placed ball unless given.
-    """
-    ball, _ = placed(robot, ball)
-    if squeeze_radius is None:
-        squeeze_radius = squeeze_radius_for(ball)
-    names = tuple(n for n in POINTS_OF_INTEREST if n in robot.point_names)
-    if len(names) != 10 or set(robot.hand_offsets) != {"l", "r"}:
-        raise InputError("minimum_jerk_targets needs a two-handed robot with the ten points")
-    data = robot.create_data()
-    q0 = rest_pose(robot)
-    rest = dict(zip(robot.point_names, point_positions(robot, data, q0), strict=True))
-    l_u, l_f = robot.link_lengths["upper_arm"], robot.link_lengths["forearm"]
-    centre = np.asarray(ball.position, dtype=float)
-    tau = np.linspace(0.0, 1.0, n_frames)
-    b = minimum_jerk_profile(tau)
-
-    def arm_points(side, hand_c, hand_r, eea):
-        shoulder = np.broadcast_to(rest[f"{side}_shoulder"], hand_c.shape)
-        pts = {
-            f"{side}_{p}": hand_c + np.einsum("tij,j->ti", hand_r, robot.hand_offsets[side][p])
-            for p in _HAND
-        }
-        wrist = hand_c + np.einsum("tij,j->ti", hand_r, robot.wrist_offsets[side])
-        pts[f"{side}_elbow"] = elbow_position(shoulder, wrist, eea, l_u, l_f, side)
-        pts[f"{side}_shoulder"] = shoulder.copy()
-        return pts
-
-    reach_pts, move_pts = {}, {}
-    s_move = minimum_jerk_profile(tau)
-    loop = np.stack(
-        [
-            move_amplitude[0] * np.sin(2 * np.pi * s_move),
-            move_amplitude[1] * np.sin(2 * np.pi * s_move),
-            move_amplitude[2] * (1 - np.cos(2 * np.pi * s_move)) / 2,
-        ],
-        axis=-1,
-    )
-    for side, sign in (("l", 1.0), ("r", -1.0)):
-        rot0, h0 = hand_pose(robot, data, q0, side)
-        h1 = centre + [0.0, sign * (ball.radius + clearance), 0.0]
-        out = np.array([0.0, sign, 0.0])
-        hand_c = h0 + np.outer(b, h1 - h0) + np.outer(4 * b * (1 - b) * bulge, out)
-        slerp = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([rot0, np.eye(3)])))
-        hand_r = slerp(b).as_matrix()
-        wrist0 = h0 + rot0 @ robot.wrist_offsets[side]
-        eea0 = float(
-            elbow_elevation_angle(rest[f"{side}_shoulder"], rest[f"{side}_elbow"], wrist0, side)
-        )
-        reach_pts.update(arm_points(side, hand_c, hand_r, eea0 + (grasp_eea - eea0) * b))
-        held_c = centre + loop + [0.0, sign * squeeze_radius, 0.0]
-        eye = np.broadcast_to(np.eye(3), (n_frames, 3, 3))
-        move_pts.update(arm_points(side, held_c, eye, np.full(n_frames, grasp_eea)))
-    # Start the reach exactly at the robot's rest points.
-    for n in names:
-        reach_pts[n] = reach_pts[n] + (rest[n] - reach_pts[n][0]) * (1 - b)[:, None]
-    reach = Trajectory(
-        np.stack([reach_pts[n] for n in names], axis=1),
-        names,
-        reach_duration,
-        dataset="minimum-jerk reach",
-    )
-    move = Trajectory(
-        np.stack([move_pts[n] for n in names], axis=1),
-        names,
-        move_duration,
-        dataset="minimum-jerk move",
-    )
-    return TaskTargets(reach, move, ramp or GraspRamp())
-
-
 def paper_task_params(**overrides) -> TaskParams:
-    """Task parameters with METHOD §12's uniform soft hold gains (k_p = 15 N/m on every point,
-    k_d = 2 N·s/m, α = 0.6), for move targets rebuilt at the paper's r_o = 0.05 m.
+    """Task parameters with the uniform soft hold springs of docs/method.md §12 (k_p = 15 N/m on
+    every point, k_d = 2 N·s/m), for move targets rebuilt at the paper's r_o = 0.05 m.
 
-    About 7 N of grip, but the middle-finger springs put the hand's stiffness centre 2 cm ahead of
-    the palm contact: the hands twist (palm tilt up to 60°, wrist roll at its limit) and the ball
-    slides down between them on the lift (ball path about 5 cm RMS on the default move), so the
-    success criteria fail. Kept for comparison with the default :func:`grasp_hold_gains`.
+    The middle-finger springs put the hand's stiffness centre ahead of the palm contact: the
+    hands twist and the ball slides down between them on the lift, so the success criteria fail.
+    Kept for comparison with the default :func:`grasp_hold_gains`.
     """
     return TaskParams(hold_gains=VDMGains.paper(), **overrides)
 
 
 def stiff_task_params(**overrides) -> TaskParams:
-    """The stiff alternative: k_p = 150 N/m, k_d = 6 N·s/m on every point in reach and hold,
-    α = 0.6, for move targets rebuilt at :data:`STIFF_SQUEEZE_RADIUS` (hands 17 mm inside the
-    ball): about 7.5 N of grip and 5x less sag than the paper's squeeze (ball path about 1.2 cm
-    RMS on the default move), but it lost palm contact on wider moves (12-14 cm sideways) where
-    the default kept the ball."""
-    return TaskParams(hold_gains=VDMGains(k_p=150.0, k_d=6.0, alpha=0.6), **overrides)
+    """The stiff alternative: :meth:`VDMGains.stiff` springs (k_p = 150 N/m, k_d = 6 N·s/m on
+    every point) in reach and hold, and the world's squeeze radius set to
+    :data:`~eigenmotion.sim.world.STIFF_SQUEEZE_RADIUS` (hands 17 mm inside the ball), so the
+    commanded penetration and the sag are small; build the move targets for
+    ``params.world.squeeze_radius``."""
+    world = TaskWorld(squeeze_radius=STIFF_SQUEEZE_RADIUS)
+    return TaskParams(**{"hold_gains": VDMGains.stiff(), "world": world, **overrides})
 
 
-def stand_height(robot: RobotModel, params: PlantParams | None = None) -> float:
+def stand_height(robot: RobotModel, world: TaskWorld | None = None) -> float:
     """z of the stand supports' centres for ``robot``, m (for plots and checks)."""
-    params = params or PlantParams()
-    return support_height(*placed(robot, params.ball, params.scene))
+    return (world or TaskWorld()).for_robot(robot).stand_height()

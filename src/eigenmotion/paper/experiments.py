@@ -1,4 +1,4 @@
-"""The paper's experiments (METHOD §10) on a data set of both-hand reaches and ball moves.
+"""The paper's experiments (docs/method.md §10.1) on a data set of both-hand reaches and ball moves.
 
 * Reaching (Tables II-III, Figs. 8-9): the eigenmotion is fitted on the 8 corner targets of the
   3x3x3 grid and tested on the centre target. Hands: EM (the paper's closed form), EM-VDM (the
@@ -11,7 +11,7 @@
 
 Every motion is compared on normalised time with the RMS of the Euclidean error of the left hand
 centre ``(l_thumb + l_pinky) / 2`` or the left elbow (:mod:`eigenmotion.evaluate.metrics`).
-All data are robot-scaled (METHOD §3.4) before use.
+All data are robot-scaled (docs/method.md §3.4) before use.
 """
 
 from __future__ import annotations
@@ -28,28 +28,22 @@ from eigenmotion.control.vsdh import VSDHParams, simulate_vsdh, tune_vsdh_stiffn
 from eigenmotion.errors import ConditioningWarning
 from eigenmotion.evaluate.metrics import PointError, curve_error
 from eigenmotion.generate import (
-    HAND_POINT_NAMES,
     EigenMotion,
     EigenMotionOptions,
     ElbowElevationModel,
-    HandOffsets,
     ObjectMotionModel,
     explained_variance,
     explained_variance_table,
-    hands_from_object,
     minimum_jerk_trajectory,
 )
+from eigenmotion.generate.hand import hand_centre as generic_hand_centre
 from eigenmotion.generate.hand import measure_wrist_offsets, wrists_from_hands
-from eigenmotion.prepare import ArmDimensions, scale_to_robot
-from eigenmotion.robot.model import RobotModel, point_positions, rest_pose
-from eigenmotion.robot.scene import BallParams, placed
-from eigenmotion.sim.task import TaskTargets, squeeze_radius_for
+from eigenmotion.robot.model import RobotModel, rest_pose
+from eigenmotion.sim.targets import EM_POINTS
 from eigenmotion.synthetic import CENTRE_LABEL, CORNER_LABELS
 from eigenmotion.types import POINTS_OF_INTEREST, Trajectory, TrialSet
 
 Progress = Callable[[str], None]
-#: The eight generated points of the paper (NOP = 24): hand triangles and shoulders.
-EM_POINTS = tuple(n for n in POINTS_OF_INTEREST if not n.endswith("_elbow"))
 HAND = "left hand"
 ELBOW = "left elbow"
 
@@ -66,37 +60,23 @@ class ExperimentConfig:
         npc: principal components (the paper: 4).
         vdm_gains, vdm_options: the VDM that follows the generated targets (EM-VDM, EEA-VDM):
             by default the task's reach gains (stiff springs, damper on the velocity error).
-        paper_vdm_gains, paper_vdm_options: METHOD §12's soft VDM, reported as an extra row.
-        vsdh: VSDH parameters (ζ = 0.8, C = C₀); k is found by the 1-D sweep of METHOD §9.
+        paper_vdm_gains, paper_vdm_options: the paper-sized soft VDM (docs/method.md §7.7), reported as an extra row.
+        vsdh: VSDH parameters (ζ = 0.8, C = C₀); k is found by the 1-D sweep of docs/method.md §9.1.
     """
 
-    npc: int = 4
-    vdm_gains: VDMGains = field(default_factory=lambda: VDMGains(k_p=150.0, k_d=6.0, alpha=0.0))
-    vdm_options: VDMOptions = field(default_factory=lambda: VDMOptions(damper="relative"))
-    paper_vdm_gains: VDMGains = field(default_factory=lambda: VDMGains.paper(alpha=0.0))
-    paper_vdm_options: VDMOptions = field(default_factory=VDMOptions)
-    vsdh: VSDHParams = field(default_factory=VSDHParams)
-
-
-def robot_dimensions(robot: RobotModel) -> ArmDimensions:
-    """The robot's arm lengths, shoulder width and mid-shoulder point at its rest pose."""
-    sh = point_positions(robot, robot.create_data(), rest_pose(robot), ["l_shoulder", "r_shoulder"])
-    return ArmDimensions(
-        upper_arm=robot.link_lengths["upper_arm"],
-        forearm=robot.link_lengths["forearm"],
-        shoulder_width=float(np.linalg.norm(sh[0] - sh[1])),
-        shoulder_centre=sh.mean(axis=0),
+    npc: int = EigenMotionOptions.npc
+    vdm_gains: VDMGains = field(default_factory=VDMGains.stiff)
+    vdm_options: VDMOptions = field(
+        default_factory=lambda: VDMOptions(alpha=0.0, damper="relative")
     )
-
-
-def robot_scaled(robot: RobotModel, trials: TrialSet) -> TrialSet:
-    """``trials`` scaled from the demonstrator's to the robot's size (METHOD §3.4)."""
-    return scale_to_robot(trials, robot_dimensions(robot))
+    paper_vdm_gains: VDMGains = field(default_factory=VDMGains.paper)
+    paper_vdm_options: VDMOptions = field(default_factory=lambda: VDMOptions(alpha=0.0))
+    vsdh: VSDHParams = field(default_factory=VSDHParams)
 
 
 def hand_centre(traj: Trajectory, side: str = "l") -> np.ndarray:
     """Hand centre ``(T + Pk) / 2`` of one side, ``(f, 3)`` m."""
-    return 0.5 * (traj.point(f"{side}_thumb") + traj.point(f"{side}_pinky"))
+    return generic_hand_centre(traj.positions, traj.point_names, side)
 
 
 @dataclass(frozen=True, eq=False)
@@ -120,11 +100,6 @@ def compare(
     """Errors of each method's ``(curve, duration)`` against ``reference``."""
     errors = {name: curve_error(c, d, *reference) for name, (c, d) in methods.items()}
     return Comparison(point, {"HM": reference, **methods}, errors)
-
-
-def _lengths(robot: RobotModel) -> dict[str, tuple[float, float]]:
-    lengths = (robot.link_lengths["upper_arm"], robot.link_lengths["forearm"])
-    return {"l": lengths, "r": lengths}
 
 
 def _with_elbows(
@@ -295,19 +270,16 @@ def moving_experiment(
     em_vdm = _track(robot, q0, em.select(springs), config.vdm_gains, config.vdm_options)
     progress("moving: VSDH following the eigenmotion hands (no elbow spring)")
     v = config.vsdh
-    vsdh_gains = VDMGains(
-        k_p=vsdh_stiffness,
-        k_d=v.zeta * np.sqrt(vsdh_stiffness),
-        alpha=0.0,
-        joint_damping=v.joint_damping,
-    )
+    vsdh_gains = VDMGains(k_p=vsdh_stiffness, k_d=v.zeta * np.sqrt(vsdh_stiffness))
     no_elbow = tuple(n for n in springs if not n.endswith("_elbow"))
     vsdh = _track(
         robot,
         q0,
         em.select(springs),
         vsdh_gains,
-        VDMOptions(inertia_scale=v.inertia_scale, dt=v.dt),
+        VDMOptions(
+            alpha=0.0, joint_damping=v.joint_damping, inertia_scale=v.inertia_scale, dt=v.dt
+        ),
         springs=no_elbow,
     )
     trajectories = {"HM": hm, "EEA": em, "EEA-VDM": em_vdm, "VSDH": vsdh}
@@ -327,82 +299,3 @@ def moving_experiment(
     ev = dict(zip(fitted.parameter_names, map(float, ev_values), strict=True))
     ev |= {"mean": float(ev_values.mean()), "min": float(ev_values.min())}
     return MovingResult(elbows, hands, trajectories, ev, len(trials))
-
-
-# --- the reach -> grasp -> move task ------------------------------------------------------------
-
-
-def robot_hand_offsets(robot: RobotModel) -> HandOffsets:
-    """The robot's hand points as object-frame offsets (at the grasp the hand frames are the
-    object frame: fingers forward, thumbs up)."""
-    left, right = (
-        np.stack([robot.hand_offsets[s][p] for p in ("thumb", "middle", "pinky")]) for s in "lr"
-    )
-    return HandOffsets(left, right)
-
-
-def grasp_pose(
-    robot: RobotModel, centre: np.ndarray, radius: float
-) -> tuple[np.ndarray, tuple[str, ...]]:
-    """Hand points around an object at ``centre`` with hand centres ``radius`` from it, plus the
-    robot's rest shoulders: ``((8, 3) m, names)``."""
-    hands = hands_from_object(
-        np.asarray(centre, float), np.zeros(3), radius, robot_hand_offsets(robot)
-    )
-    shoulders = point_positions(
-        robot, robot.create_data(), rest_pose(robot), ["l_shoulder", "r_shoulder"]
-    )
-    return np.concatenate([hands, shoulders]), (*HAND_POINT_NAMES, "l_shoulder", "r_shoulder")
-
-
-def task_targets(
-    robot: RobotModel,
-    reach_trials: TrialSet,
-    move_trials: TrialSet,
-    ball: BallParams | None = None,
-    clearance: float = 0.05,
-    squeeze_radius: float | None = None,
-    npc: int = 4,
-    reach_model: EigenMotion | None = None,
-) -> TaskTargets:
-    """Reach and move targets for the task from robot-scaled demonstrations (library defaults).
-
-    Reach: eigenmotion fitted on every reaching trial, from the robot's rest points to the hands
-    ``clearance`` off the ball's sides (fingers forward, thumbs up), duration from the learned
-    duration model (or ``reach_model``, fitted on the same eight points); move: the object-frame eigenmotion of the moving trials from and back to the
-    hold pose with the hands rebuilt at ``squeeze_radius``. Elbows by the elbow elevation model
-    with the robot's link lengths and wrists (during the move: of the hands at the ball's
-    surface).
-    """
-    ball, _ = placed(robot, ball)
-    if squeeze_radius is None:
-        squeeze_radius = squeeze_radius_for(ball)
-    rest_q = rest_pose(robot)
-    rest = point_positions(robot, robot.create_data(), rest_q, EM_POINTS)
-    pre, pre_names = grasp_pose(robot, ball.position, ball.radius + clearance)
-    pre = np.array([pre[pre_names.index(n)] for n in EM_POINTS])
-    model = reach_model or EigenMotion.fit(reach_trials, points=EM_POINTS, npc=npc)
-    reach = model.generate(rest, pre)
-    lengths = _lengths(robot)
-    reach = ElbowElevationModel.fit(reach_trials).add_elbows(
-        wrists_from_hands(reach, robot.wrist_offsets), lengths
-    )
-    move_model = ObjectMotionModel.fit(move_trials, npc=npc)
-    elbow_model = ElbowElevationModel.fit(move_trials)
-
-    def held(radius: float) -> Trajectory:
-        hold, hold_names = grasp_pose(robot, ball.position, radius)
-        move = move_model.generate(
-            hold, hold, hold_names, radius=radius, offsets=robot_hand_offsets(robot)
-        )
-        return elbow_model.add_elbows(wrists_from_hands(move, robot.wrist_offsets), lengths)
-
-    # Hands commanded at r_o; elbows from the hands at the ball's surface, where the squeezing
-    # hands really are (elbows built for hands at r_o pull the arms inwards: on a small robot,
-    # e.g. G1, they twist the hands off the ball).
-    move = held(squeeze_radius)
-    at_surface = held(ball.radius)
-    elbows = [n for n in move.point_names if n.endswith("_elbow")]
-    move = move.with_points(elbows, np.stack([at_surface.point(n) for n in elbows], axis=1))
-    names = tuple(n for n in POINTS_OF_INTEREST if n in robot.point_names)
-    return TaskTargets(reach.select(names), move.select(names))
