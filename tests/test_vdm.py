@@ -9,7 +9,6 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 from eigenmotion.control.vdm import (
-    DEFAULT_DAMPING,
     VDMGains,
     VDMOptions,
     blend_gains,
@@ -309,16 +308,15 @@ def test_rest_at_the_targets_is_an_equilibrium(seed):
     assert energy == 0.0
 
 
-def test_joint_damping_takes_the_longest_matching_key_whatever_the_order():
-    names = ["waist", "l_wrist_pitch", "l_shoulder_pitch"]
-    forward = VDMOptions(joint_damping={"pitch": 1.0, "wrist_pitch": 2.0})
-    backward = VDMOptions(joint_damping={"wrist_pitch": 2.0, "pitch": 1.0})
-    for options in (forward, backward):
-        np.testing.assert_array_equal(options.damping_vector(names), [DEFAULT_DAMPING, 2.0, 1.0])
-    np.testing.assert_array_equal(
-        VDMOptions(joint_damping={"l_wrist_pitch": 3.0, "pitch": 1.0}).damping_vector(names),
-        [DEFAULT_DAMPING, 3.0, 1.0],
-    )
+def test_joint_damping_patterns_override_the_robot_config(robot):
+    """Exact joint names first, then the first matching glob pattern; unmatched joints keep the
+    robot config's ``[joints.vdm_damping]``."""
+    names = robot.joint_names
+    d = VDMOptions(joint_damping={"*_pitch": 1.0, "l_wrist_pitch": 2.0}).damping_vector(robot)
+    assert d[names.index("l_wrist_pitch")] == 2.0
+    assert d[names.index("r_wrist_pitch")] == d[names.index("l_shoulder_pitch")] == 1.0
+    assert d[names.index("waist")] == robot.vdm_damping[names.index("waist")]
+    np.testing.assert_array_equal(VDMOptions().damping_vector(robot), robot.vdm_damping)
 
 
 def test_model_level_settings_reach_the_kernel(robot):

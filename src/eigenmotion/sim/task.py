@@ -495,7 +495,8 @@ def _longest_run(flags: np.ndarray) -> int:
 def evaluate_task(
     log: TaskLog, criteria: TaskCriteria | None = None, ball: BallParams | None = None
 ) -> dict[str, float | bool]:
-    """Success criteria of the task from its log (see the module docstring)."""
+    """Success criteria of the task from its log (see the module docstring); drops are judged
+    against ``ball``'s rest height (default: where the log's ball started)."""
     criteria = criteria or TaskCriteria()
     ball = ball or BallParams()
     names = list(log.point_names)
@@ -510,7 +511,8 @@ def evaluate_task(
     step = float(np.median(np.diff(log.times))) if len(log.times) > 1 else 1.0
     both = np.all(log.palm_contact, axis=1) if log.palm_contact.size else np.zeros(len(held), bool)
     gap = _longest_run(~both[held]) * step
-    floor = ball.position[2] - criteria.drop_height
+    rest_z = ball.position[2] if ball.position is not None else log.ball_position[0, 2]
+    floor = rest_z - criteria.drop_height
     dropped = bool(np.any(log.ball_position[held, 2] < floor) or gap > criteria.max_contact_gap)
     lo, hi = criteria.grip_force
     grip_mean = float(grip.mean()) if grip.size else float("nan")
