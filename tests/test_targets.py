@@ -49,6 +49,9 @@ def test_task_targets_follow_the_ball(robot, ball: BallParams) -> None:
     generated = list(EM_POINTS)  # hands and shoulders; the elbows come from the elbow model
     rest = point_positions(robot, robot.create_data(), rest_pose(robot), generated)
     np.testing.assert_allclose(targets.reach.select(generated).positions[0], rest, atol=1e-9)
+    # Every point, the modelled elbows too, starts at the robot's rest point.
+    all_rest = point_positions(robot, robot.create_data(), rest_pose(robot), names)
+    np.testing.assert_allclose(targets.reach.positions[0], all_rest, atol=1e-9)
     end = _hand_centres(targets.reach.positions[-1], names)
     np.testing.assert_allclose(end.mean(axis=0), ball.position, atol=1e-9)
     assert np.linalg.norm(end[0] - end[1]) / 2 == pytest.approx(ball.radius + 0.05)

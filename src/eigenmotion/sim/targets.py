@@ -114,7 +114,18 @@ def task_targets(
     elbows = [n for n in move.point_names if n.endswith("_elbow")]
     move = move.with_points(elbows, np.stack([at_surface.point(n) for n in elbows], axis=1))
     names = tuple(n for n in POINTS_OF_INTEREST if n in robot.point_names)
-    return TaskTargets(reach.select(names), move.select(names))
+    reach = _start_at_rest(robot, reach.select(names))
+    return TaskTargets(reach, move.select(names))
+
+
+def _start_at_rest(robot: RobotModel, reach: Trajectory) -> Trajectory:
+    """``reach`` with each point's offset from the robot's rest point at the first frame faded
+    out over the reach (minimum-jerk weight): the elbow model's start elbows need not be the
+    robot's, and a jump there would kick the VDM."""
+    rest = point_positions(robot, robot.create_data(), rest_pose(robot), reach.point_names)
+    fade = 1.0 - minimum_jerk_profile(np.linspace(0.0, 1.0, reach.n_frames))
+    positions = reach.positions + fade[:, None, None] * (rest - reach.positions[0])[None]
+    return Trajectory(positions, reach.point_names, reach.duration, dataset=reach.dataset)
 
 
 def minimum_jerk_targets(
