@@ -14,7 +14,7 @@ import numpy as np
 import pinocchio as pin
 
 from eigenmotion.control.vdm import VDMOptions, make_data, make_vdm, point_states, vdm_step
-from eigenmotion.robot.model import default_robot
+from eigenmotion.robot.loader import default_robot
 from eigenmotion.robot.tree import numba_available
 
 

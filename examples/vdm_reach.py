@@ -14,7 +14,8 @@ import os
 import numpy as np
 
 from eigenmotion.control.vdm import make_data, make_vdm, point_states, vdm_step
-from eigenmotion.robot.model import default_robot, rest_pose
+from eigenmotion.robot.loader import default_robot
+from eigenmotion.robot.model import rest_pose
 from eigenmotion.sim.targets import minimum_jerk_targets
 from eigenmotion.sim.task import run_task
 

@@ -17,7 +17,7 @@ MOCAP = Path(os.environ.get("EIGENMOTION_MOCAP", REPO.parent / "shared" / "data"
 @pytest.fixture(scope="session")
 def robot():
     """The default 15-DOF upper body (immutable, shared by every test)."""
-    from eigenmotion.robot.model import default_robot
+    from eigenmotion.robot.loader import default_robot
 
     return default_robot()
 

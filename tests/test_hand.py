@@ -8,7 +8,8 @@ import pytest
 from eigenmotion import synthetic
 from eigenmotion.errors import InputError
 from eigenmotion.generate.hand import hand_frame, measure_wrist_offsets, wrists_from_hands
-from eigenmotion.robot.model import default_robot, point_positions, rest_pose
+from eigenmotion.robot.loader import default_robot
+from eigenmotion.robot.model import point_positions, rest_pose
 from eigenmotion.types import Trajectory
 
 HANDS = ("l_thumb", "l_middle", "l_pinky", "r_thumb", "r_middle", "r_pinky")
@@ -20,7 +21,7 @@ def test_wrists_match_robot_forward_kinematics() -> None:
     data = robot.create_data()
     qs = [rest_pose(robot) + rng.uniform(-0.4, 0.4, robot.nv) for _ in range(5)]
     pts = np.array([point_positions(robot, data, q, HANDS) for q in qs])
-    out = wrists_from_hands(Trajectory(pts, HANDS, 1.0), robot.wrist_offset)
+    out = wrists_from_hands(Trajectory(pts, HANDS, 1.0), robot.wrist_offsets)
     wrists = np.array([point_positions(robot, data, q, ["l_wrist", "r_wrist"]) for q in qs])
     np.testing.assert_allclose(out.point("l_wrist"), wrists[:, 0], atol=1e-12)
     np.testing.assert_allclose(out.point("r_wrist"), wrists[:, 1], atol=1e-12)

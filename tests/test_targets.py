@@ -9,7 +9,7 @@ import pytest
 from eigenmotion import synthetic
 from eigenmotion.prepare import robot_scaled
 from eigenmotion.robot.model import point_positions, rest_pose
-from eigenmotion.robot.scene import BallParams
+from eigenmotion.robot.scene import BallParams, placed
 from eigenmotion.sim.targets import EM_POINTS, grasp_pose, minimum_jerk_targets, task_targets
 from eigenmotion.sim.task import object_centre
 from eigenmotion.sim.world import TaskWorld
@@ -42,13 +42,16 @@ def test_grasp_pose_puts_the_hand_centres_radius_off_the_centre(robot) -> None:
 def test_task_targets_follow_the_ball(robot, ball: BallParams) -> None:
     reach = robot_scaled(robot, synthetic.reaching_trials(0, n_frames=31))
     move = robot_scaled(robot, synthetic.moving_trials(0, n_frames=31))
-    targets = task_targets(
-        robot, reach, move, world=TaskWorld(ball=ball, squeeze_radius=0.06), clearance=0.05, npc=3
-    )
+    world = TaskWorld(ball=ball, squeeze_radius=0.06)
+    targets = task_targets(robot, reach, move, world=world, clearance=0.05, npc=3)
+    ball = world.for_robot(robot).ball  # the default ball is placed from the robot's reach
     names = targets.reach.point_names
     generated = list(EM_POINTS)  # hands and shoulders; the elbows come from the elbow model
     rest = point_positions(robot, robot.create_data(), rest_pose(robot), generated)
     np.testing.assert_allclose(targets.reach.select(generated).positions[0], rest, atol=1e-9)
+    # Every point, the modelled elbows too, starts at the robot's rest point.
+    all_rest = point_positions(robot, robot.create_data(), rest_pose(robot), names)
+    np.testing.assert_allclose(targets.reach.positions[0], all_rest, atol=1e-9)
     end = _hand_centres(targets.reach.positions[-1], names)
     np.testing.assert_allclose(end.mean(axis=0), ball.position, atol=1e-9)
     assert np.linalg.norm(end[0] - end[1]) / 2 == pytest.approx(ball.radius + 0.05)
@@ -63,7 +66,7 @@ def test_minimum_jerk_targets_geometry(robot):
     rest = point_positions(robot, robot.create_data(), rest_pose(robot), names)
     np.testing.assert_allclose(targets.reach.positions[0], rest, atol=1e-12)
     np.testing.assert_allclose(targets.move.positions[0], targets.move.positions[-1], atol=1e-12)
-    centre = np.array(BallParams().position)
+    centre = np.array(placed(robot)[0].position)
     np.testing.assert_allclose(object_centre(targets.move.positions[0], names), centre, atol=1e-12)
     # Elbows at link lengths from the shoulders and from the wrists.
     l_u = robot.link_lengths["upper_arm"]

@@ -9,7 +9,7 @@ from eigenmotion.control.vdm import VDMGains, VDMOptions
 from eigenmotion.errors import InputError
 from eigenmotion.generate.hand import wrists_from_hands
 from eigenmotion.robot.model import point_positions, rest_pose
-from eigenmotion.robot.scene import BallParams
+from eigenmotion.robot.scene import BallParams, placed
 from eigenmotion.sim.targets import minimum_jerk_targets
 from eigenmotion.sim.task import (
     PHASES,
@@ -129,8 +129,8 @@ def test_task_log_is_consistent(robot, result):
     held = log.mask("hold")
     assert np.all(log.wrist[held, 0, 1] > 2.0) and np.all(log.wrist[held, 1, 1] < -2.0)
     # The ball went up with the hands and came back onto the stand.
-    assert log.ball_position[log.mask("move"), 2].max() > BallParams().position[2] + 0.07
-    np.testing.assert_allclose(log.ball_position[-1], BallParams().position, atol=0.03)
+    assert log.ball_position[log.mask("move"), 2].max() > placed(robot)[0].position[2] + 0.07
+    np.testing.assert_allclose(log.ball_position[-1], placed(robot)[0].position, atol=0.03)
 
 
 @pytest.mark.slow
@@ -212,14 +212,14 @@ def test_task_with_generated_targets(robot):
     pre = guide.reach.select(hands).positions[-1]
     reach = EigenMotion.fit(reach_set, points=hands).generate(rest, pre, duration=1.5)
     reach = ElbowElevationModel.fit(reach_set).add_elbows(
-        wrists_from_hands(reach, robot.wrist_offset), lengths
+        wrists_from_hands(reach, robot.wrist_offsets), lengths
     )
     post = guide.move.select(hands).positions[0]
     move = ObjectMotionModel.fit(move_set).generate(
         post, post, hands, radius=SQUEEZE_RADIUS, offsets=HandOffsets.robot(), duration=3.6
     )
     move = ElbowElevationModel.fit(move_set).add_elbows(
-        wrists_from_hands(move, robot.wrist_offset), lengths
+        wrists_from_hands(move, robot.wrist_offsets), lengths
     )
     targets = TaskTargets(reach.select(POINTS_OF_INTEREST), move.select(POINTS_OF_INTEREST))
     metrics = run_task(robot, targets).metrics

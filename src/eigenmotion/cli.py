@@ -101,8 +101,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_demo)
 
     from eigenmotion.benchmark.cli import add_benchmark_verb
+    from eigenmotion.robot_cli import add_robot_verbs
 
     add_benchmark_verb(sub)
+    add_robot_verbs(sub)
     from eigenmotion.viewer.cli import add_view_verb
 
     add_view_verb(sub)

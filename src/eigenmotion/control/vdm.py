@@ -40,7 +40,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from types import MappingProxyType
 
 import numpy as np
 import pinocchio as pin
@@ -49,24 +48,11 @@ from eigenmotion import validate
 from eigenmotion.control import vdm_kernel
 from eigenmotion.control.vdm_checks import check_gains, check_options, spring_gain_arrays
 from eigenmotion.errors import DivergenceError, InputError
+from eigenmotion.robot.config import lookup
+from eigenmotion.robot.loader import DEFAULT_VDM_DAMPING
 from eigenmotion.robot.model import RobotModel
 from eigenmotion.robot.tree import RevoluteTree, extract_tree, numba_available
 from eigenmotion.types import POINTS_OF_INTEREST
-
-#: C₀ of docs/method.md §7, N·m·s/rad, by joint-name suffix; other joints get ``DEFAULT_DAMPING``.
-JOINT_DAMPING = MappingProxyType(
-    {
-        "waist": 0.05,
-        "shoulder_pitch": 0.05,
-        "shoulder_roll": 0.05,
-        "upper_arm_yaw": 0.03,
-        "elbow_pitch": 0.03,
-        "forearm_yaw": 0.005,
-        "wrist_pitch": 0.005,
-        "wrist_roll": 0.005,
-    }
-)
-DEFAULT_DAMPING = 0.05
 
 
 @dataclass(frozen=True)
@@ -110,19 +96,16 @@ class VDMGains:
         return k_p, k_d
 
 
-def _matches(name: str, key: str) -> bool:
-    return name == key or name.endswith("_" + key) or name.endswith(key)
-
-
 @dataclass(frozen=True)
 class VDMOptions:
     """Model-level settings of the VDM (fixed for a model; the springs are :class:`VDMGains`).
 
     Attributes:
         alpha: force scaling coefficient α of eq. (12), 0 <= α < 1 (0 disables force feedback).
-        joint_damping: C₀: one value for every joint, or joint name (or name suffix) -> value,
-            N·m·s/rad; a joint takes the value of its longest matching key (so the order of the
-            mapping does not matter); unmatched joints get ``DEFAULT_DAMPING``.
+        joint_damping: C₀, N·m·s/rad: ``None`` (default) takes the robot config's
+            ``[joints.vdm_damping]`` (:attr:`RobotModel.vdm_damping`); a number sets every joint;
+            a mapping of joint name or glob pattern -> value overrides the robot's values for the
+            joints it matches (exact name first, then the first matching pattern).
         limit_stiffness, limit_damping, limit_margin: τ_v of docs/method.md §7 step 5: k_l
             N·m/rad, c_l N·m·s/rad and the margin δ inside each limit where it acts, rad.
         inertia_scale: VDM inertia = robot inertia × this (docs/method.md §12: 0.1).
@@ -137,7 +120,7 @@ class VDMOptions:
     """
 
     alpha: float = 0.6
-    joint_damping: float | Mapping[str, float] = field(default_factory=lambda: dict(JOINT_DAMPING))
+    joint_damping: float | Mapping[str, float] | None = None
     limit_stiffness: float = 50.0
     limit_damping: float = 1.0
     limit_margin: float = float(np.deg2rad(5.0))
@@ -165,16 +148,20 @@ class VDMOptions:
         """1.0 for the ``"relative"`` damper, 0.0 for ``"current"``."""
         return 1.0 if self.damper == "relative" else 0.0
 
-    def damping_vector(self, joint_names: Sequence[str]) -> np.ndarray:
-        """C₀ as a ``(nv,)`` vector for the joints ``joint_names``."""
+    def damping_vector(self, robot: RobotModel) -> np.ndarray:
+        """C₀ as a ``(nv,)`` vector for the robot's joints (see :attr:`joint_damping`)."""
+        base = np.array(robot.vdm_damping, dtype=float)
+        if base.shape != (robot.nv,):
+            base = np.full(robot.nv, DEFAULT_VDM_DAMPING)
+        if self.joint_damping is None:
+            return base
         if not isinstance(self.joint_damping, Mapping):
-            return np.full(len(joint_names), float(self.joint_damping))
-        out = np.full(len(joint_names), DEFAULT_DAMPING)
-        for i, name in enumerate(joint_names):
-            keys = [k for k in self.joint_damping if _matches(name, k)]
-            if keys:
-                out[i] = float(self.joint_damping[max(keys, key=len)])
-        return out
+            return np.full(robot.nv, float(self.joint_damping))
+        for i, name in enumerate(robot.joint_names):
+            value = lookup(self.joint_damping, name)
+            if value is not None:
+                base[i] = float(value)
+        return base
 
 
 @dataclass(frozen=True, eq=False)
@@ -291,7 +278,7 @@ def make_vdm(
         raise InputError("backend 'numba' needs the numba package (pip install numba)")
     tree = extract_tree(pm, options.inertia_scale, gravity=False)
     offset = np.ascontiguousarray(offset)
-    damping = options.damping_vector(robot.joint_names)
+    damping = options.damping_vector(robot)
     kernel = vdm_kernel.KernelModel(
         tree=tree.arrays(),
         point_joint=joint,
@@ -474,18 +461,22 @@ def vdm_step(
 
 
 def _diverged(model: VDMModel, data: VDMData, energy: float) -> None:
+    from eigenmotion.control.divergence import diverged_joint
+
+    joint = diverged_joint(model, data._q_new, data._v_new)
     if not (
         np.isfinite(energy)
         and np.all(np.isfinite(data._q_new))
         and np.all(np.isfinite(data._v_new))
     ):
         raise DivergenceError(
-            f"VDM diverged at t = {data.t:.4f} s: non-finite joint state (check the gains, the "
-            f"time step dt = {model.options.dt} s and the targets)"
+            f"VDM diverged at t = {data.t:.4f} s: non-finite joint state at {joint} (check the "
+            f"gains, the time step dt = {model.options.dt} s, the targets and the joint's "
+            "inertia, limits and armature)"
         )
     raise DivergenceError(
         f"VDM diverged at t = {data.t:.4f} s: kinetic energy {energy:.3g} J exceeds "
-        f"max_kinetic_energy = {model.options.max_kinetic_energy:g} J"
+        f"max_kinetic_energy = {model.options.max_kinetic_energy:g} J, mostly in {joint}"
     )
 
 

@@ -21,7 +21,8 @@ from eigenmotion.evaluate.report import ResultDir, write_json
 from eigenmotion.paper import experiments as ex
 from eigenmotion.paper.report import write_figures, write_report
 from eigenmotion.prepare import robot_scaled
-from eigenmotion.robot.model import RobotModel, default_robot
+from eigenmotion.robot.loader import default_robot
+from eigenmotion.robot.model import RobotModel
 from eigenmotion.sim.targets import task_targets
 from eigenmotion.sim.task import TaskParams, TaskResult, run_task
 from eigenmotion.viz.scene_data import SCENE_FILE, save_demo_scene
@@ -231,7 +232,7 @@ def _render(
     from eigenmotion.robot.scene import build_scene
     from eigenmotion.viz.video import RenderingUnavailable, render_task
 
-    world = params.world
+    world = params.world.for_robot(robot)
     model = build_scene(robot, world.ball, world.scene)
     log = task.log
     last = [0]

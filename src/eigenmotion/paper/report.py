@@ -154,8 +154,14 @@ def _gains(g: VDMGains) -> str:
 
 
 def _parameter_lines(params: TaskParams, vsdh_k: float, npc: int) -> list[str]:
-    ball, squeeze_radius = params.world.ball, params.world.squeeze_radius
+    from eigenmotion.robot.loader import default_robot
+
+    robot = default_robot()  # the demo's robot: its config gives the servo gains and the ball
+    world = params.world.for_robot(robot)
+    ball, squeeze_radius = world.ball, world.squeeze_radius
     servo = params.plant.servo
+    k_p = servo.k_p if servo.k_p is not None else float(np.median(robot.servo_kp))
+    k_d = servo.k_d if servo.k_d is not None else float(np.median(robot.servo_kd))
     return [
         f"- PCA: {npc} components per coordinate, 101 frames. Elbow elevation model: response surface "
         "on the hand position and orientation (rotation vector) relative to the shoulder, order "
@@ -171,7 +177,7 @@ def _parameter_lines(params: TaskParams, vsdh_k: float, npc: int) -> list[str]:
         f"{ball.mass:g} kg ball (friction {ball.friction:g}); hold {params.hold_time:g} s before "
         "and after the move.",
         f"- Plant: MuJoCo at {1 / params.world.scene.timestep:g} Hz, independent PD joint servos "
-        f"(k_p {servo.k_p:g} N·m/rad, k_d {servo.k_d:g} N·m·s/rad, gravity feed-forward "
+        f"(k_p {k_p:g} N·m/rad, k_d {k_d:g} N·m·s/rad, gravity feed-forward "
         f"{'on' if servo.gravity_feedforward else 'off'}), wrist F/T with the hand's weight and "
         f"motion removed ({params.plant.ft_compensation} compensation).",
         f"- VSDH: ζ = 0.8, C = C₀, inertia x 0.1, k = {vsdh_k:.1f} N/m from the sweep.",

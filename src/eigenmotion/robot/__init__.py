@@ -1,14 +1,14 @@
-"""Robot models: the 15-DOF upper body after MAHRU, single arms, the MuJoCo task scene."""
+"""Robot models from robot configs (the built-in 15-DOF upper body, G1, any URDF/MJCF), single
+arms, the MuJoCo task scene."""
 
 from eigenmotion.robot.arm import build_arm_model
+from eigenmotion.robot.loader import default_robot, load_robot
 from eigenmotion.robot.mjcf import ArmParams
 from eigenmotion.robot.model import (
     HandInfo,
     RobotData,
     RobotModel,
-    default_robot,
     hand_pose,
-    load_robot,
     point_jacobians,
     point_positions,
     point_velocities,

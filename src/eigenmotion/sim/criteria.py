@@ -66,7 +66,8 @@ def evaluate_task(
     step = float(np.median(np.diff(log.times))) if len(log.times) > 1 else 1.0
     both = np.all(log.palm_contact, axis=1) if log.palm_contact.size else np.zeros(len(held), bool)
     gap = _longest_run(~both[held]) * step
-    floor = ball.position[2] - criteria.drop_height
+    rest_z = ball.position[2] if ball.position is not None else log.ball_position[0, 2]
+    floor = rest_z - criteria.drop_height
     dropped = bool(np.any(log.ball_position[held, 2] < floor) or gap > criteria.max_contact_gap)
     lo, hi = criteria.grip_force
     grip_mean = float(grip.mean()) if grip.size else float("nan")

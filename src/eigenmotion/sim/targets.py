@@ -44,8 +44,10 @@ def _lengths(robot: RobotModel) -> dict[str, tuple[float, float]]:
 def robot_hand_offsets(robot: RobotModel) -> HandOffsets:
     """The robot's hand points as object-frame offsets (at the grasp the hand frames are the
     object frame: fingers forward, thumbs up)."""
-    rows = np.stack([robot.hand_points[p] for p in ("thumb", "middle", "pinky")])
-    return HandOffsets(rows.copy(), rows.copy())
+    left, right = (
+        np.stack([robot.hand_offsets[s][p] for p in ("thumb", "middle", "pinky")]) for s in "lr"
+    )
+    return HandOffsets(left, right)
 
 
 def grasp_pose(
@@ -69,37 +71,61 @@ def task_targets(
     world: TaskWorld | None = None,
     clearance: float = 0.05,
     npc: int = EigenMotionOptions.npc,
+    reach_model: EigenMotion | None = None,
 ) -> TaskTargets:
     """Reach and move targets for the task from robot-scaled demonstrations (library defaults).
 
     Reach: eigenmotion fitted on every reaching trial, from the robot's rest points to the hands
     ``clearance`` off the ball's sides (fingers forward, thumbs up), duration from the learned
-    duration model; move: the object-frame eigenmotion of the moving trials from and back to the
-    hold pose with the hands rebuilt at the world's squeeze radius r_o. Elbows by the elbow
-    elevation model with the robot's link lengths and wrists. ``world`` (default
-    :class:`TaskWorld`) is the one the task will simulate: its ball and r_o.
+    duration model (or ``reach_model``, an eigenmotion of the same eight points); move: the
+    object-frame eigenmotion of the moving trials from and back to the hold pose with the hands
+    rebuilt at the world's squeeze radius r_o. Elbows by the elbow elevation model with the
+    robot's link lengths and wrists (during the move: of the hands at the ball's surface).
+    ``world`` (default :class:`TaskWorld`, completed for the robot) is the one the task will
+    simulate: its ball and r_o.
     """
-    world = world or TaskWorld()
+    world = (world or TaskWorld()).for_robot(robot)
     ball, squeeze_radius = world.ball, world.squeeze_radius
     rest_q = rest_pose(robot)
     rest = point_positions(robot, robot.create_data(), rest_q, EM_POINTS)
     pre, pre_names = grasp_pose(robot, ball.position, ball.radius + clearance)
     pre = np.array([pre[pre_names.index(n)] for n in EM_POINTS])
-    reach = EigenMotion.fit(reach_trials, points=EM_POINTS, npc=npc).generate(rest, pre)
+    model = reach_model or EigenMotion.fit(reach_trials, points=EM_POINTS, npc=npc)
+    reach = model.generate(rest, pre)
     lengths = _lengths(robot)
     reach = ElbowElevationModel.fit(reach_trials).add_elbows(
-        wrists_from_hands(reach, robot.wrist_offset), lengths
+        wrists_from_hands(reach, robot.wrist_offsets), lengths
     )
-    hold, hold_names = grasp_pose(robot, ball.position, squeeze_radius)
     move_model = ObjectMotionModel.fit(move_trials, npc=npc)
-    move = move_model.generate(
-        hold, hold, hold_names, radius=squeeze_radius, offsets=robot_hand_offsets(robot)
-    )
-    move = ElbowElevationModel.fit(move_trials).add_elbows(
-        wrists_from_hands(move, robot.wrist_offset), lengths
-    )
+    elbow_model = ElbowElevationModel.fit(move_trials)
+
+    def held(radius: float) -> Trajectory:
+        hold, hold_names = grasp_pose(robot, ball.position, radius)
+        move = move_model.generate(
+            hold, hold, hold_names, radius=radius, offsets=robot_hand_offsets(robot)
+        )
+        return elbow_model.add_elbows(wrists_from_hands(move, robot.wrist_offsets), lengths)
+
+    # Hands commanded at r_o; elbows from the hands at the ball's surface, where the squeezing
+    # hands really are (elbows built for hands at r_o pull the arms inwards: on a small robot,
+    # e.g. G1, they twist the hands off the ball).
+    move = held(squeeze_radius)
+    at_surface = held(ball.radius)
+    elbows = [n for n in move.point_names if n.endswith("_elbow")]
+    move = move.with_points(elbows, np.stack([at_surface.point(n) for n in elbows], axis=1))
     names = tuple(n for n in POINTS_OF_INTEREST if n in robot.point_names)
-    return TaskTargets(reach.select(names), move.select(names))
+    reach = _start_at_rest(robot, reach.select(names))
+    return TaskTargets(reach, move.select(names))
+
+
+def _start_at_rest(robot: RobotModel, reach: Trajectory) -> Trajectory:
+    """``reach`` with each point's offset from the robot's rest point at the first frame faded
+    out over the reach (minimum-jerk weight): the elbow model's start elbows need not be the
+    robot's, and a jump there would kick the VDM."""
+    rest = point_positions(robot, robot.create_data(), rest_pose(robot), reach.point_names)
+    fade = 1.0 - minimum_jerk_profile(np.linspace(0.0, 1.0, reach.n_frames))
+    positions = reach.positions + fade[:, None, None] * (rest - reach.positions[0])[None]
+    return Trajectory(positions, reach.point_names, reach.duration, dataset=reach.dataset)
 
 
 def minimum_jerk_targets(
@@ -123,12 +149,12 @@ def minimum_jerk_targets(
     from its rest value to ``grasp_eea``; shoulders fixed. Move: the ball centre traces the closed
     loop ``(a_x sin 2πs, a_y sin 2πs, a_z (1 − cos 2πs) / 2)`` (s minimum jerk in time, up first)
     with hands rebuilt at the world's squeeze radius r_o and the same elbow angle. ``world``
-    (default :class:`TaskWorld`) gives the ball and r_o.
+    (default :class:`TaskWorld`, completed for the robot) gives the ball and r_o.
     """
-    world = world or TaskWorld()
+    world = (world or TaskWorld()).for_robot(robot)
     ball, squeeze_radius = world.ball, world.squeeze_radius
     names = tuple(n for n in POINTS_OF_INTEREST if n in robot.point_names)
-    if len(names) != 10 or not robot.hand_points or set(robot.hands) != {"l", "r"}:
+    if len(names) != 10 or set(robot.hand_offsets) != {"l", "r"}:
         raise InputError("minimum_jerk_targets needs a two-handed robot with the ten points")
     data = robot.create_data()
     q0 = rest_pose(robot)
@@ -141,10 +167,10 @@ def minimum_jerk_targets(
     def arm_points(side, hand_c, hand_r, eea):
         shoulder = np.broadcast_to(rest[f"{side}_shoulder"], hand_c.shape)
         pts = {
-            f"{side}_{p}": hand_c + np.einsum("tij,j->ti", hand_r, robot.hand_points[p])
+            f"{side}_{p}": hand_c + np.einsum("tij,j->ti", hand_r, robot.hand_offsets[side][p])
             for p in HAND_POINTS
         }
-        wrist = hand_c + np.einsum("tij,j->ti", hand_r, robot.wrist_offset)
+        wrist = hand_c + np.einsum("tij,j->ti", hand_r, robot.wrist_offsets[side])
         pts[f"{side}_elbow"] = elbow_position(shoulder, wrist, eea, l_u, l_f, side)
         pts[f"{side}_shoulder"] = shoulder.copy()
         return pts
@@ -166,7 +192,7 @@ def minimum_jerk_targets(
         hand_c = h0 + np.outer(b, h1 - h0) + np.outer(4 * b * (1 - b) * bulge, out)
         slerp = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([rot0, np.eye(3)])))
         hand_r = slerp(b).as_matrix()
-        wrist0 = h0 + rot0 @ robot.wrist_offset
+        wrist0 = h0 + rot0 @ robot.wrist_offsets[side]
         eea0 = float(
             elbow_elevation_angle(rest[f"{side}_shoulder"], rest[f"{side}_elbow"], wrist0, side)
         )

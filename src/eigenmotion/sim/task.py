@@ -383,6 +383,15 @@ def _schedule(targets: TaskTargets, params: TaskParams, dt: float) -> _Schedule:
     return _Schedule(all_p, np.concatenate(parts_v), np.concatenate(phase), obj, bounds)
 
 
+def schedule_targets(
+    targets: TaskTargets, params: TaskParams | None = None, dt: float = 1e-3
+) -> tuple[np.ndarray, np.ndarray, dict[str, tuple[float, float]]]:
+    """The task's commanded points at ``dt`` (the end of each control period): positions
+    ``(N, P, 3)`` m, velocities ``(N, P, 3)`` m/s and each phase's (start, end) time, s."""
+    schedule = _schedule(targets, params or TaskParams(), dt)
+    return schedule.targets, schedule.velocities, schedule.bounds
+
+
 # -- run ------------------------------------------------------------------------------------------
 def run_task(
     robot: RobotModel, targets: TaskTargets, params: TaskParams | None = None
@@ -414,7 +423,7 @@ def run_task(
     data = make_data(vdm, plant.encoders()[0])
     n_steps = len(schedule.phase)
     grasp_start, grasp_end = schedule.bounds["grasp"]
-    payload = params.world.ball.mass * GRAVITY / max(len(plant.sides), 1)
+    payload = plant.world.ball.mass * GRAVITY / max(len(plant.sides), 1)
     rd = robot.create_data()
     keep = np.arange(params.log_every - 1, n_steps, params.log_every)
     log = _LogBuffer(len(keep), len(names), robot.nv, len(plant.sides))
@@ -445,7 +454,7 @@ def run_task(
             )  # fmt: skip
     wall = time.perf_counter() - wall
     task_log = log.finish(names, plant.sides)
-    metrics = evaluate_task(task_log, params.success_criteria(), params.world.ball)
+    metrics = evaluate_task(task_log, params.success_criteria(), plant.world.ball)
     sim_time = n_steps * dt
     metrics.update(sim_time_s=sim_time, wall_time_s=wall, realtime_factor=sim_time / wall)
     return TaskResult(task_log, metrics, schedule.bounds)
@@ -550,6 +559,6 @@ def stiff_task_params(**overrides) -> TaskParams:
     return TaskParams(**{"hold_gains": VDMGains.stiff(), "world": world, **overrides})
 
 
-def stand_height(world: TaskWorld | None = None) -> float:
-    """z of the stand supports' centres, m (for plots and checks)."""
-    return (world or TaskWorld()).stand_height()
+def stand_height(robot: RobotModel, world: TaskWorld | None = None) -> float:
+    """z of the stand supports' centres for ``robot``, m (for plots and checks)."""
+    return (world or TaskWorld()).for_robot(robot).stand_height()
