@@ -221,7 +221,7 @@ def test_divergence_names_the_joint(robot):
     from eigenmotion.control.vdm import make_data, vdm_step
     from eigenmotion.errors import DivergenceError
 
-    vdm = make_vdm(robot, gains=VDMGains(k_p=1e9, k_d=0.0))
+    vdm = make_vdm(robot, gains=VDMGains(k_p=1e6, k_d=0.0))
     data = make_data(vdm, rest_pose(robot))
     targets = point_positions(robot, robot.create_data(), rest_pose(robot), vdm.point_names) + 0.3
     with pytest.raises(DivergenceError, match=r"joint '\w+' \(q = .* range \["):

@@ -14,6 +14,7 @@ import pytest
 
 from eigenmotion.cli import main
 from eigenmotion.errors import DataFormatError, InputError
+from eigenmotion.robot.mjspec import robot_mujoco_model
 from eigenmotion.robot.model import point_positions
 from eigenmotion.robot.scene import build_scene
 from eigenmotion.viewer.content import load_content
@@ -118,7 +119,7 @@ def test_body_poses_match_mujoco(robot) -> None:
 
     geo = robot_geometry(robot)
     assert len(geo.shapes) == 9 and {s.kind for s in geo.shapes} == {"box", "sphere", "capsule"}
-    mj = mujoco.MjModel.from_xml_string(robot.mjcf_text)
+    mj = robot_mujoco_model(robot)
     mjd = mujoco.MjData(mj)
     rng = np.random.default_rng(2)
     data = robot.pin_model.createData()

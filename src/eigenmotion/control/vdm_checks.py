@@ -48,6 +48,8 @@ def check_options(options: Any) -> None:
             getattr(options, name), name, low, high, low_open=low_open, high_open=name == "alpha"
         )
     damping = options.joint_damping
+    if damping is None:  # the robot config's per-joint values
+        return
     table = damping if isinstance(damping, Mapping) else {"": damping}
     for key, value in table.items():
         validate.number(value, f"joint_damping[{key!r}]" if key else "joint_damping", 0.0, MAX_GAIN)

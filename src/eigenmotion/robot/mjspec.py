@@ -265,6 +265,12 @@ def robot_spec(robot: RobotModel, meshes: bool = True) -> mujoco.MjSpec:
     return spec
 
 
+def robot_mujoco_model(robot: RobotModel, meshes: bool = False) -> mujoco.MjModel:
+    """The compiled robot-only MuJoCo model of ``robot`` (:func:`robot_spec`), in the same joint
+    order and frame names as its Pinocchio model."""
+    return _compile(robot_spec(robot, meshes), robot)
+
+
 def _palm(spec: mujoco.MjSpec, robot: RobotModel, side: str, bodies) -> None:
     hand = robot.hands[side]
     where = f"{robot.config.path if robot.config else robot.description}: hands.{side}"

@@ -20,11 +20,11 @@ from eigenmotion.robot.scene import BallParams
 
 def _chest_box(robot: RobotModel) -> tuple[np.ndarray, np.ndarray] | None:
     """World centre ``(3,)`` and half sizes ``(3,)`` of the chest box at the rest pose."""
-    if not robot.mjcf_text:
-        return None
     import mujoco
 
-    model = mujoco.MjModel.from_xml_string(robot.mjcf_text)
+    from eigenmotion.robot.mjspec import robot_mujoco_model
+
+    model = robot_mujoco_model(robot)
     gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "chest")
     if gid < 0 or model.geom_type[gid] != mujoco.mjtGeom.mjGEOM_BOX:
         return None
@@ -55,7 +55,7 @@ def check_request(
     for (side, sign), shoulder in zip((("l", 1.0), ("r", -1.0)), shoulders, strict=True):
         for gap, slack in ((clearance, 0.0), (0.0, grasp_slack)):
             hand = centre + [0.0, sign * (ball.radius + gap), 0.0]
-            wrist = hand + np.asarray(robot.wrist_offset, dtype=float)
+            wrist = hand + np.asarray(robot.wrist_offsets[side], dtype=float)
             distance = float(np.linalg.norm(wrist - shoulder))
             if distance > reach_margin * arm + slack:
                 raise InputError(

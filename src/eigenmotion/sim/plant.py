@@ -207,7 +207,8 @@ class Plant:
         self.bias = np.zeros((len(self.sides), 6))
         self._at_wrist = pin.SE3.Identity()
         self._sensor_index = np.array(
-            [[fa + i for i in range(3)] + [ta + i for i in range(3)] for fa, ta in self._sensors]
+            [[fa + i for i in range(3)] + [ta + i for i in range(3)] for fa, ta in self._sensors],
+            dtype=int,
         ).reshape(len(self.sides), 6)
         self._noise_sigma = self.params.noise_sigma()
         self._noisy = bool(np.any(self._noise_sigma > 0))

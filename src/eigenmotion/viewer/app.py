@@ -18,7 +18,7 @@ import numpy as np
 
 from eigenmotion.errors import InputError
 from eigenmotion.robot.model import RobotModel
-from eigenmotion.robot.scene import SceneParams
+from eigenmotion.robot.scene import placed
 from eigenmotion.viewer.content import ViewContent, path_extent
 from eigenmotion.viewer.controls import Controls
 from eigenmotion.viewer.robot_geometry import robot_geometry
@@ -112,7 +112,7 @@ class Viewer:
             lo = np.minimum(np.min(bodies, axis=0), centre - radius / 2)
             hi = np.maximum(np.max(bodies, axis=0), centre + radius / 2)
             centre, radius = 0.5 * (lo + hi), max(0.5 * float(np.linalg.norm(hi - lo)), 0.8)
-        floor = centre[2] - radius if content.motion is None else SceneParams().floor_height
+        floor = centre[2] - radius if content.motion is None else placed(robot)[1].floor_height
         sc.add_grid(
             "/grid",
             width=3.0,

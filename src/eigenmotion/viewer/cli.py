@@ -29,7 +29,7 @@ def _port(value: str) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Run the verb for parsed ``args``."""
-    from eigenmotion.robot.model import default_robot, load_robot
+    from eigenmotion.robot.loader import default_robot, load_robot
     from eigenmotion.viewer.content import load_content
 
     robot = load_robot(args.robot) if args.robot else default_robot()

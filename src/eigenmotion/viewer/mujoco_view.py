@@ -39,8 +39,6 @@ def view_in_mujoco(content: ViewContent, robot: RobotModel) -> int:
     motion = content.motion
     if motion is None:
         raise InputError(f"--mujoco: {content.source} has human paths only, no robot motion")
-    if not robot.mjcf_text:
-        raise InputError("--mujoco: the robot has no MJCF description")
     import mujoco
     import mujoco.viewer
 

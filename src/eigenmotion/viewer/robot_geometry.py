@@ -76,14 +76,15 @@ _KINDS = {"box", "sphere", "ellipsoid", "capsule", "cylinder"}
 
 
 def robot_geometry(robot: RobotModel) -> RobotGeometry:
-    """The bodies and shapes of ``robot`` (shapes only when it was built from MJCF)."""
-    model = robot.pin_model
-    bodies = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
-    if not robot.mjcf_text:
-        return RobotGeometry(tuple(bodies), tuple(model.getFrameId(b) for b in bodies), ())
+    """The bodies and primitive shapes of ``robot`` (as MuJoCo compiles its description; mesh
+    visuals are not drawn)."""
     import mujoco
 
-    mj = mujoco.MjModel.from_xml_string(robot.mjcf_text)
+    from eigenmotion.robot.mjspec import robot_mujoco_model
+
+    model = robot.pin_model
+    bodies = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
+    mj = robot_mujoco_model(robot)
     shapes = []
     for g in range(mj.ngeom):
         kind = mujoco.mjtGeom(mj.geom_type[g]).name.removeprefix("mjGEOM_").lower()
@@ -126,10 +127,11 @@ def task_scene_shapes(
     """
     import mujoco
 
-    from eigenmotion.robot.scene import BallParams, SceneParams, build_scene
+    from eigenmotion.robot.scene import BallParams, build_scene, placed
 
     position = tuple(float(x) for x in ball_position)
-    model = build_scene(robot, BallParams(radius=ball_radius, position=position))
+    ball, scene = placed(robot, BallParams(radius=ball_radius, position=position))
+    model = build_scene(robot, ball, scene)
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
     robot_bodies = {f.name for f in robot.pin_model.frames if f.type == pin.FrameType.BODY}
@@ -143,4 +145,4 @@ def task_scene_shapes(
         vertices = vertices @ data.geom_xmat[g].reshape(3, 3).T + data.geom_xpos[g]
         rgb = tuple(round(float(255 * c)) for c in model.geom_rgba[g][:3])
         shapes.append(Shape(model.geom(g).name or f"geom{g}", -1, vertices, faces, rgb, kind))
-    return tuple(shapes), SceneParams().floor_height
+    return tuple(shapes), float(scene.floor_height)

@@ -105,7 +105,7 @@ class Motion:
         if missing or extra or len(set(self.joint_names)) != len(self.joint_names):
             raise InputError(
                 f"{self.source}: its joints do not match the robot "
-                f"({robot.point_map or robot.description}): "
+                f"({robot.description}): "
                 + "; ".join(
                     s
                     for s in (
