@@ -24,8 +24,16 @@ modelled on its own. Two representations (``EigenMotionOptions.representation``)
     residual from its own blend. Residuals vanish at both ends, so any start and goal are met
     exactly with no ill-conditioning, whatever the demonstrations' starts.
 
-Goal-conditioned coefficients (``conditioning="kernel"``, default): the PC coefficients are
-predicted from the requested boundary values by Gaussian-kernel ridge regression over the
+Coupled, calibrated generation (``conditioning="coupled"``, default; residual representation):
+the residuals of all coordinates are one output of a Gaussian process with a shared kernel over
+the boundary values (:mod:`eigenmotion.generate.coupled`): x, y, z of every point are predicted
+jointly, each motion comes with a calibrated band (:meth:`EigenMotion.generate_band`), and how far
+the learned deviation is trusted is chosen by leave-one-out on the training trials, so far from
+the training goals, or where the demonstrations do not predict each other, the motion is the
+minimum-jerk prior. The per-parameter PCA of the residuals then only serves extra constraints.
+
+Goal-conditioned coefficients (``conditioning="kernel"``): the PC coefficients of each parameter
+are predicted from the requested boundary values by Gaussian-kernel ridge regression over the
 training trials (hyper-parameters by leave-one-out on the training trials), so the motion adapts
 to the goal instead of staying at the mean. With ``conditioning="none"`` the prior is the mean.
 
@@ -49,6 +57,7 @@ import numpy as np
 
 from eigenmotion.errors import ConditioningWarning, DataFormatError, InputError
 from eigenmotion.generate.baselines import minimum_jerk_profile
+from eigenmotion.generate.coupled import CoupledResidualModel
 from eigenmotion.generate.constraints import (
     ConstraintSolver,
     ConstraintSpec,
@@ -63,7 +72,7 @@ from eigenmotion.types import Trajectory, TrialSet, normalised_time
 FORMAT_VERSION = 1
 REPRESENTATIONS = ("residual", "absolute")
 WEIGHTINGS = ("uniform", "eigenvalue")
-CONDITIONINGS = ("kernel", "none")
+CONDITIONINGS = ("coupled", "kernel", "none")
 CONDITION_INPUTS = ("boundary", "goal")
 AXES = "xyz"
 _CHUNK = 512
@@ -80,8 +89,11 @@ class EigenMotionOptions:
             well-conditioned for any start) or ``"absolute"`` (the paper's eqs. 1-8).
         weighting: cost of the coefficients when constraints must be met: ``"uniform"`` (the
             paper, ``½|α|²``) or ``"eigenvalue"`` (``½ Σ α_j²/λ_j``).
-        conditioning: ``"kernel"`` (coefficients predicted from the boundary values by kernel
-            ridge regression) or ``"none"`` (prior = the mean, as in the paper).
+        conditioning: ``"coupled"`` (all coordinates' residuals from one calibrated GP over the
+            boundary values, shrunk to minimum jerk by leave-one-out; needs the residual
+            representation), ``"kernel"`` (each parameter's coefficients predicted from the
+            boundary values by kernel ridge regression) or ``"none"`` (prior = the mean, as in
+            the paper).
         condition_on: inputs of the regression and of the neighbour search:
             ``"boundary"`` (start and goal values) or ``"goal"`` (goal values only). The
             neighbour search always uses the goal.
@@ -94,7 +106,7 @@ class EigenMotionOptions:
     npc: int = 4
     representation: str = "residual"
     weighting: str = "uniform"
-    conditioning: str = "kernel"
+    conditioning: str = "coupled"
     condition_on: str = "boundary"
     neighbours: int | None = None
     max_condition: float = 1e8
@@ -109,6 +121,11 @@ class EigenMotionOptions:
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
                 raise InputError(f"{name} must be one of {allowed}, got {getattr(self, name)!r}")
+        if self.conditioning == "coupled" and self.representation != "residual":
+            raise InputError(
+                "conditioning='coupled' needs representation='residual'; use conditioning="
+                "'kernel' or 'none' with the absolute representation"
+            )
         if int(self.npc) != self.npc or self.npc < 1:
             raise InputError(f"npc must be a positive integer, got {self.npc}")
         if self.neighbours is not None and (int(self.neighbours) != self.neighbours):
@@ -191,6 +208,7 @@ class EigenMotion:
         prior: the kernel regression of the PC scores on the boundary values, or ``None``.
         duration_model: duration from movement distance, used when no duration is given.
         dataset: name of the training data set.
+        coupled: the coupled residual GP (``conditioning="coupled"``), else ``None``.
     """
 
     options: EigenMotionOptions
@@ -203,6 +221,7 @@ class EigenMotion:
     prior: KernelRidge | None
     duration_model: DurationModel
     dataset: str = ""
+    coupled: CoupledResidualModel | None = None
     _cache: dict[Any, Any] = field(default_factory=dict, repr=False, compare=False)
 
     # ----------------------------------------------------------------------------- fitting
@@ -303,6 +322,9 @@ class EigenMotion:
         if options.conditioning == "kernel":
             inputs = _features(values[:, 0], values[:, -1], options.condition_on)
             prior = fit_kernel_ridge(inputs, pca.scores.reshape(n, -1))
+        coupled = None
+        if options.conditioning == "coupled" and options.neighbours is None:
+            coupled = CoupledResidualModel.fit(values, 3 if point_names is not None else 1)
         durations_model = fit_duration_model(
             movement_distance(values[:, 0], values[:, -1]), durations
         )
@@ -317,6 +339,7 @@ class EigenMotion:
             prior=prior,
             duration_model=durations_model,
             dataset=dataset,
+            coupled=coupled,
         )
 
     # ----------------------------------------------------------------------------- properties
@@ -465,7 +488,63 @@ class EigenMotion:
             g = g.reshape(*g.shape[:-2], -1)
         return self.duration_model(movement_distance(s, g))
 
+    def predictive_std(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
+        """Predictive standard deviation of the unconstrained motion, per frame and coordinate.
+
+        Args:
+            starts, goals: ``(B, P, 3)`` m (``(B, D)`` for a generic parameter model).
+        Returns:
+            ``(B, f, P, 3)`` (or ``(B, f, D)``), zero at both ends. The calibrated band of level
+            ``p`` holds the points whose standardised error norm ``|(x - mean) / std|`` is at
+            most :meth:`band_radius` ``(p)``.
+        Raises:
+            InputError: the model has no band (``conditioning`` other than ``"coupled"``).
+        """
+        s, g, shape = self._flat_batch(starts, goals)
+        if self.options.neighbours is not None:
+            idx = self._neighbour_indices(g)
+            out = np.empty((s.shape[0], self.n_frames, self.n_parameters))
+            for b in range(s.shape[0]):
+                model = self._neighbour_model(tuple(int(i) for i in idx[b]))
+                out[b] = model._coupled_model().std(s[b : b + 1], g[b : b + 1])[0]
+        else:
+            out = self._coupled_model().std(s, g)
+        return out.reshape((s.shape[0], self.n_frames, *shape))
+
+    def band_radius(self, level: float) -> float:
+        """Calibrated radius of the band of ``level`` (e.g. 0.5, 0.95), see :meth:`predictive_std`."""
+        if self.options.neighbours is not None:
+            raise InputError("band_radius: the radius of a neighbours model depends on the goal")
+        return self._coupled_model().radius(level)
+
     # ----------------------------------------------------------------------------- internals
+    def _coupled_model(self) -> CoupledResidualModel:
+        if self.coupled is None:
+            raise InputError(
+                f"this model (conditioning={self.options.conditioning!r}) has no predictive "
+                "band; fit it with conditioning='coupled'"
+            )
+        return self.coupled
+
+    def _generate_coupled(
+        self,
+        s: np.ndarray,
+        g: np.ndarray,
+        weighting: str,
+        spec: ConstraintSpec,
+        via: np.ndarray | None,
+    ) -> np.ndarray:
+        """The coupled GP's mean ``(B, f, D)``, corrected for any constraints beyond the ends."""
+        out = self._coupled_model().mean(s, g)
+        if spec.n_rows > 2:
+            solver, bad = self._solver(weighting, spec)
+            if bad:
+                self._warn(bad)
+            out = self._correct(out, s, g, solver, spec, via)
+        out[:, 0] = s
+        out[:, -1] = g
+        return out
+
     def _require_points(self) -> tuple[str, ...]:
         if self.point_names is None:
             raise InputError(
@@ -539,6 +618,18 @@ class EigenMotion:
             out = np.repeat(self.pca.mean[None], s.shape[0], axis=0)
         if coeffs is not None:
             out += np.einsum("dfk,bdk->bfd", self.pca.components, coeffs)
+        return self._correct(out, s, g, solver, spec, via)
+
+    def _correct(
+        self,
+        out: np.ndarray,
+        s: np.ndarray,
+        g: np.ndarray,
+        solver: ConstraintSolver,
+        spec: ConstraintSpec,
+        via: np.ndarray | None,
+    ) -> np.ndarray:
+        """``out`` ``(B, f, D)`` changed as little as possible (in the PCA) to meet ``spec``."""
         targets = np.zeros((s.shape[0], spec.n_rows, self.n_parameters))
         targets[:, 0] = s
         targets[:, 1] = g
@@ -585,6 +676,12 @@ class EigenMotion:
         zero_end_velocity: bool,
     ) -> np.ndarray:
         """Fast path for one motion without via points: ``(1, D)`` inputs -> ``(f, D)``."""
+        if self.coupled is not None:
+            w = self.options.weighting if weighting is None else weighting
+            if w not in WEIGHTINGS:
+                raise InputError(f"weighting must be one of {WEIGHTINGS}, got {w!r}")
+            spec = ConstraintSpec(bool(zero_start_velocity), bool(zero_end_velocity))
+            return self._generate_coupled(s, g, w, spec, None)[0]
         key = (weighting, bool(zero_start_velocity), bool(zero_end_velocity))
         gen = self._cache.get(key)
         if gen is None:
@@ -635,6 +732,8 @@ class EigenMotion:
             raise InputError(f"weighting must be one of {WEIGHTINGS}, got {weighting!r}")
         if self.options.neighbours is not None:
             return self._generate_neighbours(s, g, weighting, spec, via)
+        if self.coupled is not None:
+            return self._generate_coupled(s, g, weighting, spec, via)
         b = s.shape[0]
         out = np.empty((b, self.n_frames, self.n_parameters))
         if via is None:
@@ -731,6 +830,7 @@ class EigenMotion:
                 "ridge": self.prior.ridge,
                 "loo_error": self.prior.loo_error,
             },
+            "coupled": None if self.coupled is None else self.coupled.header(),
         }
         arrays = {
             "header": np.array(json.dumps(header)),
@@ -748,6 +848,8 @@ class EigenMotion:
                 prior_dual=self.prior.dual,
                 prior_output_mean=self.prior.output_mean,
             )
+        if self.coupled is not None:
+            arrays.update(self.coupled.arrays("coupled_"))
         with path.open("wb") as fh:
             np.savez(fh, **arrays)
         return path
@@ -797,6 +899,9 @@ class EigenMotion:
                 explained=data["pca_explained"],
             )
             points = header["point_names"]
+            coupled = None
+            if header.get("coupled") is not None:
+                coupled = CoupledResidualModel.from_saved(header["coupled"], data, "coupled_")
             return EigenMotion(
                 options=EigenMotionOptions(**header["options"]),
                 parameter_names=tuple(header["parameter_names"]),
@@ -808,6 +913,7 @@ class EigenMotion:
                 prior=prior,
                 duration_model=DurationModel(**header["duration_model"]),
                 dataset=header["dataset"],
+                coupled=coupled,
             )
         except (KeyError, TypeError) as exc:
             raise DataFormatError(path, f"incomplete eigenmotion model (missing {exc})") from None

@@ -1,0 +1,183 @@
+"""Coupled, calibrated eigenmotion: one GP over every coordinate's residual (docs/method.md §4).
+
+A motion of ``D`` scalar parameters (``P`` points x 3) on ``f`` frames is written
+``p(τ) = b(τ) + r(τ)`` with ``b`` the minimum-jerk blend from the requested start to the requested
+goal (:func:`~eigenmotion.generate.eigenmotion.boundary_blend`) and ``r`` the residual, which
+vanishes at both ends. The residuals of all coordinates and frames are one output vector of a
+multi-output GP with a shared kernel over the boundary values
+(:func:`~eigenmotion.generate.gp.fit_shared_gp`): x, y, z of every point are predicted jointly,
+the predictive band comes with the motion, and far from the training goals (or where the
+demonstrations do not predict each other, as judged by leave-one-out on the training trials) the
+motion is the prior, the minimum-jerk blend, with the prior's band. Start and goal are met exactly
+(``r = 0`` there for every training trial, hence for every prediction).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from eigenmotion.errors import InputError
+from eigenmotion.generate.baselines import minimum_jerk_profile
+from eigenmotion.generate.gp import SharedKernelGP, fit_shared_gp
+from eigenmotion.types import normalised_time
+
+#: Input sets of the GP, chosen by leave-one-out: start and goal values, or the goal only.
+INPUT_SETS = ("boundary", "goal")
+#: Output scalings, chosen by leave-one-out: the residual itself, or over the movement distance
+#: ``|g - s|`` (residuals of longer movements are larger).
+import os
+SCALINGS = tuple(os.environ.get("H13_SCALINGS", "none,distance").split(","))
+_CHUNK = 1024
+
+
+def motion_inputs(starts: np.ndarray, goals: np.ndarray, input_set: str) -> np.ndarray:
+    """GP inputs ``(B, q)`` of flat ``(B, D)`` starts and goals."""
+    if input_set == "goal":
+        return goals
+    if input_set == "boundary":
+        return np.concatenate([starts, goals], axis=-1)
+    raise InputError(f"input set must be one of {INPUT_SETS}, got {input_set!r}")
+
+
+def _blend(starts: np.ndarray, goals: np.ndarray, n_frames: int) -> np.ndarray:
+    m = minimum_jerk_profile(normalised_time(n_frames))[:, None]
+    return (1.0 - m) * starts[:, None, :] + m * goals[:, None, :]
+
+
+@dataclass(frozen=True, eq=False)
+class CoupledResidualModel:
+    """The fitted coupled model of ``D`` parameters on ``f`` frames.
+
+    Attributes:
+        n_frames: ``f``.
+        n_parameters: ``D``.
+        gp: the shared-kernel GP of the flattened ``(f·D,)`` residuals (over the movement
+            distance with ``scaling="distance"``).
+        scaling: one of :data:`SCALINGS`, chosen by leave-one-out.
+        min_distance: floor of the distance scale, m (1 % of the median training distance).
+    """
+
+    n_frames: int
+    n_parameters: int
+    gp: SharedKernelGP
+    scaling: str = "none"
+    min_distance: float = 0.0
+
+    def _scale(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
+        """``(B,)`` factor of the GP output: 1, or the movement distance."""
+        if self.scaling == "none":
+            return np.ones(starts.shape[0])
+        return np.maximum(np.linalg.norm(goals - starts, axis=-1), self.min_distance)
+
+    @staticmethod
+    def fit(values: np.ndarray, group_size: int = 3) -> CoupledResidualModel:
+        """Fit on ``(N, f, D)`` training trajectories.
+
+        Args:
+            values: demonstrations on normalised time.
+            group_size: parameters per point (3: x, y, z) for the band calibration; ``D`` must
+                be a multiple of it (use 1 for generic scalars).
+        """
+        values = np.asarray(values, dtype=float)
+        n, f, d = values.shape
+        if d % group_size:
+            raise InputError(f"{d} parameters are not a whole number of {group_size}-groups")
+        s, g = values[:, 0], values[:, -1]
+        resid = (values - _blend(s, g, f)).reshape(n, f * d)
+        cols = np.arange(f * d).reshape(f, d // group_size, group_size)
+        groups = [c for c in cols[1:-1].reshape(-1, group_size)]
+        inputs = {k: motion_inputs(s, g, k) for k in INPUT_SETS}
+        dist = np.linalg.norm(g - s, axis=-1)
+        floor = 0.01 * float(np.median(dist)) + 1e-9
+        best: CoupledResidualModel | None = None
+        for scaling in SCALINGS:
+            model = CoupledResidualModel(f, d, SharedKernelGP.empty(), scaling, floor)
+            w = model._scale(s, g)
+            gp = fit_shared_gp(inputs, resid / w[:, None], groups, row_weights=w)
+            if best is None or gp.loo_error < best.gp.loo_error:
+                best = CoupledResidualModel(f, d, gp, scaling, floor)
+        assert best is not None
+        return best
+
+    def mean(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
+        """Mean motions ``(B, f, D)`` for flat ``(B, D)`` starts and goals (ends exact)."""
+        b = starts.shape[0]
+        out = np.empty((b, self.n_frames, self.n_parameters))
+        for lo in range(0, b, _CHUNK):
+            hi = min(lo + _CHUNK, b)
+            s, g = starts[lo:hi], goals[lo:hi]
+            x = motion_inputs(s, g, self.gp.input_set)
+            out[lo:hi] = _blend(s, g, self.n_frames)
+            r = self.gp.mean(x) * self._scale(s, g)[:, None]
+            out[lo:hi] += r.reshape(hi - lo, self.n_frames, self.n_parameters)
+        out[:, 0] = starts
+        out[:, -1] = goals
+        return out
+
+    def std(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
+        """Predictive standard deviation ``(B, f, D)`` (zero at both ends)."""
+        x = motion_inputs(starts, goals, self.gp.input_set)
+        out = self.gp.std(x) * self._scale(starts, goals)[:, None]
+        out = out.reshape(-1, self.n_frames, self.n_parameters)
+        out[:, 0] = 0.0
+        out[:, -1] = 0.0
+        return out
+
+    def radius(self, level: float) -> float:
+        """Calibrated band radius of ``level`` (standardised error norm of one point)."""
+        return self.gp.radius(level)
+
+    # ------------------------------------------------------------------ save / load
+    def header(self) -> dict[str, Any]:
+        """JSON-able scalars of the model (arrays: :meth:`arrays`)."""
+        gp = self.gp
+        return {
+            "n_frames": self.n_frames,
+            "n_parameters": self.n_parameters,
+            "input_set": gp.input_set,
+            "scaling": self.scaling,
+            "min_distance": self.min_distance,
+            **{
+                k: float(getattr(gp, k))
+                for k in (
+                    "length_scale",
+                    "broad_length_scale",
+                    "broad_weight",
+                    "noise",
+                    "shrinkage",
+                    "loo_error",
+                    "prior_error",
+                )
+            },
+        }
+
+    def arrays(self, prefix: str) -> dict[str, np.ndarray]:
+        """The model's arrays, keys prefixed with ``prefix``."""
+        gp = self.gp
+        names = ("inputs", "dual", "precision", "output_scale", "levels", "radii")
+        return {f"{prefix}{k}": np.asarray(getattr(gp, k)) for k in names}
+
+    @staticmethod
+    def from_saved(
+        header: dict[str, Any], arrays: dict[str, np.ndarray], prefix: str
+    ) -> CoupledResidualModel:
+        """Rebuild a model from :meth:`header` and :meth:`arrays` (raises ``KeyError``)."""
+        h = dict(header)
+        f, d = int(h.pop("n_frames")), int(h.pop("n_parameters"))
+        scaling, floor = str(h.pop("scaling")), float(h.pop("min_distance"))
+        names = ("inputs", "dual", "precision", "output_scale", "levels", "radii")
+        gp = SharedKernelGP(**{k: arrays[f"{prefix}{k}"] for k in names}, **h)
+        return CoupledResidualModel(f, d, gp, scaling, floor)
+
+    def summary(self) -> dict[str, Any]:
+        """What was chosen on the training trials (for reports)."""
+        out = self.header()
+        out["radius_50"] = self.radius(0.5)
+        out["radius_95"] = self.radius(0.95)
+        return out
+
+
+__all__ = ["INPUT_SETS", "CoupledResidualModel", "motion_inputs"]

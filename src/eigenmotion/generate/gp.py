@@ -1,0 +1,316 @@
+"""Multi-output Gaussian-process regression with a shared kernel, cross-validated shrinkage and
+calibrated bands (docs/method.md §4).
+
+All outputs (every frame of every coordinate of a motion's residual) share one kernel over the
+inputs (the boundary values of a motion), so they are predicted jointly: the posterior mean of a
+new input is one weighted combination of the training outputs, and its variance one shared factor
+times a per-output scale. The prior mean is zero (for motion residuals: the minimum-jerk blend),
+so far from every training input the prediction returns to the prior and the band to the prior's
+band.
+
+Kernel (unit prior variance): ``k(x, x') = (1 - ρ) exp(-|x - x'|²/2ℓ²) + ρ exp(-|x - x'|²/2ℓ_b²)``,
+a local and a broad Gaussian; observations add ``λ`` (the trial-to-trial variability). Everything
+is chosen on the training data only, by closed-form leave-one-out (LOO):
+
+* the input set (e.g. start and goal, or the goal only), ``ℓ``, ``ℓ_b``, ``ρ`` and ``λ``;
+* a shrinkage factor ``β ∈ [0, 1]`` on the posterior mean (least squares of the LOO
+  predictions against the held-out outputs): ``β = 0`` is the prior. The LOO error of the chosen
+  model is therefore never above the prior's; the pure prior is itself a candidate;
+* the band radii: the GP's per-output variance ``s_m² (1 + λ - kᵀ(K + λI)⁻¹k)`` (``s_m²`` the
+  maximum-likelihood scale of output ``m``) standardises the LOO errors; the radius of a level
+  is the empirical quantile of the standardised error norm of each output group (a point's x, y,
+  z), with the split-conformal finite-sample correction, so the bands are calibrated on held-out
+  training trials, not assumed Gaussian.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from eigenmotion.errors import InputError
+
+#: Candidate local length scales, as multiples of the median pairwise input distance.
+LOCAL_SCALES = (0.25, 0.5, 1.0, 2.0)
+#: Candidate broad length scales (same units).
+BROAD_SCALES = (2.0, 4.0)
+#: Candidate weights ρ of the broad kernel.
+BROAD_WEIGHTS = (0.0, 0.5, 0.9)
+#: Candidate observation noise λ (the kernel has unit variance).
+NOISES = (1e-3, 1e-2, 1e-1, 1.0, 10.0)
+#: Levels whose band radii are calibrated.
+LEVELS = (0.5, 0.68, 0.8, 0.9, 0.95, 0.99)
+
+
+@dataclass(frozen=True, eq=False)
+class SharedKernelGP:
+    """A fitted multi-output GP (see the module docstring).
+
+    Attributes:
+        inputs: ``(N, q)`` training inputs.
+        input_set: name of the chosen input set.
+        dual: ``(N, M)`` ``β (K + λI)⁻¹ Y``: the posterior mean is ``k(x, X) @ dual``.
+        precision: ``(N, N)`` ``(K + λI)⁻¹`` (for the posterior variance).
+        output_scale: ``(M,)`` maximum-likelihood prior variance ``s_m²`` of each output.
+        length_scale, broad_length_scale, broad_weight, noise: kernel ``ℓ``, ``ℓ_b``, ``ρ``, ``λ``
+            (``broad_weight = -1`` marks the pure prior: no kernel, ``dual = 0``).
+        shrinkage: ``β``.
+        loo_error, prior_error: mean squared LOO error per trial (summed over outputs) of the
+            chosen model and of the prior (zero).
+        levels, radii: calibrated band radius of each level (standardised error norm per group).
+    """
+
+    inputs: np.ndarray
+    input_set: str
+    dual: np.ndarray
+    precision: np.ndarray
+    output_scale: np.ndarray
+    length_scale: float
+    broad_length_scale: float
+    broad_weight: float
+    noise: float
+    shrinkage: float
+    loo_error: float
+    prior_error: float
+    levels: np.ndarray
+    radii: np.ndarray
+
+    @staticmethod
+    def empty() -> SharedKernelGP:
+        """A placeholder prior model without data (used before fitting)."""
+        z = np.zeros((0, 0))
+        return SharedKernelGP(
+            z, "", z, z, np.zeros(0), 1.0, 1.0, -1.0, 0.0, 0.0, 0.0, 0.0, np.zeros(0), np.zeros(0)
+        )
+
+    @property
+    def is_prior(self) -> bool:
+        """Whether the model is the prior (no learned deviation)."""
+        return self.shrinkage == 0.0
+
+    def weights(self, x: np.ndarray) -> np.ndarray:
+        """Kernel weights ``k(x, X)`` ``(B, N)`` for queries ``(B, q)``."""
+        return _kernel(
+            _sq_dist(x, self.inputs),
+            self.length_scale,
+            self.broad_length_scale,
+            self.broad_weight,
+        )
+
+    def mean(self, x: np.ndarray) -> np.ndarray:
+        """Posterior mean ``(B, M)`` for queries ``(B, q)``."""
+        if self.is_prior:
+            return np.zeros((x.shape[0], self.dual.shape[1]))
+        return self.weights(x) @ self.dual
+
+    def variance_factor(self, x: np.ndarray) -> np.ndarray:
+        """``1 + λ - kᵀ(K + λI)⁻¹k`` ``(B,)``: 1 + λ far from the data, about λ on it."""
+        if self.is_prior:
+            return np.full(x.shape[0], 1.0 + self.noise)
+        k = self.weights(x)
+        return 1.0 + self.noise - np.einsum("bn,nm,bm->b", k, self.precision, k)
+
+    def std(self, x: np.ndarray) -> np.ndarray:
+        """Predictive standard deviation ``(B, M)`` of a new observation at ``x``."""
+        v = np.maximum(self.variance_factor(x), 0.0)
+        return np.sqrt(v[:, None] * self.output_scale[None])
+
+    def radius(self, level: float) -> float:
+        """Calibrated band radius at ``level`` (interpolated in the calibrated levels)."""
+        if not (self.levels[0] <= level <= self.levels[-1]):
+            raise InputError(
+                f"band level must be in [{self.levels[0]}, {self.levels[-1]}], got {level}"
+            )
+        return float(np.interp(level, self.levels, self.radii))
+
+
+def _sq_dist(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    d = (a * a).sum(-1)[:, None] + (b * b).sum(-1)[None] - 2.0 * a @ b.T
+    return np.maximum(d, 0.0)
+
+
+def _kernel(d2: np.ndarray, ell: float, ell_b: float, rho: float) -> np.ndarray:
+    if rho < 0:
+        return np.zeros_like(d2)
+    k = (1.0 - rho) * np.exp(d2 * (-0.5 / ell**2))
+    if rho > 0:
+        k += rho * np.exp(d2 * (-0.5 / ell_b**2))
+    return k
+
+
+def _median_distance(d2: np.ndarray) -> float:
+    n = d2.shape[0]
+    off = np.sqrt(d2[np.triu_indices(n, 1)])
+    pos = off[off > 0]
+    return float(np.median(pos)) if pos.size else 1.0
+
+
+def _loo(
+    eigval: np.ndarray, eigvec: np.ndarray, uty: np.ndarray, noise: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """LOO residuals ``(N, r)`` of the rotated outputs and ``diag((K + λI)⁻¹)`` ``(N,)``."""
+    inv = 1.0 / (eigval + noise)
+    dual = eigvec @ (uty * inv[:, None])
+    diag = (eigvec**2) @ inv
+    return dual / diag[:, None], diag
+
+
+def _shrink(y: np.ndarray, resid: np.ndarray, w2: np.ndarray) -> tuple[float, float]:
+    """Best ``β ∈ [0, 1]`` for LOO predictions ``y - resid`` (rows weighted by ``w2``) and its
+    weighted mean squared error."""
+    pred = y - resid
+    den = float((w2[:, None] * pred**2).sum())
+    beta = float(np.clip((w2[:, None] * y * pred).sum() / den, 0.0, 1.0)) if den > 0 else 0.0
+    return beta, float((w2[:, None] * (y - beta * pred) ** 2).sum()) / y.shape[0]
+
+
+def fit_shared_gp(
+    inputs: Mapping[str, np.ndarray],
+    outputs: np.ndarray,
+    groups: Sequence[Sequence[int]],
+    row_weights: np.ndarray | None = None,
+) -> SharedKernelGP:
+    """Fit the GP of ``outputs`` on one of ``inputs``, every choice by leave-one-out.
+
+    Args:
+        inputs: candidate input sets, name -> ``(N, q)`` (e.g. ``{"boundary": ..., "goal": ...}``).
+        outputs: ``(N, M)`` training outputs (zero prior mean).
+        groups: output column indices of each group whose standardised error norm calibrates
+            the bands (e.g. the x, y, z of one point at one frame); columns with zero prior
+            variance (exact boundary values) are skipped.
+        row_weights: ``(N,)`` factors turning each row's outputs into the units the LOO error is
+            measured in (outputs normalised per trial are compared in the original units);
+            default 1.
+    Returns:
+        The model with the smallest LOO error (the prior if nothing beats it).
+    Raises:
+        InputError: fewer than 3 training outputs or mismatched shapes.
+    """
+    y = np.asarray(outputs, dtype=float)
+    n = y.shape[0]
+    if y.ndim != 2 or n < 3:
+        raise InputError(f"the GP needs (N >= 3, M) outputs, got shape {y.shape}")
+    # Rotate the outputs into their row space: LOO errors summed over outputs are invariant.
+    _, _, vt = np.linalg.svd(y, full_matrices=False)
+    yr = y @ vt.T  # (N, r)
+    w2 = np.ones(n) if row_weights is None else np.asarray(row_weights, dtype=float) ** 2
+    prior_err = float((w2[:, None] * y**2).sum()) / n
+    best: tuple[float, str, float, float, float, float, float] | None = None
+    for name, x in inputs.items():
+        x = np.asarray(x, dtype=float)
+        if x.shape[0] != n:
+            raise InputError(f"input set {name!r} has {x.shape[0]} rows for {n} outputs")
+        d2 = _sq_dist(x, x)
+        med = _median_distance(d2)
+        for rho in BROAD_WEIGHTS:
+            for fl in LOCAL_SCALES:
+                for fb in BROAD_SCALES if rho > 0 else (BROAD_SCALES[0],):
+                    ell, ell_b = fl * med, max(fb, fl) * med
+                    eigval, eigvec = np.linalg.eigh(_kernel(d2, ell, ell_b, rho))
+                    eigval = np.maximum(eigval, 0.0)
+                    uty = eigvec.T @ yr
+                    for noise in NOISES:
+                        resid, _ = _loo(eigval, eigvec, uty, noise)
+                        beta, err = _shrink(yr, resid, w2)
+                        if best is None or err < best[0]:
+                            best = (err, name, ell, ell_b, rho, noise, beta)
+    assert best is not None
+    err, name, ell, ell_b, rho, noise, beta = best
+    x = np.asarray(inputs[name], dtype=float)
+    if err >= prior_err or beta == 0.0:
+        return _prior_model(x, name, y, groups, prior_err)
+    k = _kernel(_sq_dist(x, x), ell, ell_b, rho)
+    precision = np.linalg.inv(k + noise * np.eye(n))
+    precision = 0.5 * (precision + precision.T)
+    alpha = precision @ y
+    scale = np.maximum((alpha * y).sum(axis=0) / n, 0.0)
+    diag = np.diag(precision)
+    loo_resid = alpha / diag[:, None]
+    loo_err = y - beta * (y - loo_resid)
+    loo_var = scale[None] / diag[:, None]
+    return SharedKernelGP(
+        inputs=x,
+        input_set=name,
+        dual=beta * alpha,
+        precision=precision,
+        output_scale=scale,
+        length_scale=float(ell),
+        broad_length_scale=float(ell_b),
+        broad_weight=float(rho),
+        noise=float(noise),
+        shrinkage=float(beta),
+        loo_error=float(err),
+        prior_error=prior_err,
+        levels=np.asarray(LEVELS),
+        radii=_radii(loo_err, loo_var, groups),
+    )
+
+
+def _prior_model(
+    x: np.ndarray, name: str, y: np.ndarray, groups: Sequence[Sequence[int]], prior_err: float
+) -> SharedKernelGP:
+    """The prior as a model: zero mean, the outputs' own second moment as the variance."""
+    n = y.shape[0]
+    scale = (y**2).mean(axis=0)
+    noise = 0.0
+    return SharedKernelGP(
+        inputs=x,
+        input_set=name,
+        dual=np.zeros_like(y),
+        precision=np.zeros((n, n)),
+        output_scale=scale,
+        length_scale=1.0,
+        broad_length_scale=1.0,
+        broad_weight=-1.0,
+        noise=noise,
+        shrinkage=0.0,
+        loo_error=prior_err,
+        prior_error=prior_err,
+        levels=np.asarray(LEVELS),
+        radii=_radii(y, np.broadcast_to(scale * (n / max(n - 1, 1)), y.shape), groups),
+    )
+
+
+def _radii(
+    errors: np.ndarray, variances: np.ndarray, groups: Sequence[Sequence[int]]
+) -> np.ndarray:
+    """Empirical quantiles at :data:`LEVELS` of the standardised error norm of each group, with
+    the split-conformal finite-sample correction over the ``N`` held-out trials (level ``p`` read
+    at ``min(1, p (N + 1) / N)``)."""
+    norms = []
+    for cols in groups:
+        cols = np.asarray(cols)
+        v = variances[:, cols]
+        ok = (v > 0).all(axis=1)
+        if not ok.any():
+            continue
+        z2 = (errors[ok][:, cols] ** 2 / v[ok]).sum(axis=1)
+        norms.append(np.sqrt(z2))
+    if not norms:
+        return np.zeros(len(LEVELS))
+    n = errors.shape[0]
+    return np.quantile(np.concatenate(norms), np.minimum(np.asarray(LEVELS) * (n + 1) / n, 1.0))
+
+
+def band_coverage(
+    truth: np.ndarray, mean: np.ndarray, std: np.ndarray, radius: float
+) -> float:
+    """Share of points inside the band: ``Σ_c ((truth - mean)/std)² ≤ radius²`` per point.
+
+    Args:
+        truth, mean, std: ``(..., 3)`` arrays (the last axis: one point's coordinates). Points
+            whose ``std`` is zero in every coordinate (exact boundary values) are left out.
+        radius: the band radius (standardised error norm).
+    Returns:
+        The share in [0, 1] (NaN if no point has a band).
+    """
+    e = np.asarray(truth, dtype=float) - np.asarray(mean, dtype=float)
+    s = np.asarray(std, dtype=float)
+    keep = (s > 0).any(axis=-1)
+    if not keep.any():
+        return float("nan")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z2 = np.where(s > 0, (e / np.where(s > 0, s, 1.0)) ** 2, 0.0).sum(axis=-1)
+    return float(np.mean(z2[keep] <= radius**2))
