@@ -1,6 +1,9 @@
 """Speed of eigenmotion generation next to movement_primitives' ProMP, on the same data.
 
-Data: 27 smooth random two-arm reaches of 8 points (thumb, middle, pinky, shoulder x 2) = 24
+Models: the paper's closed form, the library default (the coupled, calibrated GP of all
+coordinates' residuals) and the previous default (per-coordinate kernel ridge).
+
+Data: 27 smooth random two-arm reaches (path bumps partly predicted by the goal) of 8 points (thumb, middle, pinky, shoulder x 2) = 24
 scalar parameters, f = 101 frames (seeded). Timings are the best of 5 repeats of many calls
 (wall clock, this machine is shared: compare ratios).
 
@@ -35,7 +38,7 @@ def reaches(rng: np.random.Generator, n: int) -> TrialSet:
     start = rng.normal(0.0, 0.05, (n, len(POINTS), 3))
     goal = rng.normal(0.3, 0.15, (n, len(POINTS), 3))
     bumps = np.stack([np.sin(np.pi * (j + 1) * tau) for j in range(4)], axis=1)
-    amp = rng.normal(0.0, 0.02, (n, 4, len(POINTS), 3))
+    amp = rng.normal(0.0, 0.02, (n, 4, len(POINTS), 3)) + 0.1 * (goal - 0.3)[:, None]
     pos = minimum_jerk(start, goal, N_FRAMES) + np.einsum("fj,njpc->nfpc", bumps, amp)
     return TrialSet(pos, POINTS, 0.8 + rng.random(n), dataset="benchmark reaches", synthetic=True)
 
@@ -74,10 +77,12 @@ def main() -> None:
     print(f"training_trials: {N_TRIALS}")
 
     paper = EigenMotion.fit(trials, options=EigenMotionOptions.paper())
-    default = EigenMotion.fit(trials)
+    default = EigenMotion.fit(trials)  # coupled, calibrated GP of all coordinates
+    kernel = EigenMotion.fit(trials, conditioning="kernel")  # per-coordinate kernel ridge
     t = time.perf_counter()
     EigenMotion.fit(trials)
     print(f"em_default_fit_ms: {1e3 * (time.perf_counter() - t):.1f}")
+    print(f"em_default_shrinkage: {default.coupled.gp.shrinkage:.2f}")
     em = {
         "em_paper_generate_us": lambda: paper.generate(s, g, 1.0),
         "em_paper_generate_parameters_us": lambda: paper.generate_parameters(s_flat, g_flat),
@@ -86,6 +91,8 @@ def main() -> None:
         "em_default_zero_velocity_generate_us": lambda: default.generate(
             s, g, 1.0, zero_start_velocity=True, zero_end_velocity=True
         ),
+        "em_default_band_us": lambda: default.predictive_std(s[None], g[None]),
+        "em_kernel_generate_us": lambda: kernel.generate(s, g, 1.0),
     }
     timing = {name: per_call_us(fn, 3000) for name, fn in em.items()}
 
@@ -117,16 +124,22 @@ def main() -> None:
         f"speedup_em_default_generate_vs_promp_24d_condition: {base / timing['em_default_generate_us']:.0f}"
     )
     print(
+        "speedup_em_default_generate_and_band_vs_promp_24d_condition: "
+        f"{base / (timing['em_default_generate_us'] + timing['em_default_band_us']):.0f}"
+    )
+    print(
         "speedup_em_paper_generate_vs_promp_3d_condition: "
         f"{timing['promp_3d_condition_us'] / timing['em_paper_generate_us']:.1f}"
     )
 
     starts = rng.normal(0.0, 0.05, (BATCH, len(POINTS), 3))
     goals = rng.normal(0.3, 0.15, (BATCH, len(POINTS), 3))
-    for name, model in (("paper", paper), ("default", default)):
+    for name, model in (("paper", paper), ("default", default), ("kernel", kernel)):
         first, best = seconds(lambda m=model: m.generate_batch(starts, goals))
         print(f"em_{name}_batch_{BATCH}_first_s: {first:.3f}")
         print(f"em_{name}_batch_{BATCH}_s: {best:.3f}")
+    _, best = seconds(lambda: default.predictive_std(starts, goals))
+    print(f"em_default_band_batch_{BATCH}_s: {best:.3f}")
     knn = EigenMotion.fit(trials, neighbours=8, conditioning="none")
     first, _ = seconds(lambda: knn.generate_batch(starts[:1000], goals[:1000]), repeats=0)
     print(f"em_knn8_batch_1000_first_s: {first:.3f}")

@@ -14,9 +14,19 @@ against the held-out human trial, on normalised time (f frames), per test:
   every method (VSDH included);
 * ``shoulder_position_rms_m``, ``wrist_end_error_m`` (distance of the last wrist sample from the
   goal; DMP and VSDH do not meet the goal exactly);
+* ``elbow_paper_position_rms_m``: the elbow of the paper's response-surface model (METHOD §6)
+  on the method's wrist and shoulder;
+* calibration, for methods with a predictive band (EM): ``wrist_band50_coverage`` and
+  ``wrist_band95_coverage``, the share of the held-out wrist's frames (both ends excluded: they
+  are exact) inside the method's calibrated 50 % and 95 % bands;
 * per test, independent of the methods: ``eea_angle_error_deg``, the RMS over frames of the elbow
   elevation angle predicted from the true shoulder and wrist minus the true angle, and
-  ``eea_elbow_position_rms_m``, the elbow error it gives (the floor of every elbow error).
+  ``eea_elbow_position_rms_m``, the elbow error it gives (the floor of every elbow error); the
+  same for the paper's response surface (``eea_paper_*``).
+
+Elbows come from :class:`~eigenmotion.generate.elbow_signal.ElbowSignalModel` fitted on the
+training trials (its form chosen by cross-validation on them), given the held-out trial's start
+elbow (the start posture is known, as for a robot).
 
 Summaries are median and mean over tests, pooled over participants and per participant.
 Nothing is tuned on the test trials: every model is fitted on the training trials only, with the
@@ -35,6 +45,7 @@ import copy
 import multiprocessing
 import os
 import time
+from collections import Counter
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -63,6 +74,8 @@ from eigenmotion.evaluate.protocols import (
     segment_protocols,
 )
 from eigenmotion.generate import ElbowElevationModel
+from eigenmotion.generate.elbow_signal import ElbowSignalModel
+from eigenmotion.generate.gp import band_coverage
 
 #: Per-method measures, in report order.
 MEASURES = (
@@ -72,6 +85,9 @@ MEASURES = (
     "elbow_eea_position_rms_m",
     "shoulder_position_rms_m",
     "wrist_end_error_m",
+    "elbow_paper_position_rms_m",
+    "wrist_band50_coverage",
+    "wrist_band95_coverage",
 )
 #: Measures EM must win on.
 HEADLINE = ("wrist_position_rms_m", "elbow_position_rms_m")
@@ -122,6 +138,9 @@ class SplitResult:
         measures: method -> measure -> value (NaN where the method failed).
         eea_angle_error_deg: RMS elbow elevation angle error on the true shoulder and wrist, deg.
         eea_elbow_position_rms_m: elbow error of the elbow model on the true shoulder and wrist, m.
+        eea_paper_angle_error_deg, eea_paper_elbow_position_rms_m: the same for the paper's
+            response surface.
+        eea_form: the elbow model's form chosen on the training trials.
         info: method -> method-specific numbers (warnings, VSDH stiffness, failure flag).
     """
 
@@ -139,6 +158,9 @@ class SplitResult:
     distance_m: float = float("nan")
     duration_s: float = float("nan")
     errors: tuple[str, ...] = ()
+    eea_paper_angle_error_deg: float = float("nan")
+    eea_paper_elbow_position_rms_m: float = float("nan")
+    eea_form: str = ""
 
 
 @dataclass(frozen=True, eq=False)
@@ -194,12 +216,29 @@ def _rms(a: np.ndarray, b: np.ndarray) -> float:
     return rms(np.asarray(a) - np.asarray(b))
 
 
+def _coverage(pred: Prediction, truth: np.ndarray) -> tuple[float, float]:
+    """Share of the interior wrist frames inside the 50 % and 95 % bands (NaN without a band)."""
+    if pred.std is None or pred.radii is None:
+        return float("nan"), float("nan")
+    mean, std, true = pred.wrist[1:-1], pred.std[1:-1, 1], truth[1:-1, WRIST]
+    return tuple(band_coverage(true, mean, std, r) for r in pred.radii)  # type: ignore[return-value]
+
+
 def _measure(
-    pred: Prediction, eea_elbow: np.ndarray, truth: np.ndarray, duration: float
+    pred: Prediction,
+    eea_elbow: np.ndarray,
+    truth: np.ndarray,
+    duration: float,
+    paper_elbow: np.ndarray | None = None,
 ) -> dict[str, float]:
     wrist = curve_error(pred.wrist, duration, truth[:, WRIST], duration)
     own = pred.elbow if pred.elbow is not None else eea_elbow
+    c50, c95 = _coverage(pred, truth)
+    paper = float("nan") if paper_elbow is None else _rms(paper_elbow, truth[:, ELBOW])
     return {
+        "elbow_paper_position_rms_m": paper,
+        "wrist_band50_coverage": c50,
+        "wrist_band95_coverage": c95,
         "wrist_position_rms_m": wrist.position,
         "wrist_velocity_rms_mps": wrist.velocity,
         "elbow_position_rms_m": _rms(own, truth[:, ELBOW]),
@@ -230,9 +269,13 @@ def run_split(
     truth = arm.trials.positions[split.test]
     names = arm.points
     eea = ElbowElevationModel.fit(task.train)
+    elbow_model = ElbowSignalModel.fit(task.train, paper=eea)
+    start_angle = elbow_model.start_angle(truth[0], names, arm.side)
     test_set = arm.trials.subset([split.test])
-    angle_err = float(np.degrees(np.sqrt(np.mean(eea.angle_errors(test_set) ** 2))))
-    eea_true = eea.elbows(truth, names, arm.side)
+    angle_err = float(np.degrees(np.sqrt(np.mean(elbow_model.angle_errors(test_set) ** 2))))
+    paper_err = float(np.degrees(np.sqrt(np.mean(eea.angle_errors(test_set) ** 2))))
+    eea_true = elbow_model.elbows(truth, names, arm.side, start_angle)
+    paper_true = eea.elbows(truth, names, arm.side)
     measures: dict[str, dict[str, float]] = {}
     info: dict[str, dict[str, float]] = {}
     curves: dict[str, dict[str, np.ndarray]] = {}
@@ -245,12 +288,11 @@ def run_split(
             info[method.name] = {"failed": 1.0}
             errors.append(f"{method.name}: {exc}"[:300])
             continue
-        eea_elbow = eea.elbows(
-            np.stack([pred.shoulder, pred.wrist], axis=1),
-            (names[SHOULDER], names[WRIST]),
-            arm.side,
-        )
-        measures[method.name] = _measure(pred, eea_elbow, truth, task.duration)
+        arm_path = np.stack([pred.shoulder, pred.wrist], axis=1)
+        sw = (names[SHOULDER], names[WRIST])
+        eea_elbow = elbow_model.elbows(arm_path, sw, arm.side, start_angle)
+        paper_elbow = eea.elbows(arm_path, sw, arm.side)
+        measures[method.name] = _measure(pred, eea_elbow, truth, task.duration, paper_elbow)
         info[method.name] = dict(pred.info)
         if keep_curves:
             curves[method.name] = {
@@ -273,6 +315,9 @@ def run_split(
         distance_m=float(np.linalg.norm(truth[-1, WRIST] - truth[0, WRIST])),
         duration_s=task.duration,
         errors=tuple(errors),
+        eea_paper_angle_error_deg=paper_err,
+        eea_paper_elbow_position_rms_m=_rms(paper_true, truth[:, ELBOW]),
+        eea_form=f"{elbow_model.form}/{elbow_model.order}/{elbow_model.start_correction}",
     )
     if not keep_curves:
         return result, None
@@ -435,6 +480,11 @@ def summarise_protocol(results: Sequence[SplitResult], methods: Sequence[str]) -
         },
         "eea_angle_error_deg": _summary(r.eea_angle_error_deg for r in results),
         "eea_elbow_position_rms_m": _summary(r.eea_elbow_position_rms_m for r in results),
+        "eea_paper_angle_error_deg": _summary(r.eea_paper_angle_error_deg for r in results),
+        "eea_paper_elbow_position_rms_m": _summary(
+            r.eea_paper_elbow_position_rms_m for r in results
+        ),
+        "eea_forms": dict(Counter(r.eea_form for r in results).most_common()),
         "held_out": {
             "wrist_distance_m": _summary(r.distance_m for r in results),
             "duration_s": _summary(r.duration_s for r in results),

@@ -312,6 +312,48 @@ def _participant_table(
     return table(["participant", "tests", *methods], rows)
 
 
+def _eea_lines(block: Mapping[str, Any]) -> list[str]:
+    """The paper's response surface next to the elbow model used (its own row)."""
+    paper = block.get("eea_paper_angle_error_deg")
+    if not paper or not paper.get("n"):
+        return []
+    rows = [
+        [
+            "elbow signal model (form by CV on the training trials, start elbow known)",
+            f"{fmt(block['eea_angle_error_deg']['median'], 1)} "
+            f"({fmt(block['eea_angle_error_deg']['mean'], 1)})",
+            _cell(block["eea_elbow_position_rms_m"]),
+        ],
+        [
+            "paper's response surface (METHOD §6)",
+            f"{fmt(paper['median'], 1)} ({fmt(paper['mean'], 1)})",
+            _cell(block["eea_paper_elbow_position_rms_m"]),
+        ],
+    ]
+    forms = ", ".join(f"{k} {v}" for k, v in block.get("eea_forms", {}).items())
+    return [
+        table(["elbow model, true shoulder and wrist", "angle error °", "elbow cm"], rows),
+        "",
+        f"Forms chosen (form/order/start correction: tests): {forms}.",
+        "",
+    ]
+
+
+def _calibration_lines(block: Mapping[str, Any], methods: Sequence[str]) -> list[str]:
+    """Share of held-out wrist frames inside each banded method's 50 % and 95 % bands."""
+    out = []
+    for m in methods:
+        c50 = block["methods"][m].get("wrist_band50_coverage", {})
+        c95 = block["methods"][m].get("wrist_band95_coverage", {})
+        if c50.get("n") and c95.get("n"):
+            out.append(
+                f"Calibration of {m}: {fmt(100 * c50['mean'], 1)} % of the held-out wrist frames "
+                f"inside its 50 % band, {fmt(100 * c95['mean'], 1)} % inside its 95 % band "
+                f"({c95['n']} tests)."
+            )
+    return [*out, ""] if out else []
+
+
 def markdown(doc: Mapping[str, Any]) -> str:
     """``benchmark.md`` from the ``benchmark.json`` document."""
     methods = list(doc["methods"])
@@ -399,6 +441,8 @@ def markdown(doc: Mapping[str, Any]) -> str:
             f"{_cm(block['eea_elbow_position_rms_m']['median'])} cm off, median: the floor of "
             "every EEA elbow error).",
             "",
+            *_eea_lines(block),
+            *_calibration_lines(block, methods),
         ]
         if block.get("conditioning_warnings"):
             w = ", ".join(f"{m} {n}" for m, n in block["conditioning_warnings"].items() if n)

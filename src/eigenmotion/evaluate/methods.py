@@ -100,12 +100,17 @@ class Prediction:
         wrist: ``(f, 3)`` m.
         elbow: ``(f, 3)`` m from the method itself (VSDH), else ``None``.
         info: method-specific numbers (e.g. the VSDH stiffness, warnings raised).
+        std: ``(f, 2, 3)`` predictive standard deviation of the shoulder and the wrist, m, for
+            methods with a calibrated band, else ``None``.
+        radii: the band radii of the 50 % and 95 % levels (standardised error norm of a point).
     """
 
     shoulder: np.ndarray
     wrist: np.ndarray
     elbow: np.ndarray | None = None
     info: dict[str, float] = field(default_factory=dict)
+    std: np.ndarray | None = None
+    radii: tuple[float, float] | None = None
 
 
 class Method(Protocol):
@@ -140,7 +145,19 @@ class EigenMotionMethod:
             )
         n_warn = sum(issubclass(w.category, ConditioningWarning) for w in caught)
         shoulder, wrist = _split(traj.positions)
-        return Prediction(shoulder, wrist, info={"conditioning_warnings": float(n_warn)})
+        info = {"conditioning_warnings": float(n_warn)}
+        if model.coupled is None:
+            return Prediction(shoulder, wrist, info=info)
+        idx = [SHOULDER, WRIST]
+        std = model.predictive_std(task.start[None, idx], task.goal[None, idx])[0]
+        info["shrinkage"] = model.coupled.gp.shrinkage
+        return Prediction(
+            shoulder,
+            wrist,
+            info=info,
+            std=std,
+            radii=(model.band_radius(0.5), model.band_radius(0.95)),
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -362,8 +379,14 @@ def arm_inverse_kinematics(
 METHODS: dict[str, tuple[Callable[[], Method], str]] = {
     "EM": (
         lambda: EigenMotionMethod("EM", EigenMotionOptions()),
-        "eigenmotion, library default: PCA of the residual from a minimum-jerk blend, "
-        "coefficients predicted from start and goal by kernel ridge regression",
+        "eigenmotion, library default: the residual from a minimum-jerk blend of all "
+        "coordinates from one GP over start and goal (shared kernel), shrunk towards minimum "
+        "jerk by leave-one-out on the training trials, with a calibrated band",
+    ),
+    "EM-kernel": (
+        lambda: EigenMotionMethod("EM-kernel", EigenMotionOptions(conditioning="kernel")),
+        "the previous default: per-coordinate PCA of the residual, coefficients predicted from "
+        "start and goal by kernel ridge regression",
     ),
     "EM-knn8": (
         lambda: EigenMotionMethod("EM-knn8", EigenMotionOptions(neighbours=8)),

@@ -28,8 +28,7 @@ from eigenmotion.types import normalised_time
 INPUT_SETS = ("boundary", "goal")
 #: Output scalings, chosen by leave-one-out: the residual itself, or over the movement distance
 #: ``|g - s|`` (residuals of longer movements are larger).
-import os
-SCALINGS = tuple(os.environ.get("H13_SCALINGS", "none,distance").split(","))
+SCALINGS = ("none", "distance")
 _CHUNK = 1024
 
 
@@ -150,6 +149,8 @@ class CoupledResidualModel:
                     "shrinkage",
                     "loo_error",
                     "prior_error",
+                    "variance_floor",
+                    "variance_slope",
                 )
             },
         }

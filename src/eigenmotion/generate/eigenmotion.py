@@ -57,13 +57,13 @@ import numpy as np
 
 from eigenmotion.errors import ConditioningWarning, DataFormatError, InputError
 from eigenmotion.generate.baselines import minimum_jerk_profile
-from eigenmotion.generate.coupled import CoupledResidualModel
 from eigenmotion.generate.constraints import (
     ConstraintSolver,
     ConstraintSpec,
     build_solver,
     constraint_rows,
 )
+from eigenmotion.generate.coupled import CoupledResidualModel
 from eigenmotion.generate.duration import DurationModel, fit_duration_model, movement_distance
 from eigenmotion.generate.pca import ParameterPCA, explained_variance, fit_pca
 from eigenmotion.generate.regression import KernelRidge, fit_kernel_ridge

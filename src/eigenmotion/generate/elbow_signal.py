@@ -153,7 +153,9 @@ class ElbowSignalModel:
         }
         scores: dict[str, float] = {}
         best: tuple[float, str, int, float, bool] | None = None
-        folds = np.tile(np.arange(trials.n_trials) % min(N_FOLDS, trials.n_trials), len(paper.sides))
+        folds = np.tile(
+            np.arange(trials.n_trials) % min(N_FOLDS, trials.n_trials), len(paper.sides)
+        )
         for form in forms:
             for order in FORMS[form]:
                 design = _Design(feats[form], order)
@@ -217,8 +219,9 @@ class ElbowSignalModel:
         reference = self.paper.orientation_reference if self.paper.orientation else None
         x = _regressors(pos, tuple(point_names), side, self.paper.end_point, reference, self.form)
         raw = response_surface_features(x, self.order)[..., 1:]
-        fit = self.coefficients[0] + ((raw - self.feature_mean) / self.feature_scale) @ (
-            self.coefficients[1:]
+        fit = (
+            self.coefficients[0]
+            + ((raw - self.feature_mean) / self.feature_scale) @ (self.coefficients[1:])
         )
         use_start = self.start_correction and start_angle is not None
         if use_start:
@@ -227,7 +230,10 @@ class ElbowSignalModel:
         if self.residual_gp is not None and (use_start or not self.start_correction):
             hand = x[..., :3]
             lead = hand.shape[:-2]
-            q = {k: v.reshape(-1, v.shape[-1]) for k, v in _gp_inputs(hand[..., 0, :], hand[..., -1, :]).items()}
+            q = {
+                k: v.reshape(-1, v.shape[-1])
+                for k, v in _gp_inputs(hand[..., 0, :], hand[..., -1, :]).items()
+            }
             extra = self.residual_gp.mean(q[self.residual_gp.input_set])
             if extra.shape[-1] == fit.shape[-1]:
                 fit = fit + extra.reshape(*lead, fit.shape[-1])
@@ -238,9 +244,7 @@ class ElbowSignalModel:
             return self.decay
         return np.interp(normalised_time(n_frames), normalised_time(self.decay.size), self.decay)
 
-    def start_angle(
-        self, start: np.ndarray, point_names: Sequence[str], side: str
-    ) -> np.ndarray:
+    def start_angle(self, start: np.ndarray, point_names: Sequence[str], side: str) -> np.ndarray:
         """The EEA of start poses ``(..., P, 3)`` that include the elbow, rad."""
         names = tuple(point_names)
         sh = start[..., names.index(f"{side}_shoulder"), :]
@@ -266,7 +270,9 @@ class ElbowSignalModel:
         wr = _end_point(pos, names, side, self.paper.end_point)
         return elbow_position(sh, wr, angle, lu, lf, side)
 
-    def add_elbows(self, trajectory: Trajectory, start_angles: dict[str, float] | None = None) -> Trajectory:
+    def add_elbows(
+        self, trajectory: Trajectory, start_angles: dict[str, float] | None = None
+    ) -> Trajectory:
         """The motion with ``*_elbow`` points for every arm it has (start angles per side, rad)."""
         names = trajectory.point_names
         sides = [s for s in self.sides if f"{s}_shoulder" in names]
@@ -322,10 +328,10 @@ class _Design:
 
     def solve(self, rows: np.ndarray, y: np.ndarray, ridge: float) -> np.ndarray:
         """Coefficients fitted on the motions ``rows`` (bool ``(M,)``) of ``y`` ``(M, f)``."""
-        m, f = self.shape
+        f = self.shape[1]
         p = self.features.shape[1]
         gram = self.gram[rows].sum(axis=0)
-        rhs = (self.blocks[rows].reshape(-1, p).T @ y[rows].reshape(-1))
+        rhs = self.blocks[rows].reshape(-1, p).T @ y[rows].reshape(-1)
         reg = ridge * rows.sum() * f * np.eye(p)
         reg[0, 0] = 0.0
         return np.linalg.lstsq(gram + reg, rhs, rcond=None)[0]

@@ -15,9 +15,12 @@ is chosen on the training data only, by closed-form leave-one-out (LOO):
 * the input set (e.g. start and goal, or the goal only), ``ℓ``, ``ℓ_b``, ``ρ`` and ``λ``;
 * a shrinkage factor ``β ∈ [0, 1]`` on the posterior mean (least squares of the LOO
   predictions against the held-out outputs): ``β = 0`` is the prior. The LOO error of the chosen
-  model is therefore never above the prior's; the pure prior is itself a candidate;
-* the band radii: the GP's per-output variance ``s_m² (1 + λ - kᵀ(K + λI)⁻¹k)`` (``s_m²`` the
-  maximum-likelihood scale of output ``m``) standardises the LOO errors; the radius of a level
+  model is therefore never above the prior's; the pure prior is itself a candidate, and it is
+  kept unless the learned model's per-trial LOO gain over it exceeds one standard error (the
+  best of many candidates is optimistic);
+* the band radii: the per-output variance ``s_m² (a + b v(x))`` with the GP's variance factor
+  ``v = 1 + λ - kᵀ(K + λI)⁻¹k`` (``s_m²`` the maximum-likelihood scale of output ``m``, ``a`` and
+  ``b`` least squares on the LOO errors) standardises the LOO errors; the radius of a level
   is the empirical quantile of the standardised error norm of each output group (a point's x, y,
   z), with the split-conformal finite-sample correction, so the bands are calibrated on held-out
   training trials, not assumed Gaussian.
@@ -35,7 +38,7 @@ from eigenmotion.errors import InputError
 #: Candidate local length scales, as multiples of the median pairwise input distance.
 LOCAL_SCALES = (0.25, 0.5, 1.0, 2.0)
 #: Candidate broad length scales (same units).
-BROAD_SCALES = (2.0, 4.0)
+BROAD_SCALES = (2.0,)
 #: Candidate weights ρ of the broad kernel.
 BROAD_WEIGHTS = (0.0, 0.5, 0.9)
 #: Candidate observation noise λ (the kernel has unit variance).
@@ -57,9 +60,13 @@ class SharedKernelGP:
         length_scale, broad_length_scale, broad_weight, noise: kernel ``ℓ``, ``ℓ_b``, ``ρ``, ``λ``
             (``broad_weight = -1`` marks the pure prior: no kernel, ``dual = 0``).
         shrinkage: ``β``.
-        loo_error, prior_error: mean squared LOO error per trial (summed over outputs) of the
-            chosen model and of the prior (zero).
+        loo_error, prior_error: mean over trials of the norm of the LOO error (over all
+            outputs) of the chosen model and of the prior (zero).
         levels, radii: calibrated band radius of each level (standardised error norm per group).
+        variance_floor, variance_slope: the predictive variance of output ``m`` is
+            ``s_m² (a + b v(x))`` with ``v`` the GP's variance factor; ``a`` and ``b`` are fitted
+            on the LOO errors (the GP alone, ``a = 0, b = 1``, is over-confident between
+            close demonstrations).
     """
 
     inputs: np.ndarray
@@ -76,6 +83,8 @@ class SharedKernelGP:
     prior_error: float
     levels: np.ndarray
     radii: np.ndarray
+    variance_floor: float = 0.0
+    variance_slope: float = 1.0
 
     @staticmethod
     def empty() -> SharedKernelGP:
@@ -114,7 +123,7 @@ class SharedKernelGP:
 
     def std(self, x: np.ndarray) -> np.ndarray:
         """Predictive standard deviation ``(B, M)`` of a new observation at ``x``."""
-        v = np.maximum(self.variance_factor(x), 0.0)
+        v = self.variance_floor + self.variance_slope * np.maximum(self.variance_factor(x), 0.0)
         return np.sqrt(v[:, None] * self.output_scale[None])
 
     def radius(self, level: float) -> float:
@@ -157,13 +166,22 @@ def _loo(
     return dual / diag[:, None], diag
 
 
+#: Shrinkage factors tried.
+SHRINKAGES = np.linspace(0.0, 1.0, 21)
+
+
 def _shrink(y: np.ndarray, resid: np.ndarray, w2: np.ndarray) -> tuple[float, float]:
-    """Best ``β ∈ [0, 1]`` for LOO predictions ``y - resid`` (rows weighted by ``w2``) and its
-    weighted mean squared error."""
+    """Best ``β`` of :data:`SHRINKAGES` for LOO predictions ``y - resid`` (rows weighted by
+    ``w2``) and its mean per-trial error norm (robust to a few large trials, like the median
+    per-test errors a motion is judged by)."""
     pred = y - resid
-    den = float((w2[:, None] * pred**2).sum())
-    beta = float(np.clip((w2[:, None] * y * pred).sum() / den, 0.0, 1.0)) if den > 0 else 0.0
-    return beta, float((w2[:, None] * (y - beta * pred) ** 2).sum()) / y.shape[0]
+    a = w2 * (y * y).sum(axis=1)
+    b = w2 * (y * pred).sum(axis=1)
+    c = w2 * (pred * pred).sum(axis=1)
+    beta = SHRINKAGES[:, None]
+    err = np.sqrt(np.maximum(a - 2 * beta * b + beta**2 * c, 0.0)).mean(axis=1)
+    i = int(np.argmin(err))
+    return float(SHRINKAGES[i]), float(err[i])
 
 
 def fit_shared_gp(
@@ -196,7 +214,7 @@ def fit_shared_gp(
     _, _, vt = np.linalg.svd(y, full_matrices=False)
     yr = y @ vt.T  # (N, r)
     w2 = np.ones(n) if row_weights is None else np.asarray(row_weights, dtype=float) ** 2
-    prior_err = float((w2[:, None] * y**2).sum()) / n
+    prior_err = float(np.sqrt(w2 * (y**2).sum(axis=1)).mean())
     best: tuple[float, str, float, float, float, float, float] | None = None
     for name, x in inputs.items():
         x = np.asarray(x, dtype=float)
@@ -219,8 +237,6 @@ def fit_shared_gp(
     assert best is not None
     err, name, ell, ell_b, rho, noise, beta = best
     x = np.asarray(inputs[name], dtype=float)
-    if err >= prior_err or beta == 0.0:
-        return _prior_model(x, name, y, groups, prior_err)
     k = _kernel(_sq_dist(x, x), ell, ell_b, rho)
     precision = np.linalg.inv(k + noise * np.eye(n))
     precision = 0.5 * (precision + precision.T)
@@ -229,7 +245,14 @@ def fit_shared_gp(
     diag = np.diag(precision)
     loo_resid = alpha / diag[:, None]
     loo_err = y - beta * (y - loo_resid)
-    loo_var = scale[None] / diag[:, None]
+    # One-standard-error rule against the prior: the learned deviation is kept only if its
+    # per-trial LOO gain is larger than its own standard error (the choice among many
+    # candidates is itself fitted to the LOO errors).
+    gain = np.sqrt(w2) * (np.linalg.norm(y, axis=1) - np.linalg.norm(loo_err, axis=1))
+    if beta == 0.0 or gain.mean() <= gain.std(ddof=1) / np.sqrt(n):
+        return _prior_model(x, name, y, groups, prior_err)
+    floor, slope = _variance_calibration(loo_err, scale, 1.0 / diag)
+    loo_var = scale[None] * (floor + slope / diag)[:, None]
     return SharedKernelGP(
         inputs=x,
         input_set=name,
@@ -245,7 +268,27 @@ def fit_shared_gp(
         prior_error=prior_err,
         levels=np.asarray(LEVELS),
         radii=_radii(loo_err, loo_var, groups),
+        variance_floor=floor,
+        variance_slope=slope,
     )
+
+
+def _variance_calibration(
+    errors: np.ndarray, scale: np.ndarray, factor: np.ndarray
+) -> tuple[float, float]:
+    """``(a, b) >= 0`` of the variance model ``s_m² (a + b v)``: least squares of each held-out
+    trial's mean squared standardised LOO error on its GP variance factor ``v``."""
+    ok = scale > 0
+    if not ok.any():
+        return 1.0, 0.0
+    q = (errors[:, ok] ** 2 / scale[ok]).mean(axis=1)
+    design = np.column_stack([np.ones_like(factor), factor])
+    a, b = np.linalg.lstsq(design, q, rcond=None)[0]
+    if a < 0:
+        a, b = 0.0, float(factor @ q / (factor @ factor))
+    if b < 0:
+        a, b = float(q.mean()), 0.0
+    return float(max(a, 0.0)), float(max(b, 0.0))
 
 
 def _prior_model(
@@ -270,6 +313,8 @@ def _prior_model(
         prior_error=prior_err,
         levels=np.asarray(LEVELS),
         radii=_radii(y, np.broadcast_to(scale * (n / max(n - 1, 1)), y.shape), groups),
+        variance_floor=1.0,
+        variance_slope=0.0,
     )
 
 
@@ -294,9 +339,7 @@ def _radii(
     return np.quantile(np.concatenate(norms), np.minimum(np.asarray(LEVELS) * (n + 1) / n, 1.0))
 
 
-def band_coverage(
-    truth: np.ndarray, mean: np.ndarray, std: np.ndarray, radius: float
-) -> float:
+def band_coverage(truth: np.ndarray, mean: np.ndarray, std: np.ndarray, radius: float) -> float:
     """Share of points inside the band: ``Σ_c ((truth - mean)/std)² ≤ radius²`` per point.
 
     Args:

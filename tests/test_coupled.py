@@ -1,0 +1,117 @@
+"""Tests of the coupled, calibrated eigenmotion (the library default)."""
+
+import warnings
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from eigenmotion.errors import ConditioningWarning
+from eigenmotion.generate import EigenMotion, minimum_jerk
+from eigenmotion.generate.gp import band_coverage
+from eigenmotion.types import TrialSet, normalised_time
+
+F = 51
+POINTS = ("l_shoulder", "l_wrist")
+
+
+def gp_reaches(seed: int, n: int) -> TrialSet:
+    """Reaches whose residual from minimum jerk is a smooth function of the goal plus a draw
+    from a known Gaussian process over time (vanishing at both ends)."""
+    rng = np.random.default_rng(seed)
+    tau = normalised_time(F)
+    start = np.array([[0.0, 0.2, 0.4], [0.1, 0.25, 0.0]]) + rng.normal(0, 0.005, (n, 2, 3))
+    goal = np.array([[0.0, 0.2, 0.4], [0.4, 0.2, 0.3]]) + rng.uniform(-0.1, 0.1, (n, 2, 3))
+    shape = np.sin(np.pi * tau)
+    bend = 0.5 * (goal[:, 1, 2] - 0.3)[:, None, None] * np.array([0.0, 1.0, 0.5])  # (n, 1, 3)
+    cov = np.exp(-0.5 * (tau[:, None] - tau[None]) ** 2 / 0.15**2) + 1e-9 * np.eye(F)
+    noise = np.einsum("fg,ngpc->nfpc", np.linalg.cholesky(cov), rng.normal(0, 0.004, (n, F, 2, 3)))
+    resid = shape[None, :, None, None] * (bend[:, None] + noise)
+    pos = minimum_jerk(start, goal, F) + resid
+    return TrialSet(pos, POINTS, np.ones(n), dataset="synthetic GP reaches", synthetic=True)
+
+
+MODEL = EigenMotion.fit(gp_reaches(0, 40))
+boundary = st.lists(st.floats(-1.0, 1.0), min_size=12, max_size=12).map(
+    lambda v: np.array(v).reshape(2, 2, 3)
+)
+
+
+@settings(max_examples=40, deadline=None)
+@given(sg=boundary, v0=st.booleans(), v1=st.booleans())
+def test_boundary_values_exact(sg, v0, v1):
+    assert MODEL.coupled is not None and not MODEL.coupled.gp.is_prior
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConditioningWarning)
+        traj = MODEL.generate(sg[0], sg[1], 1.0, zero_start_velocity=v0, zero_end_velocity=v1)
+    np.testing.assert_array_equal(traj.positions[0], sg[0])
+    np.testing.assert_array_equal(traj.positions[-1], sg[1])
+    batch = MODEL.generate_batch(sg[None, 0], sg[None, 1])
+    np.testing.assert_array_equal(batch[0, [0, -1]], sg)
+    std = MODEL.predictive_std(sg[None, 0], sg[None, 1])[0]
+    assert np.all(std[[0, -1]] == 0) and np.all(std[1:-1].max(axis=(1, 2)) > 0)
+
+
+def test_far_from_the_training_goals_the_motion_is_the_prior():
+    train = gp_reaches(1, 40)
+    start = train.positions[0, 0]
+    goal = train.positions[0, -1] + np.array([1.0, 0.0, 0.0])  # 1 m outside every goal
+    motion = MODEL.generate(start, goal, 1.0).positions
+    prior = minimum_jerk(start, goal, F)
+    assert np.isfinite(motion).all()
+    np.testing.assert_allclose(motion, prior, atol=1e-3)  # residuals here: ~2 cm
+    jerk = np.diff(motion, 3, axis=0)
+    assert np.abs(jerk).max() <= 1.01 * np.abs(np.diff(prior, 3, axis=0)).max() + 1e-9
+    near = MODEL.predictive_std(train.positions[None, 0, 0], train.positions[None, 0, -1])
+    far = MODEL.predictive_std(start[None], goal[None])
+    assert np.all(far[0, 1:-1] >= near[0, 1:-1] - 1e-12)  # the band widens to the prior's
+
+
+def test_held_out_coverage_and_error():
+    test = gp_reaches(2, 60)
+    pos = test.positions
+    mean = MODEL.generate_batch(pos[:, 0], pos[:, -1])
+    std = MODEL.predictive_std(pos[:, 0], pos[:, -1])
+    inner = slice(1, -1)
+    c50 = band_coverage(pos[:, inner], mean[:, inner], std[:, inner], MODEL.band_radius(0.5))
+    c95 = band_coverage(pos[:, inner], mean[:, inner], std[:, inner], MODEL.band_radius(0.95))
+    assert 0.35 < c50 < 0.65
+    assert 0.88 <= c95 <= 0.99
+    mj = minimum_jerk(pos[:, 0], pos[:, -1], F)
+    err = np.sqrt(((mean - pos) ** 2).sum(-1).mean(axis=(1, 2)))
+    err_mj = np.sqrt(((mj - pos) ** 2).sum(-1).mean(axis=(1, 2)))
+    assert np.median(err) < 0.8 * np.median(err_mj)
+
+
+def noise_reaches(rng: np.random.Generator, n: int) -> TrialSet:
+    tau = normalised_time(F)
+    start = rng.normal(0, 0.01, (n, 2, 3))
+    goal = rng.uniform(0.2, 0.5, (n, 2, 3))
+    resid = np.sin(np.pi * tau)[None, :, None, None] * rng.normal(0, 0.03, (n, 1, 2, 3))
+    return TrialSet(minimum_jerk(start, goal, F) + resid, POINTS, np.ones(n), synthetic=True)
+
+
+def test_unpredictable_demonstrations_give_minimum_jerk():
+    """Residuals unrelated to the goals: held-out motions are no worse than minimum jerk."""
+    rng = np.random.default_rng(3)
+    ratios = []
+    for _ in range(4):
+        model = EigenMotion.fit(noise_reaches(rng, 30))
+        test = noise_reaches(rng, 100).positions
+        out = model.generate_batch(test[:, 0], test[:, -1])
+        mj = minimum_jerk(test[:, 0], test[:, -1], F)
+        ratios.append(np.mean((out - test) ** 2) / np.mean((mj - test) ** 2))
+        assert model.coupled.gp.loo_error <= model.coupled.gp.prior_error
+    assert np.mean(ratios) < 1.03
+
+
+def test_save_load_keeps_the_band(tmp_path):
+    path = MODEL.save(tmp_path / "coupled.npz")
+    loaded = EigenMotion.load(path)
+    s, g = np.full((2, 3), 0.1), np.full((2, 3), 0.3)
+    np.testing.assert_array_equal(loaded.generate(s, g).positions, MODEL.generate(s, g).positions)
+    np.testing.assert_array_equal(
+        loaded.predictive_std(s[None], g[None]), MODEL.predictive_std(s[None], g[None])
+    )
+    assert loaded.band_radius(0.95) == MODEL.band_radius(0.95)
+    assert loaded.coupled.scaling == MODEL.coupled.scaling

@@ -1,0 +1,79 @@
+"""Tests of the elbow elevation angle as a signal over the motion."""
+
+import numpy as np
+import pytest
+
+from eigenmotion.errors import InputError
+from eigenmotion.generate import ElbowElevationModel, elbow_position, minimum_jerk
+from eigenmotion.generate.elbow_signal import ElbowSignalModel
+from eigenmotion.types import TrialSet, normalised_time
+
+F = 41
+NAMES = ("r_shoulder", "r_elbow", "r_wrist")
+
+
+def goal_dependent_arms(seed: int, n: int) -> tuple[TrialSet, np.ndarray]:
+    """Right-arm reaches whose elbow angle on the way depends on the goal, not only on the hand's
+    current position; a per-trial start offset decays over the motion. Returns trials, angles."""
+    rng = np.random.default_rng(seed)
+    tau = normalised_time(F)
+    shoulder = np.array([0.0, -0.2, 0.4])
+    start = shoulder + np.array([0.05, -0.05, -0.45]) + rng.normal(0, 0.01, (n, 3))
+    goal = shoulder + np.stack(
+        [rng.uniform(0.25, 0.4, n), rng.uniform(-0.2, 0.2, n), rng.uniform(-0.15, 0.15, n)], 1
+    )
+    wrist = minimum_jerk(start[:, None], goal[:, None], F)[:, :, 0]
+    offset = rng.normal(0, 0.15, n)
+    angle = (
+        0.3
+        + 2.0 * (goal[:, 1:2] - shoulder[1]) * np.sin(np.pi * tau)
+        + offset[:, None] * np.exp(-5 * tau)
+    )
+    sh = np.broadcast_to(shoulder, wrist.shape)
+    elbow = elbow_position(sh, wrist, angle, 0.3, 0.28, "r")
+    pos = np.stack([sh, elbow, wrist], axis=2)
+    return TrialSet(pos, NAMES, np.ones(n), dataset="synthetic arms", synthetic=True), angle
+
+
+def test_goal_dependence_and_start_offset_are_learned():
+    train, _ = goal_dependent_arms(0, 40)
+    test, angle = goal_dependent_arms(1, 20)
+    model = ElbowSignalModel.fit(train)
+    assert model.form != "paper" and model.start_correction
+    new = np.sqrt(np.mean(model.angle_errors(test) ** 2))
+    paper = np.sqrt(np.mean(model.paper.angle_errors(test) ** 2))
+    assert new < 0.5 * paper
+    err = model.angle_errors(test)[0]
+    np.testing.assert_allclose(err[:, 0], 0.0, atol=1e-9)  # the start angle is known
+    elbows = model.elbows(test.positions, test.point_names, "r", angle[:, 0])
+    np.testing.assert_allclose(
+        np.linalg.norm(elbows - test.positions[:, :, 0], axis=-1), 0.3, atol=1e-9
+    )
+
+
+def test_selection_uses_only_the_training_trials():
+    """The model, its cross-validation scores and its predictions depend on the training
+    trials alone: changing every other trial changes nothing."""
+    trials, _ = goal_dependent_arms(2, 30)
+    train = np.arange(0, 30, 2)
+    a = ElbowSignalModel.fit(trials.subset(train))
+    pos = trials.positions.copy()
+    pos[1::2] += np.random.default_rng(3).normal(0, 0.05, pos[1::2].shape)
+    changed = TrialSet(pos, NAMES, np.ones(30), synthetic=True)
+    b = ElbowSignalModel.fit(changed.subset(train))
+    assert a.cv_rms_deg == b.cv_rms_deg and (a.form, a.order, a.ridge) == (b.form, b.order, b.ridge)
+    np.testing.assert_array_equal(a.coefficients, b.coefficients)
+    # folds are whole trials: the chosen candidate's score is an out-of-trial error
+    key = f"{a.form}/{a.order}/{a.ridge:g}/{a.start_correction}"
+    assert a.cv_rms_deg[key] == min(a.cv_rms_deg.values())
+
+
+def test_paper_form_only_and_errors():
+    trials, _ = goal_dependent_arms(4, 20)
+    paper = ElbowElevationModel.fit(trials)
+    model = ElbowSignalModel.fit(trials, forms=["paper"], paper=paper)
+    assert model.form == "paper" and model.paper is paper
+    with pytest.raises(InputError, match="unknown elbow form"):
+        ElbowSignalModel.fit(trials, forms=["spline"])
+    with pytest.raises(InputError, match="motions"):
+        model.predict_angle(trials.positions[0, 0], NAMES, "r")

@@ -1,0 +1,91 @@
+"""Tests of the shared-kernel GP: calibration, shrinkage to the prior, coverage."""
+
+import numpy as np
+import pytest
+from scipy.stats import chi2
+
+from eigenmotion.errors import InputError
+from eigenmotion.generate.gp import band_coverage, fit_shared_gp
+
+
+def rbf(t: np.ndarray, ell: float) -> np.ndarray:
+    return np.exp(-0.5 * (t[:, None] - t[None]) ** 2 / ell**2)
+
+
+def test_coverage_of_draws_from_a_known_gaussian_process():
+    """Curves drawn from a known GP lie inside its Gaussian bands at the nominal rate."""
+    rng = np.random.default_rng(0)
+    tau = np.linspace(0, 1, 60)
+    cov = rbf(tau, 0.1) + 1e-9 * np.eye(60)
+    chol = np.linalg.cholesky(cov)
+    mean = np.stack([np.sin(3 * tau), tau, tau**2], axis=1)  # (f, 3)
+    std = np.array([0.5, 1.0, 2.0]) * np.sqrt(np.diag(cov))[:, None]
+    draws = (
+        mean
+        + np.einsum("fg,ngc->nfc", chol, rng.normal(size=(1500, 60, 3)))
+        * std
+        / np.sqrt(np.diag(cov))[:, None]
+    )
+    for level in (0.5, 0.95):
+        radius = np.sqrt(chi2.ppf(level, 3))
+        got = band_coverage(
+            draws, np.broadcast_to(mean, draws.shape), np.broadcast_to(std, draws.shape), radius
+        )
+        assert got == pytest.approx(level, abs=0.01)
+
+
+def test_coverage_counts_points_and_skips_exact_ones():
+    truth = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 3.0, 0.0], [5.0, 5.0, 5.0]])
+    std = np.array([[1.0, 1.0, 1.0], [1.0, 1.0, 1.0], [1.0, 1.0, 1.0], [0.0, 0.0, 0.0]])
+    assert band_coverage(truth, np.zeros_like(truth), std, 2.0) == pytest.approx(2 / 3)
+    assert np.isnan(band_coverage(truth[3:], np.zeros((1, 3)), std[3:], 2.0))
+
+
+def gp_data(rng: np.random.Generator, n: int, m: int = 3, noise: float = 0.05):
+    """Outputs drawn from a GP over 2-D inputs (shared kernel) plus noise."""
+    x = rng.uniform(-1, 1, (n, 2))
+    d2 = ((x[:, None] - x[None]) ** 2).sum(-1)
+    k = np.exp(-0.5 * d2 / 0.5**2) + 1e-9 * np.eye(n)
+    f = np.linalg.cholesky(k) @ rng.normal(size=(n, m))
+    return x, f + noise * rng.normal(size=(n, m))
+
+
+def test_fitted_bands_are_calibrated_on_held_out_draws():
+    rng = np.random.default_rng(1)
+    inside = {0.5: [], 0.95: []}
+    for _ in range(6):
+        x, y = gp_data(rng, 160)
+        train, test = slice(0, 120), slice(120, None)
+        gp = fit_shared_gp({"x": x[train]}, y[train], [[0, 1, 2]])
+        assert gp.shrinkage > 0.5 and gp.loo_error < 0.5 * gp.prior_error
+        mean, std = gp.mean(x[test]), gp.std(x[test])
+        for level in inside:
+            inside[level].append(band_coverage(y[test], mean, std, gp.radius(level)))
+    assert 0.4 < np.mean(inside[0.5]) < 0.6
+    assert 0.9 <= np.mean(inside[0.95]) <= 0.99
+
+
+def test_unpredictable_outputs_give_the_prior():
+    """Outputs independent of the inputs: the model is the prior (almost always), and never
+    much worse than it on new data."""
+    ratios, priors = [], 0
+    for seed in range(6):
+        rng = np.random.default_rng(seed)
+        x = rng.uniform(-1, 1, (40, 2))
+        y = rng.normal(size=(40, 6))
+        gp = fit_shared_gp({"x": x}, y, [[0, 1, 2], [3, 4, 5]])
+        assert gp.loo_error <= gp.prior_error
+        priors += gp.is_prior
+        x_new, y_new = rng.uniform(-1, 1, (400, 2)), rng.normal(size=(400, 6))
+        ratios.append(np.mean((y_new - gp.mean(x_new)) ** 2) / np.mean(y_new**2))
+        np.testing.assert_allclose(gp.mean(np.array([[50.0, 50.0]])), 0.0, atol=1e-12)
+    assert priors >= 4
+    assert np.mean(ratios) < 1.03
+
+
+def test_errors():
+    with pytest.raises(InputError, match="N >= 3"):
+        fit_shared_gp({"x": np.zeros((2, 1))}, np.zeros((2, 3)), [[0]])
+    gp = fit_shared_gp({"x": np.arange(5.0)[:, None]}, np.arange(15.0).reshape(5, 3), [[0, 1, 2]])
+    with pytest.raises(InputError, match="band level"):
+        gp.radius(0.999)
