@@ -151,6 +151,32 @@ def test_measures_of_a_perfect_and_of_a_known_method(rigid: ArmTrials) -> None:
 
 
 @dataclass
+class Banded:
+    """The held-out wrist shifted by 2 standard deviations along x, with a unit band."""
+
+    truth: np.ndarray
+    name: str = "banded"
+
+    def predict(self, task: ReachTask) -> Prediction:
+        std = np.full((len(self.truth), 2, 3), 0.01)
+        wrist = self.truth[:, 2] + np.array([0.02, 0.0, 0.0])
+        return Prediction(self.truth[:, 0].copy(), wrist, std=std, radii=(1.9, 2.1))
+
+
+def test_band_coverage_measures(rigid: ArmTrials) -> None:
+    split = Split("leave-one-segment-out", np.arange(1, 10), 0)
+    truth = rigid.trials.positions[0]
+    result, _ = run_split(rigid, split, [Banded(truth), *make_methods(["EM", "MJ"])])
+    banded = result.measures["banded"]
+    assert banded["wrist_band50_coverage"] == 0.0  # 2 sd outside the radius-1.9 band
+    assert banded["wrist_band95_coverage"] == 1.0  # inside the radius-2.1 band
+    assert np.isnan(result.measures["MJ"]["wrist_band95_coverage"])  # no band
+    em = result.measures["EM"]
+    assert 0.0 <= em["wrist_band50_coverage"] <= em["wrist_band95_coverage"] <= 1.0
+    assert np.isfinite(result.eea_paper_angle_error_deg) and result.eea_form
+
+
+@dataclass
 class Failing:
     """A method that cannot do any test."""
 
@@ -207,7 +233,9 @@ def test_every_method_runs_and_meets_the_start(rigid: ArmTrials) -> None:
     start = rigid.trials.positions[0, 0, 2]
     for name, c in curves.methods.items():
         np.testing.assert_allclose(c["wrist"][0], start, atol=1e-6, err_msg=name)
-        assert all(np.isfinite(v) for v in result.measures[name].values()), name
+        banded = name == "EM"  # the only method with a calibrated band here
+        for key, v in result.measures[name].items():
+            assert np.isfinite(v) or (key.startswith("wrist_band") and not banded), (name, key)
 
 
 def _result(protocol: str, em: float, mj: float, participant: str = "p") -> SplitResult:

@@ -2,7 +2,10 @@
 
 - :class:`EigenMotion` (:mod:`.eigenmotion`): PCA of demonstrations and boundary-constrained
   generation (METHOD §4), with the paper's form and well-conditioned, goal-adaptive variants.
-- :class:`ElbowElevationModel` (:mod:`.elbow`): elbows from hands and shoulders (METHOD §6).
+- :class:`ElbowElevationModel` (:mod:`.elbow`): elbows from hands and shoulders (METHOD §6);
+  :class:`ElbowSignalModel` (:mod:`.elbow_signal`): the angle over a whole motion.
+- :class:`CoupledResidualModel` (:mod:`.coupled`, :mod:`.gp`): the calibrated joint model of all
+  coordinates behind the default :class:`EigenMotion`.
 - :class:`ObjectMotionModel` (:mod:`.object_frame`): moving a held object (METHOD §5).
 - :func:`minimum_jerk`, :class:`ProMPBaseline`, :class:`DMPBaseline` (:mod:`.baselines`).
 """
@@ -16,6 +19,7 @@ from eigenmotion.generate.baselines import (
     minimum_jerk_trajectory,
 )
 from eigenmotion.generate.constraints import ConstraintSpec
+from eigenmotion.generate.coupled import CoupledResidualModel
 from eigenmotion.generate.duration import DurationModel, fit_duration_model, movement_distance
 from eigenmotion.generate.eigenmotion import (
     EigenMotion,
@@ -29,6 +33,8 @@ from eigenmotion.generate.elbow import (
     elbow_elevation_angle,
     elbow_position,
 )
+from eigenmotion.generate.elbow_signal import ElbowSignalModel
+from eigenmotion.generate.gp import SharedKernelGP, band_coverage, fit_shared_gp
 from eigenmotion.generate.object_frame import (
     HAND_POINT_NAMES,
     OBJECT_PARAMETERS,
@@ -47,18 +53,22 @@ __all__ = [
     "HAND_POINT_NAMES",
     "OBJECT_PARAMETERS",
     "ConstraintSpec",
+    "CoupledResidualModel",
     "DMPBaseline",
     "DurationModel",
     "EigenMotion",
     "EigenMotionOptions",
     "ElbowElevationModel",
     "ElbowOptions",
+    "ElbowSignalModel",
     "HandOffsets",
     "KernelRidge",
     "ObjectMotionModel",
     "ObjectPose",
     "ParameterPCA",
     "ProMPBaseline",
+    "SharedKernelGP",
+    "band_coverage",
     "elbow_elevation_angle",
     "elbow_position",
     "explained_variance",
@@ -66,6 +76,7 @@ __all__ = [
     "fit_duration_model",
     "fit_kernel_ridge",
     "fit_pca",
+    "fit_shared_gp",
     "hand_offsets",
     "hands_from_object",
     "minimum_jerk",

@@ -30,6 +30,7 @@ INPUT_SETS = ("boundary", "goal")
 #: ``|g - s|`` (residuals of longer movements are larger).
 SCALINGS = ("none", "distance")
 _CHUNK = 1024
+ARRAYS = ("inputs", "dual", "precision", "output_scale", "levels", "radii", "output_mean")
 
 
 def motion_inputs(starts: np.ndarray, goals: np.ndarray, input_set: str) -> np.ndarray:
@@ -153,12 +154,13 @@ class CoupledResidualModel:
                     "variance_slope",
                 )
             },
+            "rank": int(gp.rank),
         }
 
     def arrays(self, prefix: str) -> dict[str, np.ndarray]:
         """The model's arrays, keys prefixed with ``prefix``."""
         gp = self.gp
-        names = ("inputs", "dual", "precision", "output_scale", "levels", "radii")
+        names = ARRAYS
         return {f"{prefix}{k}": np.asarray(getattr(gp, k)) for k in names}
 
     @staticmethod
@@ -169,7 +171,7 @@ class CoupledResidualModel:
         h = dict(header)
         f, d = int(h.pop("n_frames")), int(h.pop("n_parameters"))
         scaling, floor = str(h.pop("scaling")), float(h.pop("min_distance"))
-        names = ("inputs", "dual", "precision", "output_scale", "levels", "radii")
+        names = ARRAYS
         gp = SharedKernelGP(**{k: arrays[f"{prefix}{k}"] for k in names}, **h)
         return CoupledResidualModel(f, d, gp, scaling, floor)
 

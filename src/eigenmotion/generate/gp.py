@@ -13,6 +13,10 @@ a local and a broad Gaussian; observations add ``λ`` (the trial-to-trial variab
 is chosen on the training data only, by closed-form leave-one-out (LOO):
 
 * the input set (e.g. start and goal, or the goal only), ``ℓ``, ``ℓ_b``, ``ρ`` and ``λ``;
+* the prior mean: zero, or the training mean ``ȳ`` (then far from the data the prediction is
+  the shrunk mean ``β ȳ``, for motions the mean demonstrated deviation from minimum jerk);
+* the rank: the posterior mean is kept in the first ``K`` principal directions of the training
+  outputs (a PCA across all outputs, i.e. across coordinates and frames), the rest is noise;
 * a shrinkage factor ``β ∈ [0, 1]`` on the posterior mean (least squares of the LOO
   predictions against the held-out outputs): ``β = 0`` is the prior. The LOO error of the chosen
   model is therefore never above the prior's; the pure prior is itself a candidate, and it is
@@ -67,6 +71,9 @@ class SharedKernelGP:
             ``s_m² (a + b v(x))`` with ``v`` the GP's variance factor; ``a`` and ``b`` are fitted
             on the LOO errors (the GP alone, ``a = 0, b = 1``, is over-confident between
             close demonstrations).
+        rank: number of principal directions of the training outputs the mean is kept in.
+        output_mean: ``(M,)`` ``β ȳ`` when the GP was fitted on centred outputs (the prior
+            mean is then the shrunk training mean), else ``None`` (zero prior mean).
     """
 
     inputs: np.ndarray
@@ -85,6 +92,8 @@ class SharedKernelGP:
     radii: np.ndarray
     variance_floor: float = 0.0
     variance_slope: float = 1.0
+    rank: int = 0
+    output_mean: np.ndarray | None = None
 
     @staticmethod
     def empty() -> SharedKernelGP:
@@ -112,7 +121,10 @@ class SharedKernelGP:
         """Posterior mean ``(B, M)`` for queries ``(B, q)``."""
         if self.is_prior:
             return np.zeros((x.shape[0], self.dual.shape[1]))
-        return self.weights(x) @ self.dual
+        out = self.weights(x) @ self.dual
+        if self.output_mean is not None:
+            out += self.output_mean
+        return out
 
     def variance_factor(self, x: np.ndarray) -> np.ndarray:
         """``1 + λ - kᵀ(K + λI)⁻¹k`` ``(B,)``: 1 + λ far from the data, about λ on it."""
@@ -168,20 +180,30 @@ def _loo(
 
 #: Shrinkage factors tried.
 SHRINKAGES = np.linspace(0.0, 1.0, 21)
+#: Ranks (output directions of the training outputs' PCA) the prediction may be kept in.
+RANKS: tuple[int, ...] = ()  # () = full rank only (truncation measured no better on ROAG)
 
 
-def _shrink(y: np.ndarray, resid: np.ndarray, w2: np.ndarray) -> tuple[float, float]:
-    """Best ``β`` of :data:`SHRINKAGES` for LOO predictions ``y - resid`` (rows weighted by
-    ``w2``) and its mean per-trial error norm (robust to a few large trials, like the median
-    per-test errors a motion is judged by)."""
+def _shrink(
+    y: np.ndarray, resid: np.ndarray, w2: np.ndarray, ranks: Sequence[int]
+) -> tuple[float, float, int]:
+    """Best shrinkage ``β`` of :data:`SHRINKAGES` and rank ``K`` of ``ranks`` for LOO
+    predictions ``y - resid`` of rotated outputs ``y`` ``(N, r)`` (rows weighted by ``w2``), the
+    prediction kept in the first ``K`` output directions; returns ``(β, error, K)``, the error
+    the mean per-trial error norm (robust to a few large trials, like the median per-test
+    errors a motion is judged by)."""
     pred = y - resid
     a = w2 * (y * y).sum(axis=1)
-    b = w2 * (y * pred).sum(axis=1)
-    c = w2 * (pred * pred).sum(axis=1)
     beta = SHRINKAGES[:, None]
-    err = np.sqrt(np.maximum(a - 2 * beta * b + beta**2 * c, 0.0)).mean(axis=1)
-    i = int(np.argmin(err))
-    return float(SHRINKAGES[i]), float(err[i])
+    best = (np.inf, 0.0, ranks[0])
+    for k in ranks:
+        b = w2 * (y[:, :k] * pred[:, :k]).sum(axis=1)
+        c = w2 * (pred[:, :k] ** 2).sum(axis=1)
+        err = np.sqrt(np.maximum(a - 2 * beta * b + beta**2 * c, 0.0)).mean(axis=1)
+        i = int(np.argmin(err))
+        if err[i] < best[0]:
+            best = (float(err[i]), float(SHRINKAGES[i]), k)
+    return best[1], best[0], best[2]
 
 
 def fit_shared_gp(
@@ -213,9 +235,12 @@ def fit_shared_gp(
     # Rotate the outputs into their row space: LOO errors summed over outputs are invariant.
     _, _, vt = np.linalg.svd(y, full_matrices=False)
     yr = y @ vt.T  # (N, r)
+    yr_mean = yr.mean(axis=0)
     w2 = np.ones(n) if row_weights is None else np.asarray(row_weights, dtype=float) ** 2
     prior_err = float(np.sqrt(w2 * (y**2).sum(axis=1)).mean())
-    best: tuple[float, str, float, float, float, float, float] | None = None
+    r = yr.shape[1]
+    ranks = sorted({min(k, r) for k in RANKS} | {r})
+    best: tuple[float, str, float, float, float, float, float, int] | None = None
     for name, x in inputs.items():
         x = np.asarray(x, dtype=float)
         if x.shape[0] != n:
@@ -228,23 +253,30 @@ def fit_shared_gp(
                     ell, ell_b = fl * med, max(fb, fl) * med
                     eigval, eigvec = np.linalg.eigh(_kernel(d2, ell, ell_b, rho))
                     eigval = np.maximum(eigval, 0.0)
-                    uty = eigvec.T @ yr
-                    for noise in NOISES:
-                        resid, _ = _loo(eigval, eigvec, uty, noise)
-                        beta, err = _shrink(yr, resid, w2)
-                        if best is None or err < best[0]:
-                            best = (err, name, ell, ell_b, rho, noise, beta)
+                    for centred in (False, True):
+                        yc = yr - yr_mean if centred else yr
+                        uty = eigvec.T @ yc
+                        for noise in NOISES:
+                            resid, _ = _loo(eigval, eigvec, uty, noise)
+                            if centred:  # the LOO mean leaves the trial out as well
+                                resid = resid + yc / (n - 1)
+                            beta, err, rank = _shrink(yr, resid, w2, ranks)
+                            if best is None or err < best[0]:
+                                best = (err, name, ell, ell_b, rho, noise, beta, rank, centred)
     assert best is not None
-    err, name, ell, ell_b, rho, noise, beta = best
+    err, name, ell, ell_b, rho, noise, beta, rank, centred = best
     x = np.asarray(inputs[name], dtype=float)
     k = _kernel(_sq_dist(x, x), ell, ell_b, rho)
     precision = np.linalg.inv(k + noise * np.eye(n))
     precision = 0.5 * (precision + precision.T)
-    alpha = precision @ y
-    scale = np.maximum((alpha * y).sum(axis=0) / n, 0.0)
+    y_kept = yr[:, :rank] @ vt[:rank]  # the outputs in their first `rank` directions
+    mean = y_kept.mean(axis=0) if centred else np.zeros(y.shape[1])
+    yc = y_kept - mean
+    scale = np.maximum((precision @ (y - mean) * (y - mean)).sum(axis=0) / n, 0.0)
+    alpha = precision @ yc
     diag = np.diag(precision)
-    loo_resid = alpha / diag[:, None]
-    loo_err = y - beta * (y - loo_resid)
+    loo_pred = mean - yc / (n - 1) * centred + yc - alpha / diag[:, None]
+    loo_err = y - beta * loo_pred
     # One-standard-error rule against the prior: the learned deviation is kept only if its
     # per-trial LOO gain is larger than its own standard error (the choice among many
     # candidates is itself fitted to the LOO errors).
@@ -257,6 +289,7 @@ def fit_shared_gp(
         inputs=x,
         input_set=name,
         dual=beta * alpha,
+        output_mean=beta * mean,
         precision=precision,
         output_scale=scale,
         length_scale=float(ell),
@@ -270,6 +303,7 @@ def fit_shared_gp(
         radii=_radii(loo_err, loo_var, groups),
         variance_floor=floor,
         variance_slope=slope,
+        rank=int(rank),
     )
 
 
@@ -315,6 +349,7 @@ def _prior_model(
         radii=_radii(y, np.broadcast_to(scale * (n / max(n - 1, 1)), y.shape), groups),
         variance_floor=1.0,
         variance_slope=0.0,
+        output_mean=np.zeros(y.shape[1]),
     )
 
 
