@@ -27,7 +27,7 @@ modelled on its own. Two representations (``EigenMotionOptions.representation``)
 Coupled, calibrated generation (``conditioning="coupled"``, default; residual representation):
 the residuals of all coordinates are one output of a Gaussian process with a shared kernel over
 the boundary values (:mod:`eigenmotion.generate.coupled`): x, y, z of every point are predicted
-jointly, each motion comes with a calibrated band (:meth:`EigenMotion.generate_band`), and how far
+jointly, each motion comes with a calibrated band (:meth:`EigenMotion.predictive_std`), and how far
 the learned deviation is trusted is chosen by leave-one-out on the training trials, so far from
 the training goals, or where the demonstrations do not predict each other, the motion is the
 minimum-jerk prior. The per-parameter PCA of the residuals then only serves extra constraints.
