@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from eigenmotion.errors import ConditioningWarning
-from eigenmotion.generate import EigenMotion, minimum_jerk
+from eigenmotion.generate import ConstraintSpec, EigenMotion, minimum_jerk
 from eigenmotion.generate.gp import band_coverage
 from eigenmotion.types import TrialSet, normalised_time
 
@@ -43,9 +43,14 @@ def test_boundary_values_exact(sg, v0, v1):
     assert MODEL.coupled is not None and not MODEL.coupled.gp.is_prior
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConditioningWarning)
-        traj = MODEL.generate(sg[0], sg[1], 1.0, zero_start_velocity=v0, zero_end_velocity=v1)
+        traj = MODEL.generate(sg[0], sg[1], 1.0, constraints=ConstraintSpec(v0, v1))
     np.testing.assert_array_equal(traj.positions[0], sg[0])
     np.testing.assert_array_equal(traj.positions[-1], sg[1])
+    vel = traj.velocities()
+    if v0:
+        np.testing.assert_allclose(vel[0], 0.0, atol=1e-8)
+    if v1:
+        np.testing.assert_allclose(vel[-1], 0.0, atol=1e-8)
     batch = MODEL.generate_batch(sg[None, 0], sg[None, 1])
     np.testing.assert_array_equal(batch[0, [0, -1]], sg)
     std = MODEL.predictive_std(sg[None, 0], sg[None, 1])[0]

@@ -5,7 +5,7 @@ hand position, relative to the shoulder, to the elbow elevation angle (EEA) on i
 module models the EEA of a motion as a signal:
 
 * ``"paper"`` regressors: the hand position ``h(τ)`` (and the hand orientation where the data
-  has hand triangles), as METHOD §6;
+  has hand triangles), as docs/method.md §6;
 * ``"path"`` regressors (in the spirit of Kim et al.'s swivel-angle regression on the arm state,
   IEEE TBME 2012): ``h(τ)``, the hand's goal ``h(1)`` and the phase ``τ``: the same hand
   position is reached with a different elbow on the way to different goals;
