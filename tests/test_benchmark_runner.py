@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from eigenmotion.benchmark.data import ArmTrials, load_arm_trials
@@ -20,7 +21,7 @@ def test_run_tests_in_two_processes_matches_one(rigid: ArmTrials) -> None:
     assert [(r.protocol, r.test) for r in one] == [("nearest-8", i) for i in range(10)]
     for a, b in zip(one, two, strict=True):
         assert (a.protocol, a.test) == (b.protocol, b.test)
-        assert a.measures == b.measures
+        np.testing.assert_equal(a.measures, b.measures)  # NaN where a method has no band
 
 
 def test_options_and_data_errors(rigid: ArmTrials, tmp_path: Path) -> None:
