@@ -26,8 +26,9 @@ is chosen on the training data only, by closed-form leave-one-out (LOO):
   ``v = 1 + λ - kᵀ(K + λI)⁻¹k`` (``s_m²`` the maximum-likelihood scale of output ``m``, ``a`` and
   ``b`` least squares on the LOO errors) standardises the LOO errors; the radius of a level
   is the empirical quantile of the standardised error norm of each output group (a point's x, y,
-  z), with the split-conformal finite-sample correction, so the bands are calibrated on held-out
-  training trials, not assumed Gaussian.
+  z), with the split-conformal finite-sample correction (and a χ tail beyond the levels the
+  training trials can support), so the bands are calibrated on held-out training trials, not
+  assumed Gaussian.
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.stats import chi
 
 from eigenmotion.errors import InputError
 
@@ -358,7 +360,9 @@ def _radii(
 ) -> np.ndarray:
     """Empirical quantiles at :data:`LEVELS` of the standardised error norm of each group, with
     the split-conformal finite-sample correction over the ``N`` held-out trials (level ``p`` read
-    at ``min(1, p (N + 1) / N)``)."""
+    at ``p (N + 1) / N``). Levels the ``N`` trials cannot support (``p (N + 1) / N > 1``) use the
+    tail of the χ distribution of the group size, scaled to the empirical quantile at the highest
+    supported level ``N / (N + 1)``."""
     norms = []
     for cols in groups:
         cols = np.asarray(cols)
@@ -371,7 +375,17 @@ def _radii(
     if not norms:
         return np.zeros(len(LEVELS))
     n = errors.shape[0]
-    return np.quantile(np.concatenate(norms), np.minimum(np.asarray(LEVELS) * (n + 1) / n, 1.0))
+    levels = np.asarray(LEVELS)
+    adjusted = levels * (n + 1) / n
+    all_norms = np.concatenate(norms)
+    radii = np.quantile(all_norms, np.minimum(adjusted, 1.0))
+    beyond = adjusted > 1.0
+    if beyond.any():
+        top = n / (n + 1)
+        dof = len(groups[0])
+        scale = float(np.quantile(all_norms, top)) / float(chi.ppf(top, dof))
+        radii[beyond] = np.maximum(radii[beyond], scale * chi.ppf(levels[beyond], dof))
+    return radii
 
 
 def band_coverage(truth: np.ndarray, mean: np.ndarray, std: np.ndarray, radius: float) -> float:
