@@ -152,6 +152,7 @@ class CoupledResidualModel:
                     "prior_error",
                     "variance_floor",
                     "variance_slope",
+                    "min_variance_factor",
                 )
             },
             "rank": int(gp.rank),

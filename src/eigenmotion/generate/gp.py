@@ -76,6 +76,9 @@ class SharedKernelGP:
         rank: number of principal directions of the training outputs the mean is kept in.
         output_mean: ``(M,)`` ``β ȳ`` when the GP was fitted on centred outputs (the prior
             mean is then the shrunk training mean), else ``None`` (zero prior mean).
+        min_variance_factor: the smallest variance factor of a held-out training trial: the
+            band is calibrated on held-out trials only down to it, so it is never narrowed
+            below it (a goal between close demonstrations gets no tighter band than they did).
     """
 
     inputs: np.ndarray
@@ -96,6 +99,7 @@ class SharedKernelGP:
     variance_slope: float = 1.0
     rank: int = 0
     output_mean: np.ndarray | None = None
+    min_variance_factor: float = 0.0
 
     @staticmethod
     def empty() -> SharedKernelGP:
@@ -137,7 +141,8 @@ class SharedKernelGP:
 
     def std(self, x: np.ndarray) -> np.ndarray:
         """Predictive standard deviation ``(B, M)`` of a new observation at ``x``."""
-        v = self.variance_floor + self.variance_slope * np.maximum(self.variance_factor(x), 0.0)
+        factor = np.maximum(self.variance_factor(x), self.min_variance_factor)
+        v = self.variance_floor + self.variance_slope * factor
         return np.sqrt(v[:, None] * self.output_scale[None])
 
     def radius(self, level: float) -> float:
@@ -306,6 +311,7 @@ def fit_shared_gp(
         variance_floor=floor,
         variance_slope=slope,
         rank=int(rank),
+        min_variance_factor=float(np.min(1.0 / diag)),
     )
 
 
