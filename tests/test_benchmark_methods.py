@@ -76,7 +76,9 @@ def test_every_method_runs_and_meets_the_start(rigid: ArmTrials) -> None:
     start = rigid.trials.positions[0, 0, 2]
     for name, c in curves.methods.items():
         np.testing.assert_allclose(c["wrist"][0], start, atol=1e-6, err_msg=name)
-        assert all(np.isfinite(v) for v in result.measures[name].values()), name
+        banded = name == "EM"  # the only method with a calibrated band here
+        for key, v in result.measures[name].items():
+            assert np.isfinite(v) or (key.startswith("wrist_band") and not banded), (name, key)
 
 
 def test_missing_movement_primitives_is_a_clear_error(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -34,11 +34,14 @@ def worker():
     w.stop()
 
 
-@pytest.fixture(scope="module")
-def model_file(tmp_path_factory) -> Path:
+@pytest.fixture(scope="module", params=["coupled", "kernel"])
+def model_file(request, tmp_path_factory) -> Path:
+    """A saved model of each conditioning that stores extra parts (the coupled GP, the kernel
+    ridge prior)."""
     trials = synthetic.reaching_trials(seed=0)
-    model = EigenMotion.fit(trials, points=["l_middle", "l_shoulder", "r_middle", "r_shoulder"])
-    return model.save(tmp_path_factory.mktemp("model") / "reach.npz")
+    points = ["l_middle", "l_shoulder", "r_middle", "r_shoulder"]
+    model = EigenMotion.fit(trials, points=points, conditioning=request.param)
+    return model.save(tmp_path_factory.mktemp("model") / f"reach-{request.param}.npz")
 
 
 def _parts(path: Path) -> tuple[dict, dict[str, np.ndarray]]:
@@ -52,6 +55,21 @@ def _write(folder: Path, header, arrays: dict, name: str | None = None) -> Path:
     with path.open("wb") as fh:
         np.savez(fh, header=np.array(json.dumps(header)), **arrays)
     return path
+
+
+def _part_cases(header: dict, part: str, values: dict[str, tuple]) -> dict[str, object]:
+    """Headers whose ``part`` (the kernel prior or the coupled GP, when the model has it) is
+    tampered with: each key set to each bad value, the part a list, the part missing."""
+    if header.get(part) is None:
+        return {}
+    cases: dict[str, object] = {
+        f"{part}_list": {**header, part: [1]},
+        f"{part}_null": {**header, part: None},
+    }
+    for key, bad in values.items():
+        for i, v in enumerate(bad):
+            cases[f"{part}_{key}_{i}"] = {**header, part: {**header[part], key: v}}
+    return cases
 
 
 def _tampered(base: Path) -> dict[str, tuple[object, dict]]:
@@ -73,12 +91,12 @@ def _tampered(base: Path) -> dict[str, tuple[object, dict]]:
         "representation_bad": {**header, "options": {**header["options"], "representation": "x"}},
         "options_extra": {**header, "options": {**header["options"], "colour": "red"}},
         "max_condition_nan": {**header, "options": {**header["options"], "max_condition": None}},
-        "length_scale_0": {**header, "prior": {**header["prior"], "length_scale": 0}},
-        "length_scale_neg": {**header, "prior": {**header["prior"], "length_scale": -1.0}},
-        "length_scale_str": {**header, "prior": {**header["prior"], "length_scale": "1"}},
-        "ridge_inf": {**header, "prior": {**header["prior"], "ridge": 1e400}},
-        "prior_list": {**header, "prior": [1]},
-        "prior_null": {**header, "prior": None},
+        **_part_cases(header, "prior", {"length_scale": (0, -1.0, "1"), "ridge": (1e400,)}),
+        **_part_cases(
+            header,
+            "coupled",
+            {"rank": ("3", -1), "noise": (None, -1.0), "n_frames": (3,), "input_set": ("x",)},
+        ),
         "labels_short": {**header, "labels": header["labels"][:-1]},
         "labels_numbers": {**header, "labels": list(range(len(header["labels"])))},
         "names_short": {**header, "parameter_names": header["parameter_names"][:-1]},
@@ -149,7 +167,10 @@ def test_untampered_model_loads_and_generates(worker, model_file):
 def test_inconsistent_contents_are_named(model_file, tmp_path):
     for name in ("representation_swapped", "values_replaced", "eigenvalues_zero"):
         header, arrays = _tampered(model_file)[name]
-        with pytest.raises(DataFormatError, match="does not match the stored training values"):
+        with pytest.raises(
+            DataFormatError,
+            match="does not match the stored training values|inconsistent eigenmotion",
+        ):
             EigenMotion.load(_write(tmp_path, header, arrays, f"{name}.npz"))
 
 

@@ -7,6 +7,8 @@ status 2, without a traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import signal
 import sys
 import warnings
 from collections.abc import Sequence
@@ -149,6 +151,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     one line and status 2; Ctrl-C, at any time, one line and status 130.
     """
     warnings.showwarning = _show_warning
+    previous = signal.getsignal(signal.SIGINT)
+    interrupted = _watch_interrupts()
     try:
         return _run(argv)
     except InputError as exc:
@@ -161,6 +165,30 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("eigenmotion: interrupted", file=sys.stderr)
         return 130
+    except Exception:
+        # A Ctrl-C inside a C extension's import (numpy, scipy) surfaces as that import's
+        # error ("initialization failed"): still an interruption, not a failure.
+        if interrupted:
+            print("eigenmotion: interrupted", file=sys.stderr)
+            return 130
+        raise
+    finally:
+        with contextlib.suppress(ValueError, TypeError):
+            signal.signal(signal.SIGINT, previous)
+
+
+def _watch_interrupts() -> list[bool]:
+    """Note every SIGINT (then raise KeyboardInterrupt as Python does): a list that is non-empty
+    once one arrived."""
+    seen: list[bool] = []
+
+    def handler(signum: int, frame: object) -> None:
+        seen.append(True)
+        raise KeyboardInterrupt
+
+    with contextlib.suppress(ValueError):  # not the main thread: keep Python's handler
+        signal.signal(signal.SIGINT, handler)
+    return seen
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -5,6 +5,7 @@ Summaries are median and mean over tests, pooled over participants and per parti
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Iterable, Sequence
 
 import numpy as np
@@ -37,6 +38,11 @@ def summarise_protocol(results: Sequence[SplitResult], methods: Sequence[str]) -
         },
         "eea_angle_error_deg": _summary(r.eea_angle_error_deg for r in results),
         "eea_elbow_position_rms_m": _summary(r.eea_elbow_position_rms_m for r in results),
+        "eea_paper_angle_error_deg": _summary(r.eea_paper_angle_error_deg for r in results),
+        "eea_paper_elbow_position_rms_m": _summary(
+            r.eea_paper_elbow_position_rms_m for r in results
+        ),
+        "eea_forms": dict(Counter(r.eea_form for r in results).most_common()),
         "held_out": {
             "wrist_distance_m": _summary(r.distance_m for r in results),
             "duration_s": _summary(r.duration_s for r in results),

@@ -225,9 +225,53 @@ def check_eigenmotion(path: str | Path, header: dict, arrays: Mapping[str, np.nd
             raise DataFormatError(p, "header prior.length_scale is too small")
     elif options.get("conditioning", "kernel") == "kernel":
         raise DataFormatError(p, "header prior is missing for a kernel-conditioned model")
+    coupled = header.get("coupled")
+    if coupled is not None:
+        out.update(_check_coupled(p, coupled, arrays, n, f, d, big))
+    elif options.get("conditioning") == "coupled":
+        raise DataFormatError(p, "header coupled is missing for a coupled-conditioned model")
     unknown = set(arrays) - set(out)
     if unknown:
         raise DataFormatError(p, f"unexpected array(s) {sorted(unknown)[:5]}")
+    return out
+
+
+def _check_coupled(
+    p: Path, header: Any, arrays: Mapping[str, np.ndarray], n: int, f: int, d: int, big: float
+) -> dict[str, np.ndarray]:
+    """The coupled residual model's header and arrays (prefix ``coupled_``) against the model's
+    ``n`` trials, ``f`` frames and ``d`` parameters."""
+    if not isinstance(header, dict):
+        raise DataFormatError(p, "header coupled must be an object or null")
+    if header.get("n_frames") != f or header.get("n_parameters") != d:
+        raise DataFormatError(p, "header coupled.n_frames / n_parameters do not match 'values'")
+    q = {"goal": d, "boundary": 2 * d}.get(header.get("input_set"))
+    if q is None:
+        raise DataFormatError(p, "header coupled.input_set must be 'goal' or 'boundary'")
+    for key in ("length_scale", "broad_length_scale", "noise", "min_distance"):
+        _real(p, header.get(key), f"coupled.{key}", 0.0, 1e12)
+    for key in ("broad_weight", "shrinkage", "loo_error", "prior_error", "variance_floor"):
+        _real(p, header.get(key), f"coupled.{key}", -1.0, math.inf)
+    for key in ("variance_slope", "min_variance_factor"):
+        _real(p, header.get(key), f"coupled.{key}", 0.0, 1e12)
+    rank = header.get("rank")
+    if isinstance(rank, bool) or not isinstance(rank, int) or not 0 <= rank <= f * d:
+        raise DataFormatError(p, f"header coupled.rank {str(rank)[:20]!r} is invalid")
+    dual = arrays.get("coupled_dual")
+    m = dual.shape[-1] if dual is not None and dual.ndim == 2 else f * d
+    levels = arrays.get("coupled_levels")
+    k = levels.shape[0] if levels is not None and levels.ndim == 1 else 0
+    out = {
+        "coupled_inputs": _array(p, arrays, "coupled_inputs", (n, q), big),
+        "coupled_dual": _array(p, arrays, "coupled_dual", (n, m), 1e12),
+        "coupled_precision": _array(p, arrays, "coupled_precision", (n, n), 1e15),
+        "coupled_output_scale": _array(p, arrays, "coupled_output_scale", (m,), 1e12),
+        "coupled_levels": _array(p, arrays, "coupled_levels", (k,), 1.0),
+        "coupled_radii": _array(p, arrays, "coupled_radii", (k,), 1e6),
+        "coupled_output_mean": _array(p, arrays, "coupled_output_mean", (m,), 1e12),
+    }
+    if (out["coupled_output_scale"] < 0).any() or (out["coupled_radii"] < 0).any():
+        raise DataFormatError(p, "coupled output scales and band radii must be >= 0")
     return out
 
 
