@@ -51,3 +51,16 @@ def test_fed_wrench_keeps_the_normal_and_moves_the_rest():
     lifted = _fed_wrench(wrench, u, levers, 2.0, 1.0)  # + the payload share, at the palm
     np.testing.assert_allclose(lifted[:, 2], wrench[:, 2] + 2.0)
     np.testing.assert_allclose(lifted[:, 3:], wrench[:, 3:] + np.cross(levers, [0.0, 0.0, 2.0]))
+
+
+def test_palm_gains_set_only_the_middle_fingers():
+    from eigenmotion.sim.closed_loop import _palm_gains
+    from eigenmotion.sim.task import grasp_hold_gains
+
+    base = grasp_hold_gains()
+    assert _palm_gains(base, 0.0) is base
+    palm = _palm_gains(base, 30.0)
+    assert palm.point_k_p["l_middle"] == palm.point_k_p["r_middle"] == 30.0
+    assert {k: v for k, v in palm.point_k_p.items() if "middle" not in k} == {
+        k: v for k, v in base.point_k_p.items() if "middle" not in k
+    }

@@ -79,6 +79,10 @@ def test_payload_is_estimated_from_the_ft():
         w = _wrench(7.0, down=0.42 * 9.81 / 2) + rng.normal(0, 0.7, (2, 6))
         grip.update(k * 1e-3, w, U)
     assert grip.payload == pytest.approx(0.42 * 9.81, abs=0.3)
+    grip.weighing = False  # set back near the support: the estimate is kept
+    for k in range(3000, 4000):
+        grip.update(k * 1e-3, _wrench(7.0, down=0.5), U)
+    assert grip.payload == pytest.approx(0.42 * 9.81, abs=0.3)
 
 
 def test_bad_grip_params():

@@ -13,19 +13,25 @@ The phases and targets are those of :func:`eigenmotion.sim.task.run_task`; what 
   later than planned);
 * move: slowed after a slip event; the payload compensation uses the F/T estimate.
 
-Each hand's points move along the right-to-left unit vector u of the commanded hand centres by
-± (r − r_k), where r_k is the planned radius of that step.
+Each hand's thumb and pinky points move along the right-to-left unit vector u of the commanded
+hand centres by ± (r − r_k), where r_k is the planned radius of that step; its middle finger and
+elbow by ± (max(r, R) − r_k) with R the observed ball radius: they follow the hand to the ball's
+surface but not into it, so their springs (``GripParams.palm_stiffness`` on the middle fingers)
+hold the palm's orientation and the arm's posture instead of adding to the squeeze. (Pushing the
+elbows in with the hands twisted the arms into their upper-arm-yaw and wrist limits near the body.)
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any, NamedTuple
 
 import numpy as np
 
 from eigenmotion.control.vdm import (
+    VDMGains,
     blend_gains,
     make_data,
     make_vdm,
@@ -128,12 +134,15 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
     retarget = Retarget(
         params.replan, np.r_[plan_centre, plan_ball.radius], sched.bounds["reach"][1]
     )
-    hold = params.grip.hold_gains or params.hold_gains
-    hand_k = hold.spring_gains(names)[0][hands["l"][:3]].sum()
+    hold = _palm_gains(params.grip.hold_gains or params.hold_gains, params.grip.palm_stiffness)
+    hand_k = hold.spring_gains(names)[0][hands["l"][[0, 2]]].sum()
     alpha = params.vdm_options.alpha
     if not hand_k > 0 or not alpha > 0:
         raise InputError("closed-loop mode needs hold gains with hand springs and alpha > 0")
     grip = GripController(params.grip, true_ball.radius, dt, alpha / hand_k)
+    # the middle fingers (and the elbows) stay at the ball's surface: they hold the palm's
+    # orientation and the arm's posture without adding to the squeeze
+    on_surface = np.array([[False], [True], [False], [True]])[: len(hands["l"])]
     vdm = make_vdm(robot, names, params.reach_gains, params.vdm_options)
     data = make_data(vdm, plant.encoders()[0])
     rd = robot.create_data()
@@ -180,13 +189,15 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
             else:
                 if np.isnan(grip.radius):
                     grip.start(r_plan[k] + offset[3])
+                grip.weighing = phase <= _MOVE
                 radius = grip.update(t, wrench, u[k])
             rate = grip.speed(t) if phase == _MOVE else 1.0
             target = sched.targets[k].copy()
             target[follow] += offset[:3]
             shift = (radius - r_plan[k]) * u[k]
-            target[hands["l"]] += shift
-            target[hands["r"]] -= shift
+            surface = (max(radius, grip.r_surface) - r_plan[k]) * u[k]
+            target[hands["l"]] += np.where(on_surface, surface, shift)
+            target[hands["r"]] -= np.where(on_surface, surface, shift)
             velocity = sched.velocities[k] * rate
             fed = wrench
             if grip.contact:
@@ -236,6 +247,14 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
         contact_time_s=grip.events.contact_time,
     )
     return task_log, metrics, bounds, report
+
+
+def _palm_gains(gains: VDMGains, stiffness: float) -> VDMGains:
+    """``gains`` with the middle-finger springs set to ``stiffness`` N/m (unchanged if 0)."""
+    if stiffness <= 0:
+        return gains
+    point_k_p = {**gains.point_k_p, **{f"{s}_middle": stiffness for s in "lr"}}
+    return replace(gains, point_k_p=point_k_p)
 
 
 def _palm_levers(robot: RobotModel, data, q: np.ndarray) -> np.ndarray:

@@ -24,7 +24,8 @@ between the commanded hand centres) is the actuator of a force loop on the measu
   ``slow_rate`` of its speed for ``slow_time``.
 * **Payload**: the weight the hands carry is the low-passed sum of the measured downward forces
   of both hands once they hold the ball (what the F/T sees after lift-off), not the ball's known
-  mass.
+  mass; it is kept (``weighing`` False) once the ball is set back near its support, where the
+  support would take part of the weight.
 
 Normal and tangential forces: with u the unit vector from the right to the left commanded hand
 centre, the ball pushes the left palm along +u and the right palm along −u, so the normal force
@@ -68,6 +69,9 @@ class GripParams:
             estimated payload) fed back to the VDM once in contact (1: the whole wrench, eq. 12;
             0: hybrid force/position control, the VDM yielding only along the squeeze, which
             dropped the ball in our runs).
+        palm_stiffness: stiffness of the middle-finger springs from the grasp on, N/m (their
+            targets stay on the ball's surface, so they hold the palm's orientation without
+            adding to the squeeze); 0: those of ``hold_gains``.
         hold_gains: point springs from the grasp on (blended in from the reach gains);
             ``None``: the task's ``hold_gains``.
     """
@@ -91,6 +95,7 @@ class GripParams:
     payload_filter_time: float = 0.2
     lift: float = 0.02
     tangential_feedback: float = 1.0
+    palm_stiffness: float = 0.0
     hold_gains: VDMGains | None = None
 
     def __post_init__(self) -> None:
@@ -156,11 +161,13 @@ class GripController:
         self.compliance = compliance
         self.r_min = radius - params.max_squeeze
         self.r_near = radius + params.approach_gap
+        self.r_surface = radius
         self._a = dt / (params.filter_time + dt)
         self._a_payload = dt / (params.payload_filter_time + dt)
         self.normal = [0.0, 0.0]
         self.tangential = [0.0, 0.0]
         self.payload = 0.0
+        self.weighing = True
         self.radius = float("nan")
         self.contact = False
         self.boost = 0.0
@@ -208,7 +215,8 @@ class GripController:
                 speed = p.approach_speed if self.radius > self.r_near else p.close_speed
                 self.radius = max(self.radius - speed * self.dt, self.r_min)
                 return self.radius
-        self._payload(w)
+        if self.weighing:
+            self._payload(w)
         self._slip(t)
         error = self.set_point - self.force()
         r = self._r_contact - self.compliance * (p.k_p * error + self._integral)

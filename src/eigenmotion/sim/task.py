@@ -216,10 +216,6 @@ class TaskParams:
     replan: ReplanParams = field(default_factory=ReplanParams)
     max_wait: float = 1.5
 
-    def __post_init__(self) -> None:
-        if self.mode not in MODES:
-            raise InputError(f"task mode must be one of {MODES}, got {self.mode!r}")
-
     def success_criteria(self) -> TaskCriteria:
         """``criteria``, or the mode's defaults."""
         if self.criteria is not None:
@@ -227,6 +223,8 @@ class TaskParams:
         return TaskCriteria.closed_loop() if self.mode == "closed_loop" else TaskCriteria()
 
     def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise InputError(f"task mode must be one of {MODES}, got {self.mode!r}")
         for name in ("gain_blend_time", "hold_time", "final_hold_time", "payload_ramp_time"):
             validate.number(getattr(self, name), f"{name} (s)", 0.0, MAX_PHASE)
         validate.integer(self.tare_steps, "tare_steps", 0, 1_000_000)
