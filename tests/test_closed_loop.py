@@ -8,7 +8,6 @@ import pytest
 
 from eigenmotion import synthetic
 from eigenmotion.prepare import robot_scaled
-from eigenmotion.robot.scene import BallParams
 from eigenmotion.sim.observation import PerceptionParams
 from eigenmotion.sim.targets import task_targets
 from eigenmotion.sim.task import TaskParams, TaskTargets, run_task
@@ -17,11 +16,12 @@ from eigenmotion.sim.world import TaskWorld
 
 @pytest.mark.slow
 def test_placement_error_is_recovered(robot):
-    plan = BallParams()
+    planned = TaskWorld().for_robot(robot)  # the ball placed from the robot's reach
+    plan = planned.ball
     true = replace(plan, position=(plan.position[0] + 0.03, 0.03, plan.position[2] - 0.03))
     reach = robot_scaled(robot, synthetic.reaching_trials(seed=0))
     move = robot_scaled(robot, synthetic.moving_trials(seed=0))
-    t = task_targets(robot, reach, move, TaskWorld(ball=plan))
+    t = task_targets(robot, reach, move, planned)
     params = TaskParams(
         mode="closed_loop",
         world=TaskWorld(ball=true),

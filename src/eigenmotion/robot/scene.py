@@ -31,7 +31,8 @@ class BallParams:
     """The ball (docs/method.md §12: R = 0.15 m, 0.28 kg; hollow-sphere inertia 2/3 m R²).
 
     ``friction`` is the sliding friction of every contact of the ball (palms, stand, floor): the
-    ball geom has the higher MuJoCo priority, so its friction is used for the pair.
+    ball geom has the higher MuJoCo priority, so its friction (and its contact dimension: sliding
+    plus torsional friction, torsional coefficient 0.01 m) is used for the pair.
     ``position`` (robot frame, m): where it rests on the stand; ``None`` places it from the
     robot's reach (:func:`placed`).
     """
@@ -205,7 +206,12 @@ def _stand_and_ball(world: mujoco.MjsBody, ball: BallParams, scene: SceneParams)
         contype=1,
         conaffinity=3,
         density=0.0,
-        priority=1,  # its friction wins over the palms' and the stand's (MuJoCo takes the max)
+        # The higher priority makes MuJoCo use this geom's contact parameters for every pair:
+        # its friction (not the max of both geoms'), and its condim, so condim=4 keeps the
+        # torsional friction the palms ask for (with condim=3 a ball squeezed between two
+        # palms spins freely about the palm-to-palm axis and rolls out of the grasp).
+        priority=1,
+        condim=4,
     )
     site = body.add_site(name="ball_centre", size=[0.01, 0.01, 0.01])
     site.rgba = [1.0, 1.0, 1.0, 1.0]
