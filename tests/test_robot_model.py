@@ -22,7 +22,7 @@ from eigenmotion.robot.model import (
     point_positions,
     rest_pose,
 )
-from eigenmotion.robot.scene import build_scene, placed
+from eigenmotion.robot.scene import BallParams, build_scene, placed
 from eigenmotion.robot.tree import (
     extract_tree,
     tree_inverse_dynamics,
@@ -363,3 +363,17 @@ r_wrist = { frame = "fore", translation = [0, 0, -0.25] }
     elbow, wrist = point_positions(arm, arm.create_data(), np.array([0.0, np.pi / 2]))
     np.testing.assert_allclose(elbow, [0, 0, -0.3], atol=1e-12)
     np.testing.assert_allclose(wrist, [0.25, 0, -0.3], atol=1e-12)  # elbow flexed forward
+
+
+def test_ball_contacts_use_its_friction_with_torsion(robot):
+    """The ball geom outranks the palms (MuJoCo priority), so its sliding friction and its contact
+    dimension are used: condim 4 keeps the torsional friction (``BallParams.torsional_friction``)."""
+    ball = BallParams(friction=0.6, torsional_friction=0.02)
+    model = build_scene(robot, ball)
+    geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "ball_geom")
+    assert model.geom_condim[geom] == 4
+    np.testing.assert_allclose(model.geom_friction[geom, :2], [0.6, 0.02])
+    palms = [g for g in range(model.ngeom) if g != geom and model.geom_condim[g] == 4]
+    assert palms and all(model.geom_priority[geom] > model.geom_priority[g] for g in palms)
+    with pytest.raises(InputError, match="torsional friction"):
+        BallParams(torsional_friction=-0.1)

@@ -83,14 +83,20 @@ def test_default_is_the_papers_squeeze(robot, result):
 @pytest.mark.slow
 def test_method_uniform_gains_twist_the_hands(robot):
     """The paper-sized uniform 15 N/m on all three hand points at r_o = 0.05 m: the stiffness centre sits
-    2 cm ahead of the palm contact, the hands twist and the ball slides between them (the measured
-    reason for :func:`grasp_hold_gains`)."""
+    2 cm ahead of the palm contact and the hands twist; only the contacts' torsional friction keeps
+    the ball from sliding between them (without it: the measured reason for
+    :func:`grasp_hold_gains`, whose springs centred on the contact hold either way)."""
     targets = minimum_jerk_targets(robot, world=TaskWorld(squeeze_radius=0.05))
+    frictionless = TaskWorld(ball=BallParams(torsional_friction=0.0))
     uniform = run_task(robot, targets, paper_task_params()).metrics
-    centred = run_task(robot, targets, TaskParams(hold_gains=grasp_hold_gains())).metrics
-    assert 5.0 <= uniform["grip_force_mean_N"] <= 9.0  # the squeeze itself is right
-    assert uniform["ball_path_rms_m"] > 0.03 and not uniform["success"]
-    assert centred["success"] and centred["ball_path_rms_m"] < 0.5 * uniform["ball_path_rms_m"]
+    twisted = run_task(robot, targets, paper_task_params(world=frictionless)).metrics
+    centred = run_task(
+        robot, targets, TaskParams(hold_gains=grasp_hold_gains(), world=frictionless)
+    ).metrics
+    assert 5.0 <= twisted["grip_force_mean_N"] <= 9.0  # the squeeze itself is right
+    assert twisted["ball_path_rms_m"] > 0.03 and not twisted["success"]
+    assert uniform["success"], uniform
+    assert centred["success"] and centred["ball_path_rms_m"] < 0.5 * twisted["ball_path_rms_m"]
 
 
 @pytest.mark.slow

@@ -30,9 +30,10 @@ from eigenmotion.robot.model import RobotModel
 class BallParams:
     """The ball (docs/method.md §12: R = 0.15 m, 0.28 kg; hollow-sphere inertia 2/3 m R²).
 
-    ``friction`` is the sliding friction of every contact of the ball (palms, stand, floor): the
-    ball geom has the higher MuJoCo priority, so its friction (and its contact dimension: sliding
-    plus torsional friction, torsional coefficient 0.01 m) is used for the pair.
+    ``friction`` is the sliding friction of every contact of the ball (palms, stand, floor) and
+    ``torsional_friction`` (m) its torsional friction (the torque about the contact normal it
+    resists per N of normal force): the ball geom has the higher MuJoCo priority, so its
+    friction and contact dimension (sliding + torsional) are used for the pair.
     ``position`` (robot frame, m): where it rests on the stand; ``None`` places it from the
     robot's reach (:func:`placed`).
     """
@@ -41,11 +42,13 @@ class BallParams:
     mass: float = 0.28
     friction: float = 0.8
     position: tuple[float, float, float] | None = None
+    torsional_friction: float = 0.01
 
     def __post_init__(self) -> None:
         validate.positive(self.radius, "ball radius (m)", 5.0)
         validate.positive(self.mass, "ball mass (kg)", 1000.0)
         validate.number(self.friction, "ball friction", 0.0, 10.0)
+        validate.number(self.torsional_friction, "ball torsional friction (m)", 0.0, 1.0)
         if self.position is not None:
             validate.positions(self.position, "ball position", (3,))
 
@@ -201,7 +204,7 @@ def _stand_and_ball(world: mujoco.MjsBody, ball: BallParams, scene: SceneParams)
         name="ball_geom",
         type=box.mjGEOM_SPHERE,
         size=[ball.radius, 0.0, 0.0],
-        friction=[ball.friction, 0.01, 0.0001],
+        friction=[ball.friction, ball.torsional_friction, 0.0001],
         rgba=[0.9, 0.35, 0.2, 1.0],
         contype=1,
         conaffinity=3,
