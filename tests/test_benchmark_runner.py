@@ -32,9 +32,9 @@ def test_run_tests_on_ray_matches_one_process(rigid: ArmTrials) -> None:
     on_ray = run_tests(
         [rigid], BenchmarkOptions(**{**options.__dict__, "executor": "ray", "jobs": 2})
     )
-    assert [(r.protocol, r.test, r.measures) for r in one] == [
-        (r.protocol, r.test, r.measures) for r in on_ray
-    ]
+    assert [(r.protocol, r.test) for r in one] == [(r.protocol, r.test) for r in on_ray]
+    for a, b in zip(one, on_ray, strict=True):
+        np.testing.assert_equal(a.measures, b.measures)  # NaN where a method has no band
 
 
 def test_options_and_data_errors(rigid: ArmTrials, tmp_path: Path) -> None:
