@@ -5,13 +5,8 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-import pytest
-
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "eigenmotion"
 MAX_LINES = 600
-#: Files still over the limit, being split on another branch; strict xfail below, so this list
-#: must shrink as soon as they are.
-KNOWN_LONG = ("generate/eigenmotion.py",)
 
 
 def _module_name(path: Path) -> str:
@@ -102,11 +97,5 @@ def _long_files() -> dict[str, int]:
 
 
 def test_no_source_file_over_600_lines() -> None:
-    long = {k: n for k, n in _long_files().items() if k not in KNOWN_LONG}
+    long = _long_files()
     assert not long, long
-
-
-@pytest.mark.xfail(strict=True, reason="known long files, split elsewhere")
-@pytest.mark.parametrize("name", KNOWN_LONG)
-def test_known_long_files_are_still_long(name: str) -> None:
-    assert name not in _long_files()

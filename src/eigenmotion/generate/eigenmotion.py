@@ -46,150 +46,75 @@ times; the coefficients change as little as possible (weighted by ``weighting``)
 
 from __future__ import annotations
 
-import json
-import warnings
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from eigenmotion import validate
-from eigenmotion.errors import ConditioningWarning, DataFormatError, InputError
-from eigenmotion.generate.baselines import minimum_jerk_profile
-from eigenmotion.generate.constraints import (
-    ConstraintSolver,
-    ConstraintSpec,
-    build_solver,
-    constraint_rows,
-)
-from eigenmotion.generate.coupled import CoupledResidualModel, motion_inputs
+from eigenmotion.errors import InputError
+from eigenmotion.generate.constraints import ConstraintSolver, ConstraintSpec
+from eigenmotion.generate.coupled import CoupledResidualModel
 from eigenmotion.generate.duration import DurationModel, fit_duration_model, movement_distance
-from eigenmotion.generate.model_file import check_eigenmotion, read_npz
-from eigenmotion.generate.pca import ParameterPCA, explained_variance, fit_pca
+from eigenmotion.generate.eigenmotion_file import (
+    FORMAT_VERSION,
+    check_saved,
+    load_eigenmotion,
+    save_eigenmotion,
+)
+from eigenmotion.generate.eigenmotion_options import (
+    AXES,
+    CONDITION_INPUTS,
+    CONDITIONINGS,
+    REPRESENTATIONS,
+    WEIGHTINGS,
+    EigenMotionOptions,
+    as_batch_via,
+    as_parameter_boundaries,
+    as_points,
+    as_via,
+    boundary_blend,
+    boundary_features,
+    check_training,
+    flat_boundaries,
+    point_parameter_names,
+    resolve_options,
+    resolve_weighting,
+)
+from eigenmotion.generate.linear_generator import (
+    LinearGenerator,
+    build_linear_generator,
+    build_pca_solver,
+    correct,
+    prior_motion,
+    warn_conditioning,
+)
+from eigenmotion.generate.neighbours import (
+    generate_neighbours,
+    neighbour_indices,
+    neighbour_model,
+)
+from eigenmotion.generate.pca import ParameterPCA, explained_variance_table, fit_pca
 from eigenmotion.generate.regression import KernelRidge, fit_kernel_ridge
-from eigenmotion.types import Trajectory, TrialSet, normalised_time
+from eigenmotion.types import Trajectory, TrialSet
 
-FORMAT_VERSION = 1
-REPRESENTATIONS = ("residual", "absolute")
-WEIGHTINGS = ("uniform", "eigenvalue")
-CONDITIONINGS = ("coupled", "kernel", "none")
-CONDITION_INPUTS = ("boundary", "goal")
-AXES = "xyz"
+__all__ = [
+    "AXES",
+    "CONDITIONINGS",
+    "CONDITION_INPUTS",
+    "FORMAT_VERSION",
+    "REPRESENTATIONS",
+    "WEIGHTINGS",
+    "EigenMotion",
+    "EigenMotionOptions",
+    "boundary_blend",
+    "explained_variance_table",
+    "point_parameter_names",
+]
+
 _CHUNK = 512
-_NEIGHBOUR_CACHE = 256
-
-
-@dataclass(frozen=True)
-class EigenMotionOptions:
-    """How an :class:`EigenMotion` model is fitted and generates.
-
-    Attributes:
-        npc: principal components per parameter (the paper: 4); needs ``N - 1 >= npc`` trials.
-        representation: ``"residual"`` (PCA of the residual from a minimum-jerk boundary blend;
-            well-conditioned for any start) or ``"absolute"`` (the paper's eqs. 1-8).
-        weighting: cost of the coefficients when constraints must be met: ``"uniform"`` (the
-            paper, ``½|α|²``) or ``"eigenvalue"`` (``½ Σ α_j²/λ_j``).
-        conditioning: ``"coupled"`` (all coordinates' residuals from one calibrated GP over the
-            boundary values, shrunk to minimum jerk by leave-one-out; needs the residual
-            representation), ``"kernel"`` (each parameter's coefficients predicted from the
-            boundary values by kernel ridge regression) or ``"none"`` (prior = the mean, as in
-            the paper).
-        condition_on: inputs of the regression and of the neighbour search:
-            ``"boundary"`` (start and goal values) or ``"goal"`` (goal values only). The
-            neighbour search always uses the goal.
-        neighbours: if set, generate from a model fitted on this many demonstrations whose goals
-            are nearest the requested goal.
-        max_condition: largest condition number of the boundary system ``C W⁻¹ Cᵀ`` accepted
-            before the guard of docs/method.md §4 takes over (1e8).
-    """
-
-    npc: int = 4
-    representation: str = "residual"
-    weighting: str = "uniform"
-    conditioning: str = "coupled"
-    condition_on: str = "boundary"
-    neighbours: int | None = None
-    max_condition: float = 1e8
-
-    def __post_init__(self) -> None:
-        choices = {
-            "representation": REPRESENTATIONS,
-            "weighting": WEIGHTINGS,
-            "conditioning": CONDITIONINGS,
-            "condition_on": CONDITION_INPUTS,
-        }
-        for name, allowed in choices.items():
-            if getattr(self, name) not in allowed:
-                raise InputError(f"{name} must be one of {allowed}, got {getattr(self, name)!r}")
-        if self.conditioning == "coupled" and self.representation != "residual":
-            raise InputError(
-                "conditioning='coupled' needs representation='residual'; use conditioning="
-                "'kernel' or 'none' with the absolute representation"
-            )
-        if int(self.npc) != self.npc or self.npc < 1:
-            raise InputError(f"npc must be a positive integer, got {self.npc}")
-        if self.neighbours is not None and (int(self.neighbours) != self.neighbours):
-            raise InputError(f"neighbours must be an integer or None, got {self.neighbours}")
-        if self.neighbours is not None and self.neighbours - 1 < self.npc:
-            raise InputError(
-                f"neighbours={self.neighbours} gives only {self.neighbours - 1} components, "
-                f"fewer than npc={self.npc}"
-            )
-        if not self.max_condition > 1:
-            raise InputError(f"max_condition must be > 1, got {self.max_condition}")
-
-    @staticmethod
-    def paper(neighbours: int | None = None, weighting: str = "uniform") -> EigenMotionOptions:
-        """The paper's plain method: absolute PCA, coefficients closest to the mean."""
-        return EigenMotionOptions(
-            representation="absolute",
-            weighting=weighting,
-            conditioning="none",
-            neighbours=neighbours,
-        )
-
-
-def point_parameter_names(point_names: Sequence[str]) -> tuple[str, ...]:
-    """Scalar parameter names ``"<point>.<axis>"`` of points, in ``(P, 3)`` flattening order."""
-    return tuple(f"{p}.{a}" for p in point_names for a in AXES)
-
-
-def boundary_blend(starts: np.ndarray, goals: np.ndarray, n_frames: int) -> np.ndarray:
-    """Minimum-jerk blend from ``(B, D)`` starts to goals on normalised time, ``(B, f, D)``.
-
-    Written ``(1 - m(τ)) s + m(τ) g`` so it equals ``s`` and ``g`` exactly at the ends.
-    """
-    m = minimum_jerk_profile(normalised_time(n_frames))[:, None]
-    return (1.0 - m) * starts[:, None, :] + m * goals[:, None, :]
-
-
-@dataclass(frozen=True, eq=False)
-class _LinearGenerator:
-    """Precomputed affine map of one model and constraint set (the fast path).
-
-    Per parameter ``d``: ``p_d(τ) = Σ_j basis[d, j, τ] c_j`` with inputs
-    ``c = [1, start_d, goal_d, α̂_d1 .. α̂_dk]`` (``α̂`` the kernel-predicted coefficients minus
-    their mean, absent without a prior).
-    """
-
-    basis: np.ndarray  # (D, J, f)
-    prior: KernelRidge | None
-    bad: list[str]
-
-    def __call__(self, s: np.ndarray, g: np.ndarray, condition_on: str) -> np.ndarray:
-        """Motions ``(D, B, f)`` for flat ``(B, D)`` starts and goals."""
-        d, j, _ = self.basis.shape
-        coef = np.empty((d, s.shape[0], j))
-        coef[:, :, 0] = 1.0
-        coef[:, :, 1] = s.T
-        coef[:, :, 2] = g.T
-        if self.prior is not None:
-            x = _features(s, g, condition_on)
-            w = self.prior.weights(x)  # (B, N)
-            coef[:, :, 3:] = (w @ self.prior.dual).reshape(s.shape[0], d, j - 3).transpose(1, 0, 2)
-        return np.matmul(coef, self.basis)
 
 
 @dataclass(frozen=True, eq=False)
@@ -257,7 +182,7 @@ class EigenMotion:
             sel.point_names,
             sel.labels,
             sel.dataset,
-            _options(options, overrides),
+            resolve_options(options, overrides),
         )
 
     @staticmethod
@@ -293,7 +218,7 @@ class EigenMotion:
             validate.duration(t, f"durations[{k}]")
         labels = tuple(str(i) for i in range(n))
         return EigenMotion._fit_values(
-            values, durations, names, None, labels, dataset, _options(options, overrides)
+            values, durations, names, None, labels, dataset, resolve_options(options, overrides)
         )
 
     @staticmethod
@@ -307,24 +232,14 @@ class EigenMotion:
         options: EigenMotionOptions,
     ) -> EigenMotion:
         n, f, _ = values.shape
-        if not np.all(np.isfinite(values)):
-            raise InputError("training trajectories contain non-finite values")
-        if f < 4:
-            raise InputError(f"trials need at least 4 frames, got {f}")
-        if options.neighbours is not None and options.neighbours > n:
-            raise InputError(f"neighbours={options.neighbours} but only {n} training trials")
-        if n - 1 < options.npc:
-            raise InputError(
-                f"{n} trials give only {n - 1} meaningful components, fewer than "
-                f"npc={options.npc}; use at least {options.npc + 1} trials or a smaller npc"
-            )
+        check_training(values, options)
         data = values
         if options.representation == "residual":
             data = values - boundary_blend(values[:, 0], values[:, -1], f)
         pca = fit_pca(data, options.npc)
         prior = None
         if options.conditioning == "kernel":
-            inputs = _features(values[:, 0], values[:, -1], options.condition_on)
+            inputs = boundary_features(values[:, 0], values[:, -1], options.condition_on)
             prior = fit_kernel_ridge(inputs, pca.scores.reshape(n, -1))
         coupled = None
         if options.conditioning == "coupled" and options.neighbours is None:
@@ -398,15 +313,15 @@ class EigenMotion:
         """
         names = self._require_points()
         p = len(names)
-        s = _as_points(start, p, "start").reshape(1, -1)
-        g = _as_points(goal, p, "goal").reshape(1, -1)
+        s = as_points(start, p, "start").reshape(1, -1)
+        g = as_points(goal, p, "goal").reshape(1, -1)
         spec = constraints or ConstraintSpec()
         if via_points is None and not spec.via_times and self.options.neighbours is None:
             positions = self._single(s, g, weighting, spec)
         else:
             via = None
             if via_points is not None:
-                via = _as_via(via_points, spec.via_times, p, batch=None).reshape(1, -1, 3 * p)
+                via = as_via(via_points, spec.via_times, p, batch=None).reshape(1, -1, 3 * p)
             positions = self._generate_flat(s, g, weighting, spec, via)[0]
         if duration is None:
             duration = float(self.duration_model(movement_distance(s[0], g[0])))
@@ -433,18 +348,11 @@ class EigenMotion:
             ``(B, f, P, 3)`` positions, m (``(B, f, D)`` for a generic model). Durations:
             :meth:`predict_duration`.
         """
-        s, g, shape = self._flat_batch(starts, goals)
+        s, g, shape = flat_boundaries(starts, goals, self.point_names, self.parameter_names)
         spec = constraints or ConstraintSpec()
         via = None
         if via_points is not None:
-            via = validate.array(via_points, "via_points")
-            n_via = len(spec.via_times)
-            if via.shape[:2] != (s.shape[0], n_via) or via[0, 0].size != self.n_parameters:
-                raise InputError(
-                    f"via_points must be (B={s.shape[0]}, {n_via}, ...) with "
-                    f"{self.n_parameters} values each, got {via.shape}"
-                )
-            via = via.reshape(s.shape[0], n_via, self.n_parameters)
+            via = as_batch_via(via_points, s.shape[0], len(spec.via_times), self.n_parameters)
         out = self._generate_flat(s, g, weighting, spec, via)
         return out.reshape((s.shape[0], self.n_frames, *shape))
 
@@ -462,15 +370,7 @@ class EigenMotion:
         ``weighting`` and ``constraints`` as in :meth:`generate`; ``via_points``
         ``(len(constraints.via_times), D)``.
         """
-        s = validate.array(start, "start").reshape(1, -1)
-        g = validate.array(goal, "goal").reshape(1, -1)
-        if s.shape[1] != self.n_parameters or g.shape[1] != self.n_parameters:
-            raise InputError(
-                f"start and goal need {self.n_parameters} values, got {np.shape(start)}, "
-                f"{np.shape(goal)}"
-            )
-        if not (np.isfinite(s).all() and np.isfinite(g).all()):
-            raise InputError("start and goal must be finite")
+        s, g = as_parameter_boundaries(start, goal, self.n_parameters)
         spec = constraints or ConstraintSpec()
         if via_points is None and not spec.via_times and self.options.neighbours is None:
             return self._single(s, g, weighting, spec)
@@ -502,12 +402,12 @@ class EigenMotion:
         Raises:
             InputError: the model has no band (``conditioning`` other than ``"coupled"``).
         """
-        s, g, shape = self._flat_batch(starts, goals)
+        s, g, shape = flat_boundaries(starts, goals, self.point_names, self.parameter_names)
         if self.options.neighbours is not None:
-            idx = self._neighbour_indices(g)
+            idx = neighbour_indices(self.values[:, -1], g, int(self.options.neighbours))
             out = np.empty((s.shape[0], self.n_frames, self.n_parameters))
             for b in range(s.shape[0]):
-                model = self._neighbour_model(tuple(int(i) for i in idx[b]))
+                model = neighbour_model(self, tuple(int(i) for i in idx[b]))
                 out[b] = model._coupled_model().std(s[b : b + 1], g[b : b + 1])[0]
         else:
             out = self._coupled_model().std(s, g)
@@ -541,8 +441,8 @@ class EigenMotion:
         if spec.n_rows > 2:
             solver, bad = self._solver(weighting, spec)
             if bad:
-                self._warn(bad)
-            out = self._correct(out, s, g, solver, spec, via)
+                warn_conditioning(bad, self.options.max_condition)
+            out = correct(out, s, g, solver, spec, via)
         out[:, 0] = s
         out[:, -1] = g
         return out
@@ -554,48 +454,11 @@ class EigenMotion:
             )
         return self.point_names
 
-    def _flat_batch(
-        self, starts: Any, goals: Any
-    ) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
-        s = validate.array(starts, "starts")
-        g = validate.array(goals, "goals")
-        if s.shape != g.shape:
-            raise InputError(f"starts {s.shape} and goals {g.shape} must have the same shape")
-        if s.ndim == 0 or s.shape[0] == 0:
-            raise InputError("starts and goals are empty: give at least one (B >= 1)")
-        if self.point_names is not None:
-            shape: tuple[int, ...] = (len(self.point_names), 3)
-        else:
-            shape = (self.n_parameters,)
-        if s.ndim != 1 + len(shape) or s.shape[1:] != shape:
-            raise InputError(
-                f"starts and goals must be (B, {', '.join(map(str, shape))}) for points "
-                f"{self.point_names or self.parameter_names}, got {s.shape}"
-            )
-        if self.point_names is not None:
-            validate.positions(s, "starts")
-            validate.positions(g, "goals")
-        b = s.shape[0]
-        return s.reshape(b, -1), g.reshape(b, -1), shape
-
     def _solver(self, weighting: str, spec: ConstraintSpec) -> tuple[ConstraintSolver, list[str]]:
         key = ("solver", weighting, spec)
         hit = self._cache.get(key)
         if hit is None:
-            rows = constraint_rows(self.n_frames, spec)
-            active = np.ones(rows.shape[0], dtype=bool)
-            if self.options.representation == "residual":
-                active[:2] = False  # the blend meets start and goal by construction
-            solver = build_solver(
-                self.pca.components,
-                self.pca.eigenvalues,
-                rows,
-                active,
-                weighting,
-                self.options.max_condition,
-            )
-            bad = [self.parameter_names[i] for i in np.flatnonzero(solver.truncated)]
-            hit = (solver, bad)
+            hit = build_pca_solver(self.pca, self.options, weighting, spec, self.parameter_names)
             self._cache[key] = hit
         return hit
 
@@ -603,7 +466,7 @@ class EigenMotion:
         """Prior PC coefficients ``(B, D, k)`` predicted from the boundary values, or ``None``."""
         if self.prior is None:
             return None
-        coeffs = self.prior.predict(_features(s, g, self.options.condition_on))
+        coeffs = self.prior.predict(boundary_features(s, g, self.options.condition_on))
         return coeffs.reshape(s.shape[0], self.n_parameters, self.pca.npc)
 
     def _constrained(
@@ -616,58 +479,17 @@ class EigenMotion:
         via: np.ndarray | None,
     ) -> np.ndarray:
         """The general solution ``(B, f, D)``: prior trajectory, then the constraint correction."""
-        if self.options.representation == "residual":
-            out = boundary_blend(s, g, self.n_frames)
-            out += self.pca.mean
-        else:
-            out = np.repeat(self.pca.mean[None], s.shape[0], axis=0)
-        if coeffs is not None:
-            out += np.einsum("dfk,bdk->bfd", self.pca.components, coeffs)
-        return self._correct(out, s, g, solver, spec, via)
+        out = prior_motion(self.pca, self.options.representation, s, g, coeffs)
+        return correct(out, s, g, solver, spec, via)
 
-    def _correct(
-        self,
-        out: np.ndarray,
-        s: np.ndarray,
-        g: np.ndarray,
-        solver: ConstraintSolver,
-        spec: ConstraintSpec,
-        via: np.ndarray | None,
-    ) -> np.ndarray:
-        """``out`` ``(B, f, D)`` changed as little as possible (in the PCA) to meet ``spec``."""
-        targets = np.zeros((s.shape[0], spec.n_rows, self.n_parameters))
-        targets[:, 0] = s
-        targets[:, 1] = g
-        if via is not None:
-            targets[:, spec.n_rows - via.shape[1] :] = via
-        errors = targets - np.einsum("mf,bfd->bmd", solver.rows, out)
-        out += np.einsum("mfd,bmd->bfd", solver.gain, errors)
-        return out
-
-    def _linear(self, weighting: str, spec: ConstraintSpec) -> _LinearGenerator:
+    def _linear(self, weighting: str, spec: ConstraintSpec) -> LinearGenerator:
         """The cached affine map (start, goal, prior coefficients) -> motion for ``spec``."""
         key = ("linear", weighting, spec)
         gen = self._cache.get(key)
         if gen is None:
             solver, bad = self._solver(weighting, spec)
-            k, d = self.pca.npc, self.n_parameters
-            n_in = 3 + (k if self.prior is not None else 0)
-            s = np.zeros((n_in, d))
-            g = np.zeros((n_in, d))
-            s[1] = 1.0
-            g[2] = 1.0
-            coeffs = np.zeros((n_in, d, k))
-            for j in range(n_in - 3):
-                coeffs[3 + j, :, j] = 1.0
-            resp = self._constrained(s, g, coeffs, solver, spec, None)  # (n_in, f, D)
-            basis = resp - resp[0] * (np.arange(n_in) > 0)[:, None, None]
-            if self.prior is not None:  # fold the prior mean into the constant term
-                mean = self.prior.output_mean.reshape(d, k)
-                basis[0] += np.einsum("jfd,dj->fd", basis[3:], mean)
-            gen = _LinearGenerator(
-                basis=np.ascontiguousarray(basis.transpose(2, 0, 1)),  # (D, J, f)
-                prior=self.prior,
-                bad=bad,
+            gen = build_linear_generator(
+                self.pca, self.prior, self.options.representation, solver, spec, bad
             )
             self._cache[key] = gen
         return gen
@@ -681,36 +503,20 @@ class EigenMotion:
     ) -> np.ndarray:
         """Fast path for one motion without via points: ``(1, D)`` inputs -> ``(f, D)``."""
         if self.coupled is not None:
-            w = self.options.weighting if weighting is None else weighting
-            if w not in WEIGHTINGS:
-                raise InputError(f"weighting must be one of {WEIGHTINGS}, got {w!r}")
+            w = resolve_weighting(weighting, self.options.weighting)
             return self._generate_coupled(s, g, w, spec, None)[0]
         key = ("single", weighting, spec)
         gen = self._cache.get(key)
         if gen is None:
-            w = self.options.weighting if weighting is None else weighting
-            if w not in WEIGHTINGS:
-                raise InputError(f"weighting must be one of {WEIGHTINGS}, got {w!r}")
+            w = resolve_weighting(weighting, self.options.weighting)
             gen = self._linear(w, spec)
             self._cache[key] = gen
         if gen.bad:
-            self._warn(gen.bad)
+            warn_conditioning(gen.bad, self.options.max_condition)
         out = gen(s, g, self.options.condition_on)[:, 0, :].T.copy()
         out[0] = s[0]
         out[-1] = g[0]
         return out
-
-    def _warn(self, bad: list[str]) -> None:
-        shown = ", ".join(bad[:6]) + (" ..." if len(bad) > 6 else "")
-        warnings.warn(
-            f"eigenmotion: the {len(bad)} parameter(s) {shown} cannot meet their constraints "
-            f"with well-conditioned components (cond > {self.options.max_condition:g}, e.g. all "
-            "demonstrations share a start, or more constraints than components); used the "
-            "regularised solution plus a polynomial blend (constraints still met exactly). "
-            "representation='residual' avoids the start/goal part of this.",
-            ConditioningWarning,
-            stacklevel=4,
-        )
 
     def _generate_flat(
         self,
@@ -725,11 +531,9 @@ class EigenMotion:
             raise InputError(
                 f"via_points must give {n_via} via values per motion to match via_times"
             )
-        weighting = self.options.weighting if weighting is None else weighting
-        if weighting not in WEIGHTINGS:
-            raise InputError(f"weighting must be one of {WEIGHTINGS}, got {weighting!r}")
+        weighting = resolve_weighting(weighting, self.options.weighting)
         if self.options.neighbours is not None:
-            return self._generate_neighbours(s, g, weighting, spec, via)
+            return generate_neighbours(self, s, g, weighting, spec, via)
         if self.coupled is not None:
             return self._generate_coupled(s, g, weighting, spec, via)
         b = s.shape[0]
@@ -737,14 +541,14 @@ class EigenMotion:
         if via is None:
             gen = self._linear(weighting, spec)
             if gen.bad:
-                self._warn(gen.bad)
+                warn_conditioning(gen.bad, self.options.max_condition)
             for lo in range(0, b, _CHUNK):
                 hi = min(lo + _CHUNK, b)
                 out[lo:hi] = gen(s[lo:hi], g[lo:hi], self.options.condition_on).transpose(1, 2, 0)
         else:
             solver, bad = self._solver(weighting, spec)
             if bad:
-                self._warn(bad)
+                warn_conditioning(bad, self.options.max_condition)
             for lo in range(0, b, _CHUNK):
                 hi = min(lo + _CHUNK, b)
                 sl, gl = s[lo:hi], g[lo:hi]
@@ -755,96 +559,10 @@ class EigenMotion:
         out[:, -1] = g
         return out
 
-    def _neighbour_indices(self, g: np.ndarray) -> np.ndarray:
-        """Indices ``(B, k)`` of the ``k`` training trials whose goals are nearest ``g`` (B, D)."""
-        k = int(self.options.neighbours or 0)
-        goals = self.values[:, -1]
-        d2 = ((g[:, None, :] - goals[None]) ** 2).sum(axis=-1)
-        idx = np.argsort(d2, axis=1, kind="stable")[:, :k]
-        return np.sort(idx, axis=1)
-
-    def _neighbour_model(self, idx: tuple[int, ...]) -> EigenMotion:
-        key = ("neighbours", idx)
-        model = self._cache.get(key)
-        if model is None:
-            sub = np.asarray(idx)
-            model = EigenMotion._fit_values(
-                self.values[sub],
-                self.durations[sub],
-                self.parameter_names,
-                self.point_names,
-                tuple(self.labels[i] for i in sub),
-                self.dataset,
-                replace(self.options, neighbours=None),
-            )
-            if sum(1 for k in self._cache if k[0] == "neighbours") >= _NEIGHBOUR_CACHE:
-                for k in [k for k in self._cache if k[0] == "neighbours"]:
-                    del self._cache[k]
-            self._cache[key] = model
-        return model
-
-    def _generate_neighbours(
-        self,
-        s: np.ndarray,
-        g: np.ndarray,
-        weighting: str,
-        spec: ConstraintSpec,
-        via: np.ndarray | None,
-    ) -> np.ndarray:
-        idx = self._neighbour_indices(g)
-        out = np.empty((s.shape[0], self.n_frames, self.n_parameters))
-        groups, inverse = np.unique(idx, axis=0, return_inverse=True)
-        for j, row in enumerate(groups):
-            rows = np.flatnonzero(inverse.reshape(-1) == j)
-            model = self._neighbour_model(tuple(int(i) for i in row))
-            out[rows] = model._generate_flat(
-                s[rows], g[rows], weighting, spec, None if via is None else via[rows]
-            )
-        return out
-
     # ----------------------------------------------------------------------------- save / load
     def save(self, path: str | Path) -> Path:
         """Write the model to ``path`` (``.npz``, no pickle, JSON header). Returns the path."""
-        path = Path(path)
-        header = {
-            "format": "eigenmotion.EigenMotion",
-            "version": FORMAT_VERSION,
-            "options": asdict(self.options),
-            "parameter_names": list(self.parameter_names),
-            "point_names": None if self.point_names is None else list(self.point_names),
-            "labels": list(self.labels),
-            "dataset": self.dataset,
-            "duration_model": asdict(self.duration_model),
-            "prior": None
-            if self.prior is None
-            else {
-                "length_scale": self.prior.length_scale,
-                "ridge": self.prior.ridge,
-                "loo_error": self.prior.loo_error,
-            },
-            "coupled": None if self.coupled is None else self.coupled.header(),
-        }
-        arrays = {
-            "header": np.array(json.dumps(header)),
-            "values": self.values,
-            "durations": self.durations,
-            "pca_mean": self.pca.mean,
-            "pca_components": self.pca.components,
-            "pca_eigenvalues": self.pca.eigenvalues,
-            "pca_scores": self.pca.scores,
-            "pca_explained": self.pca.explained,
-        }
-        if self.prior is not None:
-            arrays.update(
-                prior_inputs=self.prior.inputs,
-                prior_dual=self.prior.dual,
-                prior_output_mean=self.prior.output_mean,
-            )
-        if self.coupled is not None:
-            arrays.update(self.coupled.arrays("coupled_"))
-        with path.open("wb") as fh:
-            np.savez(fh, **arrays)
-        return path
+        return save_eigenmotion(self, path)
 
     @staticmethod
     def load(path: str | Path) -> EigenMotion:
@@ -854,121 +572,8 @@ class EigenMotion:
             DataFormatError: missing file, not an eigenmotion model, an unknown version, or
                 arrays that do not match the header (see :mod:`eigenmotion.generate.model_file`).
         """
-        path = Path(path)
-        header, raw = read_npz(path, "eigenmotion.EigenMotion", FORMAT_VERSION)
-        data = check_eigenmotion(path, header, raw)
-        try:
-            prior = None
-            if header["prior"] is not None:
-                prior = KernelRidge(
-                    inputs=data["prior_inputs"],
-                    dual=data["prior_dual"],
-                    output_mean=data["prior_output_mean"],
-                    **header["prior"],
-                )
-            pca = ParameterPCA(
-                mean=data["pca_mean"],
-                components=data["pca_components"],
-                eigenvalues=data["pca_eigenvalues"],
-                scores=data["pca_scores"],
-                explained=data["pca_explained"],
-            )
-            points = header["point_names"]
-            coupled = None
-            if header.get("coupled") is not None:
-                coupled = CoupledResidualModel.from_saved(header["coupled"], data, "coupled_")
-            model = EigenMotion(
-                options=EigenMotionOptions(**header["options"]),
-                parameter_names=tuple(header["parameter_names"]),
-                point_names=None if points is None else tuple(points),
-                values=data["values"],
-                durations=data["durations"],
-                labels=tuple(header["labels"]),
-                pca=pca,
-                prior=prior,
-                duration_model=DurationModel(**header["duration_model"]),
-                dataset=header["dataset"],
-                coupled=coupled,
-            )
-        except (KeyError, TypeError, ValueError, InputError) as exc:
-            raise DataFormatError(path, f"inconsistent eigenmotion model ({exc})") from None
-        model._check_saved(path)
-        return model
+        return load_eigenmotion(EigenMotion, path)
 
     def _check_saved(self, path: Path) -> None:
         """The stored PCA and regression inputs must be those of the stored training values."""
-        v, opt = self.values, self.options
-        data = (
-            v - boundary_blend(v[:, 0], v[:, -1], v.shape[1])
-            if opt.representation == "residual"
-            else v
-        )
-        fresh = fit_pca(data, opt.npc)
-        scale = max(1.0, float(np.abs(data).max()))
-        same = np.allclose(fresh.mean, self.pca.mean, rtol=1e-6, atol=1e-9 * scale) and np.allclose(
-            fresh.eigenvalues, self.pca.eigenvalues, rtol=1e-5, atol=1e-12 * scale**2
-        )
-        if self.prior is not None:
-            inputs = _features(v[:, 0], v[:, -1], opt.condition_on)
-            same = same and np.allclose(inputs, self.prior.inputs, rtol=1e-9, atol=1e-12 * scale)
-        if self.coupled is not None:
-            flat = v.reshape(v.shape[0], v.shape[1], -1)
-            inputs = motion_inputs(flat[:, 0], flat[:, -1], self.coupled.gp.input_set)
-            same = same and np.allclose(
-                inputs, self.coupled.gp.inputs, rtol=1e-9, atol=1e-12 * scale
-            )
-        if not same:
-            raise DataFormatError(
-                path, "the stored PCA or regression does not match the stored training values"
-            )
-
-
-def explained_variance_table(
-    trials: TrialSet, npc: int = 4, points: Sequence[str] | None = None
-) -> dict[str, float]:
-    """The paper's Table I: fraction of the variance of each trajectory coordinate explained by
-    ``npc`` components, plus ``"mean"`` and ``"min"`` over coordinates.
-
-    Args:
-        trials: demonstrations ``(N, f, P, 3)``.
-        npc: number of components.
-        points: points to include (default: all).
-    """
-    sel = trials if points is None else trials.select(list(points))
-    n, f, p, _ = sel.positions.shape
-    if n - 1 < npc:
-        raise InputError(
-            f"{n} trials give only {n - 1} meaningful components, fewer than npc={npc}"
-        )
-    ev = explained_variance(sel.positions.reshape(n, f, 3 * p), npc)
-    table = dict(zip(point_parameter_names(sel.point_names), map(float, ev), strict=True))
-    table["mean"] = float(ev.mean())
-    table["min"] = float(ev.min())
-    return table
-
-
-def _options(options: EigenMotionOptions | None, overrides: dict[str, Any]) -> EigenMotionOptions:
-    base = options or EigenMotionOptions()
-    unknown = set(overrides) - set(EigenMotionOptions.__dataclass_fields__)
-    if unknown:
-        raise InputError(f"unknown eigenmotion option(s) {sorted(unknown)}")
-    return replace(base, **overrides) if overrides else base
-
-
-def _features(starts: np.ndarray, goals: np.ndarray, condition_on: str) -> np.ndarray:
-    if condition_on == "goal":
-        return goals
-    return np.concatenate([starts, goals], axis=-1)
-
-
-def _as_points(x: Any, p: int, what: str) -> np.ndarray:
-    return validate.positions(x, what, (p, 3))
-
-
-def _as_via(via_points: Any, via_times: Sequence[float], p: int, batch: int | None) -> np.ndarray:
-    n = len(via_times)
-    a = validate.positions(via_points, "via_points")
-    want = (n, p, 3) if batch is None else (batch, n, p, 3)
-    if a.shape != want:
-        raise InputError(f"via_points must be {want} to match via_times, got {a.shape}")
-    return a
+        check_saved(self, path)

@@ -7,11 +7,14 @@ the centred matrix, its eigenvalues the squared singular values over ``N - 1``.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from eigenmotion.errors import InputError
+from eigenmotion.generate.eigenmotion_options import point_parameter_names
+from eigenmotion.types import TrialSet
 
 #: Singular values below this fraction of the largest count as zero variance.
 _RANK_TOL = 1e-9
@@ -110,3 +113,27 @@ def fit_pca(values: np.ndarray, npc: int) -> ParameterPCA:
         scores=scores,
         explained=explained,
     )
+
+
+def explained_variance_table(
+    trials: TrialSet, npc: int = 4, points: Sequence[str] | None = None
+) -> dict[str, float]:
+    """The paper's Table I: fraction of the variance of each trajectory coordinate explained by
+    ``npc`` components, plus ``"mean"`` and ``"min"`` over coordinates.
+
+    Args:
+        trials: demonstrations ``(N, f, P, 3)``.
+        npc: number of components.
+        points: points to include (default: all).
+    """
+    sel = trials if points is None else trials.select(list(points))
+    n, f, p, _ = sel.positions.shape
+    if n - 1 < npc:
+        raise InputError(
+            f"{n} trials give only {n - 1} meaningful components, fewer than npc={npc}"
+        )
+    ev = explained_variance(sel.positions.reshape(n, f, 3 * p), npc)
+    table = dict(zip(point_parameter_names(sel.point_names), map(float, ev), strict=True))
+    table["mean"] = float(ev.mean())
+    table["min"] = float(ev.min())
+    return table
