@@ -109,8 +109,8 @@ def load_eigenmotion(cls: type[M], path: str | Path) -> M:
         coupled = None
         if header.get("coupled") is not None:
             coupled = CoupledResidualModel.from_saved(header["coupled"], data, "coupled_")
-        model = cls(
-            options=EigenMotionOptions(**header["options"]),  # type: ignore[call-arg]
+        model = cls(  # type: ignore[call-arg]  (cls is EigenMotion)
+            options=EigenMotionOptions(**header["options"]),
             parameter_names=tuple(header["parameter_names"]),
             point_names=None if points is None else tuple(points),
             values=data["values"],
