@@ -318,7 +318,11 @@ def test_errors_are_clear():
 
 
 def test_save_load_round_trip(tmp_path):
-    for options in [EigenMotionOptions(), EigenMotionOptions.paper(neighbours=6)]:
+    for options in [
+        EigenMotionOptions(),
+        EigenMotionOptions.paper(neighbours=6),
+        EigenMotionOptions(neighbours=6),  # coupled per neighbour set: no top-level GP stored
+    ]:
         m = EigenMotion.fit(random_trials(11), options=options)
         path = m.save(tmp_path / "model.npz")
         with np.load(path, allow_pickle=False) as f:

@@ -169,7 +169,7 @@ def test_inconsistent_contents_are_named(model_file, tmp_path):
         header, arrays = _tampered(model_file)[name]
         with pytest.raises(
             DataFormatError,
-            match="does not match the stored training values|inconsistent eigenmotion",
+            match=r"does not match the stored training values|inconsistent eigenmotion",
         ):
             EigenMotion.load(_write(tmp_path, header, arrays, f"{name}.npz"))
 

@@ -228,7 +228,7 @@ def check_eigenmotion(path: str | Path, header: dict, arrays: Mapping[str, np.nd
     coupled = header.get("coupled")
     if coupled is not None:
         out.update(_check_coupled(p, coupled, arrays, n, f, d, big))
-    elif options.get("conditioning") == "coupled":
+    elif options.get("conditioning") == "coupled" and options.get("neighbours") is None:
         raise DataFormatError(p, "header coupled is missing for a coupled-conditioned model")
     unknown = set(arrays) - set(out)
     if unknown:
