@@ -42,7 +42,7 @@ from eigenmotion.errors import DivergenceError, InputError
 from eigenmotion.robot.model import RobotModel, point_positions, rest_pose
 from eigenmotion.sim.grip import GripController
 from eigenmotion.sim.observation import BallObserver
-from eigenmotion.sim.plant import Plant
+from eigenmotion.sim.plant import started_plant
 from eigenmotion.sim.replan import Retarget
 
 
@@ -111,15 +111,13 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
     phases = kit.phases
     _REACH, _GRASP, _HOLD, _MOVE = (phases.index(p) for p in ("reach", "grasp", "hold", "move"))
     names = targets.reach.point_names
-    plant = Plant(robot, params.plant, params.world)
+    q0 = rest_pose(robot)
+    plant = started_plant(
+        robot, params.plant, params.world, q0, params.tare_steps, params.vdm_options.dt
+    )
     if set(plant.sides) != {"l", "r"}:
         raise InputError("closed-loop mode needs a two-handed robot with wrist F/T sensors")
-    q0 = rest_pose(robot)
-    plant.reset(q0)
-    plant.tare(params.tare_steps, q0)
     dt = plant.dt
-    if abs(dt - params.vdm_options.dt) > 1e-12:
-        raise InputError(f"VDM dt {params.vdm_options.dt} s differs from the plant's {dt} s")
     sched = kit.schedule(targets, params, dt)
     u, r_plan, hands, follow = _hand_geometry(sched.targets, names)
     n = len(sched.phase)

@@ -423,3 +423,21 @@ class Plant:
                 if pair == {palm, self.ball_geom}:
                     touching.add(side)
         return touching
+
+
+def started_plant(
+    robot: RobotModel,
+    params: PlantParams,
+    world: TaskWorld,
+    q0: np.ndarray,
+    tare_steps: int,
+    control_dt: float,
+) -> Plant:
+    """A plant holding ``q0`` with its F/T sensors tared (``tare_steps`` steps), after checking
+    that the controller's time step ``control_dt`` s is the plant's."""
+    plant = Plant(robot, params, world)
+    plant.reset(q0)
+    plant.tare(tare_steps, q0)
+    if abs(plant.dt - control_dt) > 1e-12:
+        raise InputError(f"VDM dt {control_dt} s differs from the plant's {plant.dt} s")
+    return plant

@@ -87,7 +87,7 @@ from eigenmotion.robot.scene import BallParams
 from eigenmotion.sim.criteria import TaskCriteria, evaluate_task
 from eigenmotion.sim.grip import GripParams
 from eigenmotion.sim.observation import PerceptionParams
-from eigenmotion.sim.plant import Plant, PlantParams
+from eigenmotion.sim.plant import Plant, PlantParams, started_plant
 from eigenmotion.sim.replan import ReplanParams
 from eigenmotion.sim.world import STIFF_SQUEEZE_RADIUS, TaskWorld
 from eigenmotion.types import HAND_POINTS, SIDES, Trajectory
@@ -411,13 +411,11 @@ def run_task(
     check_reachable(
         robot, {n: np.concatenate([targets.reach.point(n), targets.move.point(n)]) for n in names}
     )
-    plant = Plant(robot, params.plant, params.world)
     q0 = rest_pose(robot)
-    plant.reset(q0)
-    plant.tare(params.tare_steps, q0)
+    plant = started_plant(
+        robot, params.plant, params.world, q0, params.tare_steps, params.vdm_options.dt
+    )
     dt = plant.dt
-    if abs(dt - params.vdm_options.dt) > 1e-12:
-        raise InputError(f"VDM dt {params.vdm_options.dt} s differs from the plant's {dt} s")
     schedule = _schedule(targets, params, dt)
     vdm = make_vdm(robot, names, params.reach_gains, params.vdm_options)
     data = make_data(vdm, plant.encoders()[0])
