@@ -29,10 +29,7 @@ def test_placement_error_is_recovered(robot):
     )
     result = run_task(robot, TaskTargets(t.reach, t.move, t.grasp, plan), params)
     m = result.metrics
-    # Recovered: held, centred, on its path. (The whole success criterion also asks for a
-    # minimum grip of 4 N after the ramp, which this run misses by a fraction of a newton.)
-    assert not m["ball_dropped"], (m, result.report)
-    assert m["ball_path_rms_m"] <= 0.02 and m["hand_tracking_rms_m"] <= 0.02, m
+    assert m["success"], (m, result.report)
     assert m["n_replans"] >= 1 and result.report["replans_s"][0] < result.phase_times["reach"][1]
     assert 6.0 <= m["grip_force_mean_N"] <= 8.0
     assert result.report["phases"]["move"]["ft_normal_mean_N"] == pytest.approx(7.0, abs=1.0)

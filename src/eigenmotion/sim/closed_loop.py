@@ -9,8 +9,8 @@ The phases and targets are those of :func:`eigenmotion.sim.task.run_task`; what 
 * grasp ramp: the object frame moves as planned but the commanded radius comes from the
   :class:`~eigenmotion.sim.grip.GripController` (close until contact, then PI on the measured
   normal force), and so for the rest of the task;
-* hold: the move starts once the grip is within 1 N of its set-point (at most ``max_wait`` s
-  later than planned);
+* hold: starts once the grip is within 1 N of its set-point (the end of the squeeze ramp, at
+  most ``max_wait`` s later than planned), and the move likewise;
 * move: slowed after a slip event; the payload compensation uses the F/T estimate.
 
 Each hand's thumb and pinky points move along the right-to-left unit vector u of the commanded
@@ -147,13 +147,15 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
     slow = min(params.grip.slow_rate, 1.0)
     n_max = (
         n
-        + round(params.max_wait / dt)
+        + 2 * round(params.max_wait / dt)
         + int(np.ceil((1 / slow - 1) * (start["final_hold"] - start["move"])))
     )
     log = kit.log_buffer(n_max // params.log_every + 1, len(names), robot.nv, 2)
     signals = {k: np.full(n_max // params.log_every + 1, np.nan) for k in _SIGNALS}
     phase_start = {phases[0]: 0.0}
-    failure, waited, levers = None, 0.0, None
+    failure, levers = None, None
+    # the hold waits for the squeeze to reach its set-point, and so does the move
+    waits = {start["hold"] - 1: 0.0, start["move"] - 1: 0.0}
     index, step, t = 0.0, 0, 0.0
     blend_end = sched.bounds["grasp"][0] + params.gain_blend_time
     lift, hold_time = params.grip.lift, max(params.hold_time, dt)
@@ -176,11 +178,8 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
             offset = retarget.offset(t)
             if phase >= _HOLD:
                 offset = offset.copy()
-                offset[2] += (
-                    lift
-                    * min((t - sched.bounds["hold"][0]) / hold_time, 1.0) ** 2
-                    * (3 - 2 * min((t - sched.bounds["hold"][0]) / hold_time, 1.0))
-                )
+                s_lift = min((t - phase_start[phases[_HOLD]]) / hold_time, 1.0)
+                offset[2] += lift * s_lift**2 * (3 - 2 * s_lift)
             wrench = plant.wrist_wrenches()
             if phase == _REACH:
                 radius = r_plan[k] + offset[3]
@@ -205,8 +204,8 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
                 fed = _fed_wrench(wrench, u[k], levers, share, params.grip.tangential_feedback)
             vdm_step(vdm, data, target, velocity, fed)
             plant.step(data.q, data.v)
-            if k == start["move"] - 1 and waited < params.max_wait and not _settled(grip):
-                waited += dt
+            if k in waits and waits[k] < params.max_wait and not _settled(grip):
+                waits[k] += dt
             else:
                 index += rate
             if step % params.log_every == 0:
@@ -236,7 +235,7 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
         "replans_s": list(retarget.times),
         "payload_estimate_N": grip.payload,
         "payload_true_N": true_ball.mass * 9.81,
-        "move_delay_s": waited,
+        "move_delay_s": sum(waits.values()),
         "failure": metrics["failure"],
     }
     metrics.update(
