@@ -63,3 +63,14 @@ def rigid(arm):
     from rigid_arm import rigid_reaches
 
     return ArmTrials("rig", "r", rigid_reaches(arm), None, ("made in the test",))
+
+
+@pytest.fixture(scope="module")
+def worker():
+    """A fuzz worker: a child process that runs one case at a time with a time limit, so a
+    crash or hang fails the case (``tests/fuzz_tools.py``)."""
+    from fuzz_tools import Worker
+
+    w = Worker()
+    yield w
+    w.stop()

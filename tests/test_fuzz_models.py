@@ -22,16 +22,9 @@ from hypothesis import HealthCheck, Phase, given, settings
 from eigenmotion import synthetic
 from eigenmotion.errors import DataFormatError
 from eigenmotion.generate import EigenMotion
-from fuzz_tools import Mutation, Worker, judge, mutations
+from fuzz_tools import Mutation, judge, mutations
 
 _counter = itertools.count()
-
-
-@pytest.fixture(scope="module")
-def worker():
-    w = Worker()
-    yield w
-    w.stop()
 
 
 @pytest.fixture(scope="module", params=["coupled", "kernel"])

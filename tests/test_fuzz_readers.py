@@ -20,7 +20,6 @@ from fuzz_tools import (
     BINARY_KINDS,
     TEXT_KINDS,
     Mutation,
-    Worker,
     base_files,
     judge,
     judge_cli,
@@ -33,13 +32,6 @@ FORMATS = ("bvh", "c3d", "csv", "roag", "openpose")
 DEFAULT_CASES = 50
 SLOW_CASES = 800
 _counter = itertools.count()
-
-
-@pytest.fixture(scope="module")
-def worker():
-    w = Worker()
-    yield w
-    w.stop()
 
 
 @pytest.fixture(scope="module")
