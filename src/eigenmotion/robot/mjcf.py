@@ -1,6 +1,6 @@
 """MJCF writers for the project's robots: the 15-DOF upper body after MAHRU and a single arm.
 
-The upper body (docs/method.md §11): a waist yaw joint and two 7-DOF arms, the right arm the mirror image
+The upper body (docs/method.md §11): a waist pitch joint (forward lean positive) and two 7-DOF arms, the right arm the mirror image
 of the left in the sagittal (x-z) plane. Joint order per arm: shoulder pitch (y), shoulder roll
 (x, outward positive), upper-arm yaw (along the link), elbow pitch (flexion positive), forearm yaw
 (along the link), wrist pitch (flexion/extension), wrist roll (deviation about the palm normal).
@@ -50,7 +50,7 @@ LEFT_AXES = {
 }
 #: Joint limits in degrees (docs/method.md §11).
 LIMITS_DEG = {
-    "waist": (-60.0, 60.0),
+    "waist": (-15.0, 45.0),
     "shoulder_pitch": (-180.0, 60.0),
     "shoulder_roll": (-10.0, 160.0),
     "upper_arm_yaw": (-90.0, 90.0),
@@ -95,6 +95,7 @@ class UpperBodyParams:
 
     shoulder_height: float = 0.40
     shoulder_half_width: float = 0.21
+    chest_half_depth: float = 0.035
     upper_arm: float = 0.25
     forearm: float = 0.23
     hand: HandGeometry = field(default_factory=HandGeometry)
@@ -338,7 +339,7 @@ def upper_body_mjcf(
         "joint",
         name="waist",
         type="hinge",
-        axis=(0, 0, 1),
+        axis=(0, 1, 0),
         range=(lo, hi),
         damping=p.joint_damping,
         armature=p.waist_armature,
@@ -352,7 +353,7 @@ def upper_body_mjcf(
         name="chest",
         type="box",
         pos=(0, 0, h / 2 + 0.02),
-        size=(0.09, w - p.upper_arm_radius - 0.015, h / 2 + 0.02),
+        size=(p.chest_half_depth, w - p.upper_arm_radius - 0.015, h / 2 + 0.02),
         contype="0",
         conaffinity="0",
         rgba=(0.75, 0.78, 0.82, 1),

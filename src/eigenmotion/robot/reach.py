@@ -61,4 +61,49 @@ def check_reachable(robot: RobotModel, targets: Mapping[str, np.ndarray]) -> Non
             )
 
 
-__all__ = ["TRUNK_SLACK", "arm_reach", "check_reachable"]
+def trunk_posture(
+    robot: RobotModel,
+    wrists: Mapping[str, np.ndarray],
+    comfort: float = 0.9,
+    samples: int = 256,
+) -> np.ndarray:
+    """The rest pose with the waist joints set so that each wrist lies within ``comfort`` times
+    its arm's length (upper arm + forearm) of its shoulder, ``(nq,)`` rad.
+
+    A person leans in only as far as the reach needs (docs/method.md §11): among waist postures
+    on a grid over the waist joints' limits (about ``samples`` of them) the one closest to the rest
+    pose that meets the bound for every wrist; when none does, the one with the smallest worst
+    ratio of wrist distance to arm length. Robots without waist joints keep the rest pose.
+
+    Args:
+        wrists: side (``"l"``, ``"r"``) -> the wrist target ``(3,)``, m.
+    """
+    q = rest_pose(robot)
+    waist = [robot.joint_names.index(n) for n in robot.arms.get("waist", ())]
+    if not waist or not wrists:
+        return q
+    arm = robot.link_lengths["upper_arm"] + robot.link_lengths["forearm"]
+    per_joint = max(2, int(round(samples ** (1.0 / len(waist)))))
+    axes = [np.linspace(robot.q_min[i], robot.q_max[i], per_joint) for i in waist]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(waist))
+    grid = np.concatenate([q[waist][None], grid])
+    sides = sorted(wrists)
+    names = [f"{s}_shoulder" for s in sides]
+    target = np.stack([np.asarray(wrists[s], dtype=float) for s in sides])
+    data = robot.create_data()
+    ratio = np.empty(len(grid))
+    for k, values in enumerate(grid):
+        q[waist] = values
+        shoulders = point_positions(robot, data, q, names)
+        ratio[k] = float(np.linalg.norm(target - shoulders, axis=-1).max()) / arm
+    ok = ratio <= comfort
+    if ok.any():
+        offset = np.linalg.norm(grid - rest_pose(robot)[waist], axis=-1)
+        best = int(np.argmin(np.where(ok, offset, np.inf)))
+    else:
+        best = int(np.argmin(ratio))
+    q[waist] = grid[best]
+    return q
+
+
+__all__ = ["TRUNK_SLACK", "arm_reach", "check_reachable", "trunk_posture"]

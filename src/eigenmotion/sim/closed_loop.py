@@ -132,7 +132,7 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
     retarget = Retarget(
         params.replan, np.r_[plan_centre, plan_ball.radius], sched.bounds["reach"][1]
     )
-    hold = _palm_gains(params.grip.hold_gains or params.hold_gains, params.grip.palm_stiffness)
+    hold = _palm_gains(params.grip.hold(), params.grip.palm_stiffness)
     hand_k = hold.spring_gains(names)[0][hands["l"][[0, 2]]].sum()
     alpha = params.vdm_options.alpha
     if not hand_k > 0 or not alpha > 0:

@@ -35,14 +35,41 @@ of side s is n_s = σ_s F_s · u (σ_l = 1, σ_r = −1) and the tangential forc
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from eigenmotion.control.vdm import VDMGains
 from eigenmotion.errors import InputError
+from eigenmotion.types import SIDES
 
 GRAVITY = 9.81
+
+
+def grasp_hold_gains(
+    hand_stiffness: float = 45.0,
+    k_p: float = 15.0,
+    k_d: float = 2.0,
+    sides: Sequence[str] = SIDES,
+) -> VDMGains:
+    """Hold gains with each hand's stiffness centred on its contact point (the default).
+
+    Args:
+        hand_stiffness: spring stiffness of one hand, N/m, split equally between its thumb and
+            pinky springs (docs/method.md §12: 3 × 15 N/m); the middle-finger spring gets 0.
+        k_p: stiffness of every other point (elbows, shoulders), N/m.
+        k_d: damper of every point, N·s/m.
+        sides: hand prefixes.
+
+    The thumb and pinky springs pull on points symmetric about the hand centre (T + Pk)/2, the
+    point that touches the ball, so the squeeze and the carried weight put no moment on the VDM
+    hand (see the module docstring). Squeeze ≈ ``hand_stiffness`` · (R − r_o) / α.
+    """
+    half = 0.5 * hand_stiffness
+    point_k_p = {f"{s}_{p}": half for s in sides for p in ("thumb", "pinky")}
+    point_k_p.update({f"{s}_middle": 0.0 for s in sides})
+    return VDMGains(k_p=k_p, k_d=k_d, point_k_p=point_k_p)
 
 
 @dataclass(frozen=True)
@@ -72,8 +99,13 @@ class GripParams:
         palm_stiffness: stiffness of the middle-finger springs from the grasp on, N/m (their
             targets stay on the ball's surface, so they hold the palm's orientation without
             adding to the squeeze); 0: those of ``hold_gains``.
+        hold_stiffness, hold_k_p: the default hold gains of the closed loop,
+            :func:`grasp_hold_gains` with this hand stiffness and this stiffness of the other
+            points (N/m): the force loop sets the squeeze, so the hands can be stiff (they
+            track the move with less lag) and the shoulders and elbows soft (they let the
+            waist follow the hands).
         hold_gains: point springs from the grasp on (blended in from the reach gains);
-            ``None``: the task's ``hold_gains``.
+            ``None``: ``grasp_hold_gains(hold_stiffness, hold_k_p)``.
     """
 
     set_point: float = 7.0
@@ -96,7 +128,13 @@ class GripParams:
     lift: float = 0.02
     tangential_feedback: float = 1.0
     palm_stiffness: float = 0.0
+    hold_stiffness: float = 150.0
+    hold_k_p: float = 5.0
     hold_gains: VDMGains | None = None
+
+    def hold(self) -> VDMGains:
+        """The hold gains of the closed loop (see :attr:`hold_gains`)."""
+        return self.hold_gains or grasp_hold_gains(self.hold_stiffness, self.hold_k_p)
 
     def __post_init__(self) -> None:
         positive = {

@@ -178,6 +178,8 @@ class Plant:
         self.ball_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "ball")
         self.ball_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "ball_geom")
         self.sides = tuple(s for s in ("l", "r") if s in robot.hands)
+        self._grip_sum = np.zeros(len(self.sides))
+        self._grip_n = 0
         self._sensors = []
         self.palm_geoms: dict[str, int] = {}
         for side in self.sides:
@@ -243,6 +245,8 @@ class Plant:
         self._q_meas[:] = q0
         self._v_meas[:] = 0.0
         self._a_meas[:] = d.qacc[self._vadr]
+        self._grip_sum = np.zeros(len(self.sides))
+        self._grip_n = 0
 
     def encoders(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint angles ``(nv,)`` rad and velocities ``(nv,)`` rad/s now."""
@@ -278,6 +282,8 @@ class Plant:
             self._v_meas[:] = d.qvel[self._vadr]
             mujoco.mj_step(m, d)
             self._a_meas[:] = d.qacc[self._vadr]
+            self._grip_sum += self._palm_forces()
+            self._grip_n += 1
             if self._noisy:
                 self._noise[:] = self._rng.standard_normal(self._noise.shape) * self._noise_sigma
 
@@ -396,6 +402,40 @@ class Plant:
             force = c.frame.reshape(3, 3).T @ result[:3]  # on geom2, from geom1
             total += force if int(c.geom2) == palm else -force
         return total
+
+    def mean_palm_normal_forces(self) -> np.ndarray:
+        """Mean of :meth:`palm_normal_forces` over the physics steps since the last call (or
+        the reset), ``(K,)`` N: the grip a force sensor of that bandwidth reports. MuJoCo's soft
+        contact between a ball and two stiff palms can alternate step to step by several N around
+        its mean while neither moves; the mean over a few steps is the physical squeeze."""
+        if self._grip_n == 0:
+            return self._palm_forces()
+        out = self._grip_sum / self._grip_n
+        self._grip_sum = np.zeros(len(self.sides))
+        self._grip_n = 0
+        return out
+
+    def _palm_forces(self) -> np.ndarray:
+        """:meth:`palm_normal_forces`, vectorised for elliptic cones (the normal force is the
+        first constraint row of each contact)."""
+        d = self.data
+        if self.model.opt.cone != mujoco.mjtCone.mjCONE_ELLIPTIC:
+            return self.palm_normal_forces()
+        out = np.zeros(len(self.sides))
+        if d.ncon == 0 or d.nefc == 0:
+            return out
+        geom = d.contact.geom
+        adr = d.contact.efc_address
+        ball = self.ball_geom
+        other = np.where(
+            geom[:, 0] == ball, geom[:, 1], np.where(geom[:, 1] == ball, geom[:, 0], -1)
+        )
+        active = (adr >= 0) & (other >= 0)
+        force = np.zeros(len(adr))
+        force[active] = d.efc_force[adr[active]]
+        for k, side in enumerate(self.sides):
+            out[k] = force[other == self.palm_geoms[side]].sum()
+        return out
 
     def palm_normal_forces(self) -> np.ndarray:
         """Normal contact force ``(K,)`` N of the ball on each palm (MuJoCo's contact solution;

@@ -28,6 +28,7 @@ from eigenmotion.generate.eigenmotion import EigenMotionOptions
 from eigenmotion.generate.elbow import elbow_elevation_angle, elbow_position
 from eigenmotion.generate.hand import wrists_from_hands
 from eigenmotion.robot.model import RobotModel, hand_pose, point_positions, rest_pose
+from eigenmotion.sim.feasibility import grasp_posture
 from eigenmotion.sim.task import GraspRamp, TaskTargets
 from eigenmotion.sim.world import TaskWorld
 from eigenmotion.types import HAND_POINTS, POINTS_OF_INTEREST, Trajectory, TrialSet
@@ -51,16 +52,16 @@ def robot_hand_offsets(robot: RobotModel) -> HandOffsets:
 
 
 def grasp_pose(
-    robot: RobotModel, centre: np.ndarray, radius: float
+    robot: RobotModel, centre: np.ndarray, radius: float, ball_radius: float | None = None
 ) -> tuple[np.ndarray, tuple[str, ...]]:
     """Hand points around an object at ``centre`` with hand centres ``radius`` from it, plus the
-    robot's rest shoulders: ``((8, 3) m, names)``."""
+    shoulders of the :func:`grasp_posture` for a ball of ``ball_radius`` (default ``radius``):
+    ``((8, 3) m, names)``."""
     hands = hands_from_object(
         np.asarray(centre, float), np.zeros(3), radius, robot_hand_offsets(robot)
     )
-    shoulders = point_positions(
-        robot, robot.create_data(), rest_pose(robot), ["l_shoulder", "r_shoulder"]
-    )
+    posture = grasp_posture(robot, centre, radius if ball_radius is None else ball_radius)
+    shoulders = point_positions(robot, robot.create_data(), posture, ["l_shoulder", "r_shoulder"])
     return np.concatenate([hands, shoulders]), (*HAND_POINT_NAMES, "l_shoulder", "r_shoulder")
 
 
@@ -88,7 +89,7 @@ def task_targets(
     ball, squeeze_radius = world.ball, world.squeeze_radius
     rest_q = rest_pose(robot)
     rest = point_positions(robot, robot.create_data(), rest_q, EM_POINTS)
-    pre, pre_names = grasp_pose(robot, ball.position, ball.radius + clearance)
+    pre, pre_names = grasp_pose(robot, ball.position, ball.radius + clearance, ball.radius)
     pre = np.array([pre[pre_names.index(n)] for n in EM_POINTS])
     model = reach_model or EigenMotion.fit(reach_trials, points=EM_POINTS, npc=npc)
     reach = model.generate(rest, pre)
@@ -100,7 +101,7 @@ def task_targets(
     elbow_model = ElbowElevationModel.fit(move_trials)
 
     def held(radius: float) -> Trajectory:
-        hold, hold_names = grasp_pose(robot, ball.position, radius)
+        hold, hold_names = grasp_pose(robot, ball.position, radius, ball.radius)
         move = move_model.generate(
             hold, hold, hold_names, radius=radius, offsets=robot_hand_offsets(robot)
         )
@@ -146,7 +147,8 @@ def minimum_jerk_targets(
     ``radius + clearance`` along a minimum-jerk path bulging ``bulge`` m outward, its orientation
     slerps from the rest orientation to fingers forward / thumb up with the same profile, and the
     hand points follow rigidly; elbows from the link lengths with the elbow elevation angle going
-    from its rest value to ``grasp_eea``; shoulders fixed. Move: the ball centre traces the closed
+    from its rest value to ``grasp_eea``; shoulders from rest to those of the
+    :func:`grasp_posture` with the same profile. Move: the ball centre traces the closed
     loop ``(a_x sin 2πs, a_y sin 2πs, a_z (1 − cos 2πs) / 2)`` (s minimum jerk in time, up first)
     with hands rebuilt at the world's squeeze radius r_o and the same elbow angle. ``world``
     (default :class:`TaskWorld`, completed for the robot) gives the ball and r_o.
@@ -164,8 +166,17 @@ def minimum_jerk_targets(
     tau = np.linspace(0.0, 1.0, n_frames)
     b = minimum_jerk_profile(tau)
 
-    def arm_points(side, hand_c, hand_r, eea):
-        shoulder = np.broadcast_to(rest[f"{side}_shoulder"], hand_c.shape)
+    lean = dict(
+        zip(
+            ("l", "r"),
+            point_positions(
+                robot, data, grasp_posture(robot, centre, ball.radius), ["l_shoulder", "r_shoulder"]
+            ),
+            strict=True,
+        )
+    )
+
+    def arm_points(side, hand_c, hand_r, eea, shoulder):
         pts = {
             f"{side}_{p}": hand_c + np.einsum("tij,j->ti", hand_r, robot.hand_offsets[side][p])
             for p in HAND_POINTS
@@ -196,10 +207,12 @@ def minimum_jerk_targets(
         eea0 = float(
             elbow_elevation_angle(rest[f"{side}_shoulder"], rest[f"{side}_elbow"], wrist0, side)
         )
-        reach_pts.update(arm_points(side, hand_c, hand_r, eea0 + (grasp_eea - eea0) * b))
+        shoulder = rest[f"{side}_shoulder"] + np.outer(b, lean[side] - rest[f"{side}_shoulder"])
+        reach_pts.update(arm_points(side, hand_c, hand_r, eea0 + (grasp_eea - eea0) * b, shoulder))
         held_c = centre + loop + [0.0, sign * squeeze_radius, 0.0]
         eye = np.broadcast_to(np.eye(3), (n_frames, 3, 3))
-        move_pts.update(arm_points(side, held_c, eye, np.full(n_frames, grasp_eea)))
+        still = np.broadcast_to(lean[side], held_c.shape)
+        move_pts.update(arm_points(side, held_c, eye, np.full(n_frames, grasp_eea), still))
     # Start the reach exactly at the robot's rest points.
     for n in names:
         reach_pts[n] = reach_pts[n] + (rest[n] - reach_pts[n][0]) * (1 - b)[:, None]

@@ -85,7 +85,7 @@ from eigenmotion.robot.model import RobotModel, point_positions, rest_pose
 from eigenmotion.robot.reach import check_reachable
 from eigenmotion.robot.scene import BallParams
 from eigenmotion.sim.criteria import TaskCriteria, evaluate_task
-from eigenmotion.sim.grip import GripParams
+from eigenmotion.sim.grip import GripParams, grasp_hold_gains
 from eigenmotion.sim.observation import PerceptionParams
 from eigenmotion.sim.plant import Plant, PlantParams, started_plant
 from eigenmotion.sim.replan import ReplanParams
@@ -132,31 +132,6 @@ class TaskTargets:
         validate.duration(self.grasp.duration, "grasp ramp duration", maximum=MAX_PHASE)
         validate.motion_duration(self.reach.duration, "reach duration")
         validate.motion_duration(self.move.duration, "move duration")
-
-
-def grasp_hold_gains(
-    hand_stiffness: float = 45.0,
-    k_p: float = 15.0,
-    k_d: float = 2.0,
-    sides: Sequence[str] = SIDES,
-) -> VDMGains:
-    """Hold gains with each hand's stiffness centred on its contact point (the default).
-
-    Args:
-        hand_stiffness: spring stiffness of one hand, N/m, split equally between its thumb and
-            pinky springs (docs/method.md §12: 3 × 15 N/m); the middle-finger spring gets 0.
-        k_p: stiffness of every other point (elbows, shoulders), N/m.
-        k_d: damper of every point, N·s/m.
-        sides: hand prefixes.
-
-    The thumb and pinky springs pull on points symmetric about the hand centre (T + Pk)/2, the
-    point that touches the ball, so the squeeze and the carried weight put no moment on the VDM
-    hand (see the module docstring). Squeeze ≈ ``hand_stiffness`` · (R − r_o) / α.
-    """
-    half = 0.5 * hand_stiffness
-    point_k_p = {f"{s}_{p}": half for s in sides for p in ("thumb", "pinky")}
-    point_k_p.update({f"{s}_middle": 0.0 for s in sides})
-    return VDMGains(k_p=k_p, k_d=k_d, point_k_p=point_k_p)
 
 
 def _default_hold_gains() -> VDMGains:
@@ -249,7 +224,7 @@ class TaskLog:
         object_target: ``(N, 3)`` commanded object centre (NaN during the reach), m.
         palm_contact: ``(N, K)`` whether each palm touches the ball.
         grip_force: ``(N, K)`` measured normal contact force of the ball on each palm (MuJoCo's
-            contact solution), N.
+            contact solution, the mean over the physics steps since the previous log row), N.
         signals: closed-loop signals ``name -> (N,)`` (commanded radius m, F/T normal force N,
             set-point N, payload estimate N).
     """
@@ -512,7 +487,7 @@ class _LogBuffer:
         self.wrist[i] = wrench
         self.ball_position[i], self.ball_quat[i] = plant.ball_pose()
         self.object_target[i] = object_target
-        self.grip_force[i] = normal = plant.palm_normal_forces()
+        self.grip_force[i] = normal = plant.mean_palm_normal_forces()
         self.palm_contact[i] = normal > 0
         self.i += 1
 

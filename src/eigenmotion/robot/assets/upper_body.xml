@@ -5,9 +5,9 @@
       <inertial pos="0 0 -0.08" mass="5" diaginertia="0.03 0.02 0.03" />
       <geom name="pelvis" type="box" pos="0 0 -0.08" size="0.1 0.14 0.06" contype="0" conaffinity="0" rgba="0.3 0.3 0.35 1" />
       <body name="torso">
-        <joint name="waist" type="hinge" axis="0 0 1" range="-1.0471975511965976 1.0471975511965976" damping="0.1" armature="0.05" limited="true" />
+        <joint name="waist" type="hinge" axis="0 1 0" range="-0.2617993877991494 0.7853981633974483" damping="0.1" armature="0.05" limited="true" />
         <inertial pos="0 0 0.2" mass="10" diaginertia="0.3 0.25 0.3" />
-        <geom name="chest" type="box" pos="0 0 0.22" size="0.09 0.15499999999999997 0.22" contype="0" conaffinity="0" rgba="0.75 0.78 0.82 1" />
+        <geom name="chest" type="box" pos="0 0 0.22" size="0.035 0.15499999999999997 0.22" contype="0" conaffinity="0" rgba="0.75 0.78 0.82 1" />
         <geom name="head" type="sphere" pos="0 0 0.6000000000000001" size="0.1" contype="0" conaffinity="0" rgba="0.75 0.78 0.82 1" />
         <site name="l_shoulder" pos="0 0.21 0.4" size="0.015" rgba="0.2 0.4 1 1" />
         <body name="l_shoulder_pitch_link" pos="0 0.21 0.4">
