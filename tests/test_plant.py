@@ -83,7 +83,7 @@ def test_pressing_the_ball_gives_the_contact_force(robot):
     target = target[: vdm.n_points]
     start, _ = point_states(vdm, q_pre, np.zeros(robot.nv))
     start = start[: vdm.n_points]
-    forces, contacts = [], []
+    forces, contacts, normals, means = [], [], [], []
     for k in range(2000):
         s = min(k / 1000, 1.0)
         wrench = plant.wrist_wrenches()
@@ -92,7 +92,16 @@ def test_pressing_the_ball_gives_the_contact_force(robot):
         if k >= 1500:
             forces.append(plant.wrist_wrenches()[:, :3])
             contacts.append([plant.contact_force_on_hand(s) for s in ("l", "r")])
+            normals.append(plant.palm_normal_forces())
+        if k >= 1499 and (k - 1499) % 5 == 0:
+            means.append(plant.mean_palm_normal_forces())
     forces, contacts = np.array(forces), np.array(contacts)
+    # The grip metric's window means are the means of the per-step contact solution.
+    normals = np.array(normals)
+    np.testing.assert_allclose(
+        np.array(means[1:]), normals[: 5 * (len(means) - 1)].reshape(-1, 5, 2).mean(axis=1)
+    )
+    assert normals.min() > 2.0
     # The ball pushes the left hand to the left (+y) and the right hand to the right (-y).
     assert forces[:, 0, 1].mean() > 2.0
     assert forces[:, 1, 1].mean() < -2.0
