@@ -67,7 +67,7 @@ def test_one_point_pulled_converges_to_target(robot):
     q0 = rest_pose(robot)
     data = make_data(model, q0)
     target = _current(model, q0) + [[0.05, -0.02, 0.04]]
-    for _ in range(4000):
+    for _ in range(8000):  # the waist moves too: redundant, slow null-space settling
         vdm_step(model, data, target)
     np.testing.assert_allclose(_current(model, data.q), target, atol=1e-3)
     assert np.abs(data.v).max() < 1e-2

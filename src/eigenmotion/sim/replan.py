@@ -5,8 +5,8 @@ noise, :mod:`eigenmotion.sim.observation`) may differ. Each time the estimate mo
 ``threshold`` (at most ``max_rate`` times a second) the remaining reach is regenerated from the
 current commanded state: the correction c(t) of the hand points (centre shift d ``(3,)`` and the
 radial shift of the hands for the observed radius) goes from its current value c(t₀) to the new
-one c* along a minimum-jerk blend that ends at the reach's end, or ``min_blend`` s later when the
-reach is nearly over, and stays there for the rest of the task (the move is planned relative to
+one c* along a minimum-jerk blend over ``lead`` of the remaining reach (at least ``min_blend`` s,
+so late corrections may end after the reach), and stays there for the rest of the task (the move is planned relative to
 the grasp, so it follows). Eigenmotion targets stay eigenmotion targets: the blend is added to
 them, the start is untouched and the new goal is met exactly.
 """
@@ -23,11 +23,14 @@ from eigenmotion.generate.baselines import minimum_jerk_profile
 @dataclass(frozen=True)
 class ReplanParams:
     """Re-targeting settings: ``threshold`` m of estimate change that triggers a re-plan,
-    ``max_rate`` Hz, ``min_blend`` s, and ``enabled``."""
+    ``max_rate`` Hz, ``min_blend`` s, ``lead`` (the share of the remaining reach over which a
+    correction is blended in: below 1 the hands take their new course early, so a ball larger or
+    farther aside than planned is passed around, not hit on the way) and ``enabled``."""
 
     threshold: float = 0.002
     max_rate: float = 100.0
     min_blend: float = 0.3
+    lead: float = 0.5
     enabled: bool = True
 
 
@@ -69,7 +72,7 @@ class Retarget:
             return False
         self._c0 = self.offset(t).copy()
         self._c1 = target
-        self._t0, self._t1 = t, max(self.goal_time, t + p.min_blend)
+        self._t0, self._t1 = t, t + max(p.lead * (self.goal_time - t), p.min_blend)
         self._last = t
         self.times.append(t)
         return True
