@@ -52,12 +52,12 @@ LEFT_AXES = {
 LIMITS_DEG = {
     "waist": (-15.0, 45.0),
     "shoulder_pitch": (-180.0, 60.0),
-    "shoulder_roll": (-10.0, 160.0),
-    "upper_arm_yaw": (-90.0, 90.0),
+    "shoulder_roll": (-45.0, 160.0),
+    "upper_arm_yaw": (-120.0, 120.0),
     "elbow_pitch": (0.0, 145.0),
-    "forearm_yaw": (-90.0, 90.0),
-    "wrist_pitch": (-60.0, 60.0),
-    "wrist_roll": (-60.0, 60.0),
+    "forearm_yaw": (-120.0, 120.0),
+    "wrist_pitch": (-90.0, 90.0),
+    "wrist_roll": (-75.0, 75.0),
 }
 #: Rotation of the hand frame in the hand body: R_y(90°) as a (w, x, y, z) quaternion.
 HAND_QUAT = (np.sqrt(0.5), 0.0, np.sqrt(0.5), 0.0)
