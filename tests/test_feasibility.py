@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import pytest
-
 import numpy as np
+import pytest
 
 from eigenmotion.errors import InputError
 from eigenmotion.robot.model import point_positions, rest_pose

@@ -83,7 +83,7 @@ def trunk_posture(
     if not waist or not wrists:
         return q
     arm = robot.link_lengths["upper_arm"] + robot.link_lengths["forearm"]
-    per_joint = max(2, int(round(samples ** (1.0 / len(waist)))))
+    per_joint = max(2, round(samples ** (1.0 / len(waist))))
     axes = [np.linspace(robot.q_min[i], robot.q_max[i], per_joint) for i in waist]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(waist))
     grid = np.concatenate([q[waist][None], grid])

@@ -2,11 +2,12 @@
 with the robot? A refused request raises :class:`~eigenmotion.errors.InputError` naming the reason
 (``"unreachable: ..."`` or ``"colliding: ..."``).
 
-Reach: in the :func:`grasp_posture` (the trunk leaning in as far as the grasp needs), at the pre-grasp (hand centres ``clearance`` off the ball's sides, fingers forward, thumbs
-up) each wrist point must lie within ``reach_margin`` of the arm's length (upper arm + forearm)
-from its shoulder; at the grasp (hand centres on the ball's surface) within ``grasp_slack`` more
-(the palm reaches 9 cm ahead of the hand centre, so the contact may move forward along it). Collision: the ball
-must not overlap the chest box of the robot's MJCF (geom ``chest``) nor reach below the floor.
+Reach: in the :func:`grasp_posture` (the trunk leaning in as far as the grasp needs), at the
+pre-grasp (hand centres ``clearance`` off the ball's sides, fingers forward, thumbs up) each wrist
+point must lie within ``reach_margin`` of the arm's length (upper arm + forearm) from its
+shoulder; at the grasp (hand centres on the ball's surface) within ``grasp_slack`` more (the palm
+reaches 9 cm ahead of the hand centre, so the contact may move forward along it). Collision: the
+ball must not overlap the chest box of the robot's MJCF (geom ``chest``) nor reach below the floor.
 """
 
 from __future__ import annotations

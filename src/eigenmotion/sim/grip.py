@@ -87,7 +87,10 @@ class GripParams:
         friction: the lowest palm friction the grip is designed for (slip threshold).
         slip_ratio: slip when tangential / normal > slip_ratio × friction.
         slip_time: the ratio must stay above it this long, s.
-        slip_boost: set-point increase per slip event, N; max_boost: in total, N.
+        slip_boost: set-point increase per slip event, N; max_boost: most the set-point is
+            raised in total (slips and payload), N.
+        payload_margin: the set-point is at least this times the weight each hand carries by
+            friction at ``friction`` (payload estimate / (2 ``friction``)).
         slow_rate: motion speed factor after a slip, in (0, 1]; slow_time: for how long, s.
         payload_filter_time: time constant of the payload estimate, s.
         lift: the hold raises the grasped ball this much off its support (minimum jerk), m, so
@@ -121,7 +124,8 @@ class GripParams:
     slip_ratio: float = 0.9
     slip_time: float = 0.03
     slip_boost: float = 0.4
-    max_boost: float = 0.8
+    max_boost: float = 0.9
+    payload_margin: float = 1.4
     slow_rate: float = 0.5
     slow_time: float = 0.5
     payload_filter_time: float = 0.2
@@ -217,8 +221,12 @@ class GripController:
 
     @property
     def set_point(self) -> float:
-        """Current set-point (with slip boosts), N."""
-        return self.params.set_point + self.boost
+        """Current set-point, N: the configured one, raised to ``payload_margin`` × the weight
+        each hand must carry by friction (payload / (2 ``friction``)) for a heavy ball, plus the
+        slip boosts; at most ``max_boost`` above the configured one in all."""
+        p = self.params
+        carry = p.payload_margin * self.payload / (2.0 * p.friction)
+        return min(max(p.set_point, carry) + self.boost, p.set_point + p.max_boost)
 
     def start(self, radius: float) -> None:
         """Begin closing from the commanded radius ``radius`` (m)."""
