@@ -33,21 +33,14 @@ from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
-import pinocchio as pin
 
 from eigenmotion.errors import InputError
 from eigenmotion.robot.mjspec import palm_geom_name
 from eigenmotion.robot.model import RobotModel
 from eigenmotion.robot.scene import build_scene
+from eigenmotion.robot.tree import extract_tree
+from eigenmotion.sim.plant_kernel import COMPENSATION, palm_levers, servo_command, wrist_wrenches
 from eigenmotion.sim.world import TaskWorld
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """3-vector cross product (``np.cross`` is slow on single small vectors)."""
-    return np.array(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
-
 
 #: Torque-noise lever of a scalar ``PlantParams.ft_noise``: σ_τ = σ_F × 0.04 m (the ratio of the
 #: torque to force resolution of a small six-axis wrist sensor).
@@ -205,10 +198,9 @@ class Plant:
             bias.reshape(len(self.sides), 6) if bias.size else np.zeros((len(self.sides), 6))
         )
         self.bias = np.zeros((len(self.sides), 6))
-        self._at_wrist = pin.SE3.Identity()
         self._sensor_index = np.array(
             [[fa + i for i in range(3)] + [ta + i for i in range(3)] for fa, ta in self._sensors],
-            dtype=int,
+            dtype=np.int64,
         ).reshape(len(self.sides), 6)
         self._noise_sigma = self.params.noise_sigma()
         self._noisy = bool(np.any(self._noise_sigma > 0))
@@ -218,6 +210,47 @@ class Plant:
         self._v_meas = np.zeros(robot.nv)
         self._a_meas = np.zeros(robot.nv)
         self._ball_rest = np.array(self.world.ball.position, dtype=float)
+        self._compiled(robot)
+
+    def _compiled(self, robot: RobotModel) -> None:
+        """What the compiled per-step kernels (:mod:`eigenmotion.sim.plant_kernel`) take."""
+        pm, d, gains = robot.pin_model, self.data, self.params.servo
+        tree = extract_tree(pm, 1.0, gravity=True)
+        self._tree, self._gravity = tree.arrays(), np.ascontiguousarray(tree.gravity)
+        # MuJoCo's arrays as NumPy views (their buffers live as long as ``self.data``)
+        self._qpos, self._qvel, self._qacc = d.qpos, d.qvel, d.qacc
+        self._ctrl, self._qfrc = d.ctrl, d.qfrc_applied
+        self._sensordata = d.sensordata
+        self._index = np.array([self._qadr, self._vadr, self._act], dtype=np.int64)
+        self._limit = np.ascontiguousarray(self.effort_limit)
+        self._flags = np.array(
+            [
+                gains.velocity_feedforward,
+                gains.gravity_feedforward,
+                np.any(np.isfinite(self._limit)),
+            ],
+            dtype=np.bool_,
+        )
+        self._zero_v = np.zeros(robot.nv)
+        frames = [pm.frames[f] for f in self._wrist_frame]
+        self._wrist_joint = np.array([f.parentJoint - 1 for f in frames], dtype=np.int64)
+        self._wrist_offset = np.array([f.placement.translation for f in frames]).reshape(-1, 3)
+        self._wrist_rotation = np.array([f.placement.rotation for f in frames]).reshape(-1, 3, 3)
+        self._sensors_in = (
+            self._sensordata,
+            self._sensor_index,
+            self._raw_bias,
+            self._noise,
+            self._noisy,
+        )
+        self._mode = COMPENSATION[self.params.ft_compensation]
+        names = [f"{s}_{p}" for s in self.sides for p in ("thumb", "pinky", "wrist")]
+        self._lever_joint = np.zeros(0, dtype=np.int64)
+        self._lever_offset = np.zeros((0, 3))
+        if all(n in robot.point_names for n in names):
+            lever = [pm.frames[f] for f in robot.frame_ids(names)]
+            self._lever_joint = np.array([f.parentJoint - 1 for f in lever], dtype=np.int64)
+            self._lever_offset = np.array([f.placement.translation for f in lever])
 
     # -- state ---------------------------------------------------------------------------------
     @property
@@ -264,35 +297,27 @@ class Plant:
         After the call, :meth:`wrist_wrenches` refers to the state at the start of the last
         physics step (when MuJoCo evaluated its sensors).
         """
-        m, d, gains = self.model, self.data, self.params.servo
-        d.ctrl[self._act] = q_des
+        m, d = self.model, self.data
+        q_des = np.ascontiguousarray(q_des, dtype=float)
+        v_des = self._zero_v if v_des is None else np.ascontiguousarray(v_des, dtype=float)
+        flags = self._flags
+        if v_des is self._zero_v and flags[0]:
+            flags = flags.copy()
+            flags[0] = False
         for _ in range(self.params.substeps):
-            ff = np.zeros(self.robot.nv)
-            q = d.qpos[self._qadr]
-            if gains.velocity_feedforward and v_des is not None:
-                ff += self.k_d * np.asarray(v_des, dtype=float)
-            if gains.gravity_feedforward:
-                ff += pin.computeGeneralizedGravity(self.robot.pin_model, self._pin_data, q)
-            d.qfrc_applied[self._vadr] = self._clip_feedforward(ff, q, d.qvel[self._vadr], q_des)
-            self._q_meas[:] = q
-            self._v_meas[:] = d.qvel[self._vadr]
+            servo_command(
+                self._tree, self._gravity, self._qpos, self._qvel, self._ctrl, self._qfrc,
+                self._index, q_des, v_des, self.k_p, self.k_d, self._limit, flags,
+                self._q_meas, self._v_meas,
+            )  # fmt: skip
             mujoco.mj_step(m, d)
-            self._a_meas[:] = d.qacc[self._vadr]
+            self._a_meas[:] = self._qacc[self._vadr]
             if self._noisy:
                 self._noise[:] = self._rng.standard_normal(self._noise.shape) * self._noise_sigma
 
     def servo_feedback(self, q: np.ndarray, v: np.ndarray, q_des: np.ndarray) -> np.ndarray:
         """The servo feedback K_s (q_d − q) − D_s q̇ ``(nv,)`` N·m (the actuators' force)."""
         return self.k_p * (np.asarray(q_des, dtype=float) - q) - self.k_d * v
-
-    def _clip_feedforward(
-        self, ff: np.ndarray, q: np.ndarray, v: np.ndarray, q_des: np.ndarray
-    ) -> np.ndarray:
-        """Feed-forward clipped so that feedback + feed-forward stays within ±τ_max."""
-        if not np.any(np.isfinite(self.effort_limit)):
-            return ff
-        fb = self.servo_feedback(q, v, q_des)
-        return np.clip(ff, -self.effort_limit - fb, self.effort_limit - fb)
 
     def joint_command(self) -> np.ndarray:
         """The whole servo command ``(nv,)`` N·m of the last physics step (actuator force +
@@ -309,57 +334,51 @@ class Plant:
             out += self._noise
         return out
 
-    def _kinematics(self, mode: str) -> None:
-        """One Pinocchio pass at the measured state: frame placements and, unless ``mode`` is
-        ``"none"``, the RNEA joint wrenches (``data.f``) of the free hands."""
-        pm, pd = self.robot.pin_model, self._pin_data
-        if mode == "dynamic":
-            pin.rnea(pm, pd, self._q_meas, self._v_meas, self._a_meas)
-        elif mode == "static":
-            zeros = np.zeros(self.robot.nv)
-            pin.rnea(pm, pd, self._q_meas, zeros, zeros)
-        pin.forwardKinematics(pm, pd, self._q_meas)  # rnea does not update data.oMi
-        pin.updateFramePlacements(pm, pd)
-
-    def _hand_wrenches(self, mode: str) -> np.ndarray:
-        out = np.zeros((len(self.sides), 6))
-        if mode == "none":
-            return out
-        pd = self._pin_data
-        for k, (j, f) in enumerate(zip(self._hand_joint, self._wrist_frame, strict=True)):
-            # The joint wrench in world axes about the wrist point: one SE3 action in C++
-            # (world-aligned frame at the wrist point) instead of NumPy on 3-vectors.
-            self._at_wrist.translation = pd.oMf[f].translation
-            out[k] = self._at_wrist.actInv(pd.oMi[j].act(pd.f[j])).vector
-        return out
-
-    def _measured(self) -> np.ndarray:
-        raw = self.raw_wrist_readings() - self.bias
-        pd = self._pin_data
-        out = np.empty((len(self._wrist_frame), 2, 3))
-        for k, f in enumerate(self._wrist_frame):  # force and torque rows, rotated at once
-            np.matmul(raw[k].reshape(2, 3), pd.oMf[f].rotation.T, out=out[k])
-        return out.reshape(raw.shape)
+    def _wrenches(self, mode: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Hand compensation ``(K, 6)`` (``mode``), bias-corrected sensor wrench ``(K, 6)``
+        (world, moments about the wrist points) and wrist rotations ``(K, 3, 3)`` at the
+        measured state: one compiled pass (:func:`~eigenmotion.sim.plant_kernel.wrist_wrenches`)."""
+        k = len(self.sides)
+        hand, measured, rot = np.empty((k, 6)), np.empty((k, 6)), np.empty((k, 3, 3))
+        wrist_wrenches(
+            self._tree, self._gravity, COMPENSATION[mode], self._q_meas, self._v_meas,
+            self._a_meas, self._wrist_joint, self._wrist_offset, self._wrist_rotation,
+            self._sensors_in, self.bias, hand, measured, rot,
+        )  # fmt: skip
+        return hand, measured, rot
 
     def hand_wrenches(self, mode: str | None = None) -> np.ndarray:
         """Wrench ``(K, 6)`` the forearm must exert on each free hand for its weight (and motion),
         world frame, moment about the wrist point (the compensation term)."""
-        mode = mode or self.params.ft_compensation
-        self._kinematics(mode)
-        return self._hand_wrenches(mode)
+        return self._wrenches(mode or self.params.ft_compensation)[0]
 
     def measured_wrenches(self) -> np.ndarray:
         """Sensor wrench ``(K, 6)`` (forearm on hand) in the world frame about the wrist point,
         bias-corrected by :meth:`tare` but not compensated for the hand's weight."""
-        self._kinematics("none")
-        return self._measured()
+        return self._wrenches("none")[1]
 
     def wrist_wrenches(self) -> np.ndarray:
         """Wrench ``(K, 6)`` the environment exerts on each hand: force (N) and moment about the
         wrist point (N·m), world frame, hand weight/dynamics and sensor bias removed."""
-        mode = self.params.ft_compensation
-        self._kinematics(mode)
-        return self._hand_wrenches(mode) - self._measured()
+        k = len(self.sides)
+        hand, measured, rot = np.empty((k, 6)), np.empty((k, 6)), np.empty((k, 3, 3))
+        wrist_wrenches(
+            self._tree, self._gravity, self._mode, self._q_meas, self._v_meas, self._a_meas,
+            self._wrist_joint, self._wrist_offset, self._wrist_rotation, self._sensors_in,
+            self.bias, hand, measured, rot,
+        )  # fmt: skip
+        hand -= measured
+        return hand
+
+    def palm_levers(self) -> np.ndarray:
+        """Palm centre (thumb + pinky)/2 − wrist point ``(K, 3)`` m of each hand at the encoder
+        angles now (the lever of a force at the palm about the wrist point)."""
+        if len(self._lever_joint) != 3 * len(self.sides):
+            raise InputError("the robot lacks the thumb, pinky and wrist points of its hands")
+        out = np.empty((len(self.sides), 3))
+        q = self._qpos[self._qadr]
+        palm_levers(self._tree, q, self._lever_joint, self._lever_offset, out)
+        return out
 
     def tare(self, n_steps: int = 50, q_hold: np.ndarray | None = None) -> np.ndarray:
         """Estimate the sensor bias with the hands free: hold ``q_hold`` (default the current
@@ -368,15 +387,13 @@ class Plant:
         q_hold = self.encoders()[0] if q_hold is None else np.asarray(q_hold, dtype=float)
         self.bias[:] = 0.0
         acc = np.zeros_like(self.bias)
-        pm, pd = self.robot.pin_model, self._pin_data
         for _ in range(n_steps):
             self.step(q_hold, np.zeros(self.robot.nv))
-            residual = self.measured_wrenches() - self.hand_wrenches()
-            pin.framesForwardKinematics(pm, pd, self._q_meas)
-            for k, f in enumerate(self._wrist_frame):
-                rot = pd.oMf[f].rotation
-                acc[k, :3] += rot.T @ residual[k, :3]
-                acc[k, 3:] += rot.T @ residual[k, 3:]
+            hand, measured, rot = self._wrenches(self.params.ft_compensation)
+            residual = measured - hand
+            for k in range(len(self.sides)):
+                acc[k, :3] += rot[k].T @ residual[k, :3]
+                acc[k, 3:] += rot[k].T @ residual[k, 3:]
         self.bias[:] = acc / n_steps
         return self.bias.copy()
 
