@@ -232,6 +232,8 @@ class Plant:
             dtype=np.bool_,
         )
         self._zero_v = np.zeros(robot.nv)
+        self._palm_index = {self.palm_geoms[s]: k for k, s in enumerate(self.sides)}
+        self._contact_result = np.zeros(6)
         frames = [pm.frames[f] for f in self._wrist_frame]
         self._wrist_joint = np.array([f.parentJoint - 1 for f in frames], dtype=np.int64)
         self._wrist_offset = np.array([f.placement.translation for f in frames]).reshape(-1, 3)
@@ -414,21 +416,31 @@ class Plant:
             total += force if int(c.geom2) == palm else -force
         return total
 
-    def palm_normal_forces(self) -> np.ndarray:
+    def palm_normal_forces(self, out: np.ndarray | None = None) -> np.ndarray:
         """Normal contact force ``(K,)`` N of the ball on each palm (MuJoCo's contact solution;
-        ground truth for the grip metric, not available to the controller)."""
-        out = np.zeros(len(self.sides))
-        d, result = self.data, np.zeros(6)
-        index = {palm: k for k, palm in enumerate(self.palm_geoms[s] for s in self.sides)}
-        ball = self.ball_geom
-        for i in range(d.ncon):
-            c = d.contact[i]
-            g1, g2 = int(c.geom1), int(c.geom2)
+        ground truth for the grip metric, not available to the controller), written into
+        ``out`` when given."""
+        out = np.zeros(len(self.sides)) if out is None else out
+        out[:] = 0.0
+        d = self.data
+        if d.ncon == 0:
+            return out
+        ball, index, result = self.ball_geom, self._palm_index, self._contact_result
+        for i, (g1, g2) in enumerate(d.contact.geom.tolist()):
             palm = g2 if g1 == ball else g1 if g2 == ball else -1
-            if palm in index:
+            k = index.get(palm)
+            if k is not None:
                 mujoco.mj_contactForce(self.model, d, i, result)
-                out[index[palm]] += result[0]
+                out[k] += result[0]
         return out
+
+    def record(self, q: np.ndarray, ball_position: np.ndarray, ball_quat: np.ndarray) -> None:
+        """Copy the joint angles ``(nv,)`` rad, the ball centre ``(3,)`` m and its orientation
+        ``(4,)`` (w, x, y, z) now into the given arrays (a log row)."""
+        q[:] = self._qpos[self._qadr]
+        a = self._ball_qadr
+        ball_position[:] = self._qpos[a : a + 3]
+        ball_quat[:] = self._qpos[a + 3 : a + 7]
 
     def ball_contact_sides(self) -> set[str]:
         """The hands whose palm touches the ball now."""

@@ -81,7 +81,7 @@ from eigenmotion.generate.object_frame import (
     hands_from_frame,
     object_frame,
 )
-from eigenmotion.robot.model import RobotModel, point_positions, rest_pose
+from eigenmotion.robot.model import RobotModel, rest_pose
 from eigenmotion.robot.reach import check_reachable
 from eigenmotion.robot.scene import BallParams
 from eigenmotion.sim.criteria import TaskCriteria, evaluate_task
@@ -422,11 +422,18 @@ def run_task(
     n_steps = len(schedule.phase)
     grasp_start, grasp_end = schedule.bounds["grasp"]
     payload = plant.world.ball.mass * GRAVITY / max(len(plant.sides), 1)
-    rd = robot.create_data()
     keep = np.arange(params.log_every - 1, n_steps, params.log_every)
     log = _LogBuffer(len(keep), len(names), robot.nv, len(plant.sides))
     wall = time.perf_counter()
     encoder = params.vdm_options.spring_state == "encoder"
+    compensate = params.payload_compensation
+    ramp, log_every = max(params.payload_ramp_time, dt), params.log_every
+    p_all, v_all, phase_all, obj_all = (
+        schedule.targets,
+        schedule.velocities,
+        schedule.phase,
+        schedule.object_target,
+    )
     blending = True
     for k in range(n_steps):
         t = (k + 1) * dt
@@ -436,47 +443,42 @@ def run_task(
             set_gains(vdm, data, *blend_gains(params.reach_gains, params.hold_gains, names, s))
             blending = s < 1.0
         wrench = plant.wrist_wrenches()
-        if params.payload_compensation and t > grasp_end:
-            share = min((t - grasp_end) / max(params.payload_ramp_time, dt), 1.0) * payload
-            wrench = wrench + _payload_wrench(robot, rd, plant.encoders()[0], plant.sides, share)
+        if compensate and t > grasp_end:
+            share = min((t - grasp_end) / ramp, 1.0) * payload
+            wrench += _payload_wrench(plant.palm_levers(), share)
         if encoder:
             q_enc, v_enc = plant.encoders()
-            vdm_step(vdm, data, schedule.targets[k], schedule.velocities[k], wrench, q_enc, v_enc)
+            vdm_step(vdm, data, p_all[k], v_all[k], wrench, q_enc, v_enc)
         else:
-            vdm_step(vdm, data, schedule.targets[k], schedule.velocities[k], wrench)
+            vdm_step(vdm, data, p_all[k], v_all[k], wrench)
         plant.step(data.q, data.v)
-        if (k + 1) % params.log_every == 0:
-            log.add(
-                vdm, plant, data, t, schedule.phase[k], schedule.targets[k],
-                schedule.object_target[k], wrench,
-            )  # fmt: skip
-    wall = time.perf_counter() - wall
+        if (k + 1) % log_every == 0:
+            log.add(vdm, plant, data, t, phase_all[k], p_all[k], obj_all[k], wrench)
     task_log = log.finish(names, plant.sides)
+    wall = time.perf_counter() - wall
     metrics = evaluate_task(task_log, params.success_criteria(), plant.world.ball)
     sim_time = n_steps * dt
     metrics.update(sim_time_s=sim_time, wall_time_s=wall, realtime_factor=sim_time / wall)
     return TaskResult(task_log, metrics, schedule.bounds)
 
 
-def _payload_wrench(
-    robot: RobotModel, data, q: np.ndarray, sides: Sequence[str], share: float
-) -> np.ndarray:
+def _payload_wrench(levers: np.ndarray, share: float) -> np.ndarray:
     """Wrench ``(K, 6)`` (world, moment about each wrist point) cancelling a downward force of
-    ``share`` N at each palm centre: what the held object's weight adds to the readings."""
-    force = np.array([0.0, 0.0, share])
-    out = np.zeros((len(sides), 6))
-    for k, side in enumerate(sides):
-        names = (f"{side}_thumb", f"{side}_pinky", f"{side}_wrist")
-        points = point_positions(robot, data, q, names)
-        lever = hand_centre(points, names, side) - points[2]
-        out[k, :3] = force
-        out[k, 3:] = (lever[1] * share, -lever[0] * share, 0.0)  # lever × (0, 0, share)
+    ``share`` N at each palm centre (``levers``: palm centre − wrist point ``(K, 3)``, m): what
+    the held object's weight adds to the readings."""
+    out = np.zeros((len(levers), 6))
+    out[:, 2] = share
+    out[:, 3] = levers[:, 1] * share  # lever × (0, 0, share)
+    out[:, 4] = -levers[:, 0] * share
     return out
 
 
 class _LogBuffer:
+    """Preallocated log rows, written by :meth:`add` every ``log_every``-th control step."""
+
     def __init__(self, n: int, p: int, nv: int, k: int) -> None:
         self.i = 0
+        self._vdm = None
         self.times = np.empty(n)
         self.phase = np.empty(n, dtype=int)
         self.targets = np.empty((n, p, 3))
@@ -502,22 +504,28 @@ class _LogBuffer:
         wrench: np.ndarray,
     ) -> None:
         i = self.i
-        q, _ = plant.encoders()
+        self._vdm = vdm
         self.times[i] = t
         self.phase[i] = phase
         self.targets[i] = targets
-        self.points[i] = point_states(vdm, q, np.zeros_like(q))[0][: vdm.n_points]
-        self.q[i] = q
+        plant.record(self.q[i], self.ball_position[i], self.ball_quat[i])
         self.q_vdm[i] = data.q
         self.wrist[i] = wrench
-        self.ball_position[i], self.ball_quat[i] = plant.ball_pose()
         self.object_target[i] = object_target
-        self.grip_force[i] = normal = plant.palm_normal_forces()
-        self.palm_contact[i] = normal > 0
+        plant.palm_normal_forces(self.grip_force[i])
         self.i += 1
 
     def finish(self, names: tuple[str, ...], sides: tuple[str, ...]) -> TaskLog:
+        """The log of the rows added; the derived columns (the robot's points: forward
+        kinematics of the logged joint angles, the palm contacts: a positive normal force) are
+        computed here, from the logged state."""
         n = self.i
+        if n:
+            zeros = np.zeros(self.q.shape[1])
+            p = self.points.shape[1]
+            for i in range(n):
+                self.points[i] = point_states(self._vdm, self.q[i], zeros)[0][:p]
+        self.palm_contact[:n] = self.grip_force[:n] > 0
         return TaskLog(
             self.times[:n],
             self.phase[:n],
