@@ -39,7 +39,13 @@ from eigenmotion.robot.mjspec import palm_geom_name
 from eigenmotion.robot.model import RobotModel
 from eigenmotion.robot.scene import build_scene
 from eigenmotion.robot.tree import extract_tree
-from eigenmotion.sim.plant_kernel import COMPENSATION, palm_levers, servo_command, wrist_wrenches
+from eigenmotion.sim.plant_kernel import (
+    COMPENSATION,
+    environment_wrenches,
+    palm_levers,
+    servo_command,
+    wrist_wrenches,
+)
 from eigenmotion.sim.world import TaskWorld
 
 #: Torque-noise lever of a scalar ``PlantParams.ft_noise``: σ_τ = σ_F × 0.04 m (the ratio of the
@@ -206,9 +212,8 @@ class Plant:
         self._noisy = bool(np.any(self._noise_sigma > 0))
         self._rng = np.random.default_rng(self.params.ft_seed)
         self._noise = np.zeros((len(self.sides), 6))
-        self._q_meas = np.zeros(robot.nv)
-        self._v_meas = np.zeros(robot.nv)
-        self._a_meas = np.zeros(robot.nv)
+        self._state = np.zeros((3, robot.nv))  # the measured q, q̇, q̈ (see :meth:`step`)
+        self._q_meas, self._v_meas, self._a_meas = self._state
         self._ball_rest = np.array(self.world.ball.position, dtype=float)
         self._compiled(robot)
 
@@ -253,6 +258,13 @@ class Plant:
             lever = [pm.frames[f] for f in robot.frame_ids(names)]
             self._lever_joint = np.array([f.parentJoint - 1 for f in lever], dtype=np.int64)
             self._lever_offset = np.array([f.placement.translation for f in lever])
+        self._wrist = (self._wrist_joint, self._wrist_offset, self._wrist_rotation)
+        k = len(self.sides)
+        self._scratch = (np.empty((k, 6)), np.empty((k, 3, 3)))
+        self._no_payload = (False, 0.0, self._zero_v, self._lever_joint, self._lever_offset)
+        lo = int(self._vadr[0]) if len(self._vadr) else 0
+        contiguous = np.array_equal(self._vadr, np.arange(lo, lo + len(self._vadr)))
+        self._qacc_robot = self._qacc[lo : lo + len(self._vadr)] if contiguous else None
 
     # -- state ---------------------------------------------------------------------------------
     @property
@@ -313,7 +325,8 @@ class Plant:
                 self._q_meas, self._v_meas,
             )  # fmt: skip
             mujoco.mj_step(m, d)
-            self._a_meas[:] = self._qacc[self._vadr]
+            acc = self._qacc_robot
+            self._a_meas[:] = self._qacc[self._vadr] if acc is None else acc
             if self._noisy:
                 self._noise[:] = self._rng.standard_normal(self._noise.shape) * self._noise_sigma
 
@@ -359,27 +372,32 @@ class Plant:
         bias-corrected by :meth:`tare` but not compensated for the hand's weight."""
         return self._wrenches("none")[1]
 
-    def wrist_wrenches(self) -> np.ndarray:
+    def wrist_wrenches(self, payload: float | None = None) -> np.ndarray:
         """Wrench ``(K, 6)`` the environment exerts on each hand: force (N) and moment about the
-        wrist point (N·m), world frame, hand weight/dynamics and sensor bias removed."""
-        k = len(self.sides)
-        hand, measured, rot = np.empty((k, 6)), np.empty((k, 6)), np.empty((k, 3, 3))
-        wrist_wrenches(
-            self._tree, self._gravity, self._mode, self._q_meas, self._v_meas, self._a_meas,
-            self._wrist_joint, self._wrist_offset, self._wrist_rotation, self._sensors_in,
-            self.bias, hand, measured, rot,
+        wrist point (N·m), world frame, hand weight/dynamics and sensor bias removed; with
+        ``payload`` N, also a held object's weight: a downward force of ``payload`` N at each
+        palm centre (:meth:`palm_levers`, encoder angles now)."""
+        out = np.empty((len(self.sides), 6))
+        if payload is None:
+            held = self._no_payload
+        else:
+            held = (True, float(payload), self._qpos[self._qadr], *self._levers())
+        environment_wrenches(
+            self._tree, self._gravity, self._mode, self._state, self._wrist, self._sensors_in,
+            self.bias, held, out, self._scratch,
         )  # fmt: skip
-        hand -= measured
-        return hand
+        return out
+
+    def _levers(self) -> tuple[np.ndarray, np.ndarray]:
+        if len(self._lever_joint) != 3 * len(self.sides):
+            raise InputError("the robot lacks the thumb, pinky and wrist points of its hands")
+        return self._lever_joint, self._lever_offset
 
     def palm_levers(self) -> np.ndarray:
         """Palm centre (thumb + pinky)/2 − wrist point ``(K, 3)`` m of each hand at the encoder
         angles now (the lever of a force at the palm about the wrist point)."""
-        if len(self._lever_joint) != 3 * len(self.sides):
-            raise InputError("the robot lacks the thumb, pinky and wrist points of its hands")
         out = np.empty((len(self.sides), 3))
-        q = self._qpos[self._qadr]
-        palm_levers(self._tree, q, self._lever_joint, self._lever_offset, out)
+        palm_levers(self._tree, self._qpos[self._qadr], *self._levers(), out)
         return out
 
     def tare(self, n_steps: int = 50, q_hold: np.ndarray | None = None) -> np.ndarray:

@@ -244,3 +244,34 @@ def palm_levers(tree, q, point_joint, point_offset, out):
     for k in range(out.shape[0]):
         for r in range(3):
             out[k, r] = 0.5 * (pts[3 * k, r] + pts[3 * k + 1, r]) - pts[3 * k + 2, r]
+
+
+@njit(cache=True)
+def environment_wrenches(tree, gravity, mode, state, wrist, sensors, bias, payload, out, scratch):
+    """The wrench ``out (K, 6)`` the environment exerts on each hand (force N, moment about the
+    wrist point N·m, world): hand compensation − sensor wrench of :func:`wrist_wrenches` at the
+    measured ``state (3, nv)`` (q, v, a), then, when ``payload = (on, share, q, joints,
+    offsets)`` is on, a downward force of ``share`` N at each palm centre (the points of
+    :func:`palm_levers` at the angles ``q``) removed: what a held object's weight adds.
+    ``wrist``: (joints, offsets, rotations) as :func:`wrist_wrenches` takes them; ``scratch``:
+    ``((K, 6), (K, 3, 3))`` work arrays."""
+    measured, rot = scratch
+    joints, offsets, rotations = wrist
+    wrist_wrenches(
+        tree, gravity, mode, state[0], state[1], state[2], joints, offsets, rotations, sensors,
+        bias, out, measured, rot,
+    )  # fmt: skip
+    for k in range(out.shape[0]):
+        for c in range(6):
+            out[k, c] -= measured[k, c]
+    on, share, q, point_joint, point_offset = payload
+    if on:
+        levers = np.empty((out.shape[0], 3))
+        palm_levers(tree, q, point_joint, point_offset, levers)
+        for k in range(out.shape[0]):  # + (0, 0, share, lever × (0, 0, share))
+            out[k, 0] += 0.0
+            out[k, 1] += 0.0
+            out[k, 2] += share
+            out[k, 3] += levers[k, 1] * share
+            out[k, 4] += -levers[k, 0] * share
+            out[k, 5] += 0.0

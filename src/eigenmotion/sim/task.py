@@ -442,10 +442,8 @@ def run_task(
             s = 1.0 if params.gain_blend_time <= 0 else min(elapsed / params.gain_blend_time, 1.0)
             set_gains(vdm, data, *blend_gains(params.reach_gains, params.hold_gains, names, s))
             blending = s < 1.0
-        wrench = plant.wrist_wrenches()
-        if compensate and t > grasp_end:
-            share = min((t - grasp_end) / ramp, 1.0) * payload
-            wrench += _payload_wrench(plant.palm_levers(), share)
+        share = min((t - grasp_end) / ramp, 1.0) * payload if compensate and t > grasp_end else None
+        wrench = plant.wrist_wrenches(share)  # the held ball's weight removed (share N per hand)
         if encoder:
             q_enc, v_enc = plant.encoders()
             vdm_step(vdm, data, p_all[k], v_all[k], wrench, q_enc, v_enc)
@@ -460,17 +458,6 @@ def run_task(
     sim_time = n_steps * dt
     metrics.update(sim_time_s=sim_time, wall_time_s=wall, realtime_factor=sim_time / wall)
     return TaskResult(task_log, metrics, schedule.bounds)
-
-
-def _payload_wrench(levers: np.ndarray, share: float) -> np.ndarray:
-    """Wrench ``(K, 6)`` (world, moment about each wrist point) cancelling a downward force of
-    ``share`` N at each palm centre (``levers``: palm centre − wrist point ``(K, 3)``, m): what
-    the held object's weight adds to the readings."""
-    out = np.zeros((len(levers), 6))
-    out[:, 2] = share
-    out[:, 3] = levers[:, 1] * share  # lever × (0, 0, share)
-    out[:, 4] = -levers[:, 0] * share
-    return out
 
 
 class _LogBuffer:
