@@ -23,6 +23,7 @@ elbows in with the hands twisted the arms into their upper-arm-yaw and wrist lim
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import replace
@@ -39,7 +40,8 @@ from eigenmotion.control.vdm import (
     vdm_step,
 )
 from eigenmotion.errors import DivergenceError, InputError
-from eigenmotion.robot.model import RobotModel, point_positions, rest_pose
+from eigenmotion.robot.model import RobotModel, rest_pose
+from eigenmotion.sim.closed_loop_kernel import fed_wrench, held_targets
 from eigenmotion.sim.grip import GripController
 from eigenmotion.sim.observation import BallObserver
 from eigenmotion.sim.plant import started_plant
@@ -140,10 +142,10 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
     grip = GripController(params.grip, true_ball.radius, dt, alpha / hand_k)
     # the middle fingers (and the elbows) stay at the ball's surface: they hold the palm's
     # orientation and the arm's posture without adding to the squeeze
-    on_surface = np.array([[False], [True], [False], [True]])[: len(hands["l"])]
+    on_surface = np.array([False, True, False, True])[: len(hands["l"])]
+    hand_rows = np.array([hands["l"], hands["r"]], dtype=np.int64)
     vdm = make_vdm(robot, names, params.reach_gains, params.vdm_options)
     data = make_data(vdm, plant.encoders()[0])
-    rd = robot.create_data()
     slow = min(params.grip.slow_rate, 1.0)
     n_max = (
         n
@@ -168,7 +170,7 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
             t = step * dt
             if phases[phase] not in phase_start:
                 phase_start[phases[phase]] = t - dt
-            if phase == _REACH:
+            if phase == _REACH and (step - 1) % observer.every == 0:  # a camera report
                 estimate = observer.update(step - 1, plant.ball_pose()[0])
                 if estimate is not None:
                     retarget.update(t, np.r_[estimate, true_ball.radius])
@@ -184,22 +186,23 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
             if phase == _REACH:
                 radius = r_plan[k] + offset[3]
             else:
-                if np.isnan(grip.radius):
+                if math.isnan(grip.radius):
                     grip.start(r_plan[k] + offset[3])
                 grip.weighing = phase <= _MOVE
                 radius = grip.update(t, wrench, u[k])
             rate = grip.speed(t) if phase == _MOVE else 1.0
-            target = sched.targets[k].copy()
-            target[follow] += offset[:3]
-            shift = (radius - r_plan[k]) * u[k]
-            surface = (max(radius, grip.r_surface) - r_plan[k]) * u[k]
-            target[hands["l"]] += np.where(on_surface, surface, shift)
-            target[hands["r"]] -= np.where(on_surface, surface, shift)
-            velocity = sched.velocities[k] * rate
+            target = np.empty_like(sched.targets[k])
+            shift = radius - r_plan[k]
+            surface = max(radius, grip.r_surface) - r_plan[k]
+            held_targets(
+                sched.targets[k], follow, offset, hand_rows, on_surface, u[k], shift, surface,
+                target,
+            )  # fmt: skip
+            velocity = sched.velocities[k] if rate == 1.0 else sched.velocities[k] * rate
             fed = wrench
             if grip.contact:
                 if step % _LEVER_EVERY == 0 or levers is None:  # the palm levers, at 100 Hz
-                    levers = _palm_levers(robot, rd, plant.encoders()[0])
+                    levers = plant.palm_levers()
                 share = 0.5 * grip.payload if params.payload_compensation else 0.0
                 fed = _fed_wrench(wrench, u[k], levers, share, params.grip.tangential_feedback)
             vdm_step(vdm, data, target, velocity, fed)
@@ -254,13 +257,6 @@ def _palm_gains(gains: VDMGains, stiffness: float) -> VDMGains:
     return replace(gains, point_k_p=point_k_p)
 
 
-def _palm_levers(robot: RobotModel, data, q: np.ndarray) -> np.ndarray:
-    """Palm centre − wrist point ``(2, 3)`` of the left and right hand, m."""
-    names = [f"{s}_{p}" for s in "lr" for p in ("thumb", "pinky", "wrist")]
-    pts = point_positions(robot, data, q, names).reshape(2, 3, 3)
-    return 0.5 * (pts[:, 0] + pts[:, 1]) - pts[:, 2]
-
-
 def _fed_wrench(
     wrench: np.ndarray, u: np.ndarray, levers: np.ndarray, share: float, tangential: float
 ) -> np.ndarray:
@@ -268,14 +264,10 @@ def _fed_wrench(
     ±u plus ``tangential`` × (the rest of the force + the estimated payload ``share`` N upward),
     the measured moment (about the wrist point) changed by lever × (the force added or removed,
     taken to act at the palm centre)."""
-    out = wrench.copy()
-    f = wrench[:, :3]
-    along = f @ u  # (2,)
-    force = (1.0 - tangential) * along[:, None] * u + tangential * f
-    force[:, 2] += tangential * share
-    added = force - f
-    out[:, :3] = force
-    out[:, 3:] += np.cross(levers, added)  # one call for both hands
+    out = np.empty((2, 6))
+    wrench = np.ascontiguousarray(wrench, dtype=float)
+    along = wrench[:, :3] @ u  # (2,)
+    fed_wrench(wrench, along, np.ascontiguousarray(u, dtype=float), levers, share, tangential, out)
     return out
 
 

@@ -223,7 +223,7 @@ class GripController:
         saturated = (r <= self.r_min and error > 0) or (r >= self._r_contact and error < 0)
         if not saturated:
             self._integral += p.k_i * error * self.dt
-        self.radius = float(np.clip(r, self.r_min, self._r_contact))
+        self.radius = float(min(max(r, self.r_min), self._r_contact))  # np.clip, scalar
         return self.radius
 
     def _payload(self, wrench: list) -> None:
