@@ -258,7 +258,12 @@ class Plant:
             lever = [pm.frames[f] for f in robot.frame_ids(names)]
             self._lever_joint = np.array([f.parentJoint - 1 for f in lever], dtype=np.int64)
             self._lever_offset = np.array([f.placement.translation for f in lever])
-        self._wrist = (self._wrist_joint, self._wrist_offset, self._wrist_rotation)
+        self._wrist = (
+            self._wrist_joint,
+            self._wrist_offset,
+            self._wrist_rotation,
+            _subtrees(tree.parent, self._wrist_joint),
+        )
         k = len(self.sides)
         self._scratch = (np.empty((k, 6)), np.empty((k, 3, 3)))
         self._no_payload = (False, 0.0, self._zero_v, self._lever_joint, self._lever_offset)
@@ -357,8 +362,7 @@ class Plant:
         hand, measured, rot = np.empty((k, 6)), np.empty((k, 6)), np.empty((k, 3, 3))
         wrist_wrenches(
             self._tree, self._gravity, COMPENSATION[mode], self._q_meas, self._v_meas,
-            self._a_meas, self._wrist_joint, self._wrist_offset, self._wrist_rotation,
-            self._sensors_in, self.bias, hand, measured, rot,
+            self._a_meas, *self._wrist, self._sensors_in, self.bias, hand, measured, rot,
         )  # fmt: skip
         return hand, measured, rot
 
@@ -470,6 +474,17 @@ class Plant:
                 if pair == {palm, self.ball_geom}:
                     touching.add(side)
         return touching
+
+
+def _subtrees(parent: np.ndarray, roots: np.ndarray) -> np.ndarray:
+    """``(n,)`` whether each joint of the tree ``parent`` is one of ``roots`` or below one."""
+    need = np.zeros(len(parent), dtype=np.bool_)
+    for i in range(len(parent)):
+        k = i
+        while k >= 0 and not need[i]:
+            need[i] = k in roots
+            k = parent[k]
+    return need
 
 
 def started_plant(

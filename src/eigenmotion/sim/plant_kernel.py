@@ -20,18 +20,27 @@ from __future__ import annotations
 
 import numpy as np
 
-from eigenmotion.robot.tree import body_inertias, forward_kinematics, njit
+from eigenmotion.robot.tree import forward_kinematics, njit
 
 #: ``mode`` codes of :func:`wrist_wrenches` (PlantParams.ft_compensation).
 COMPENSATION = {"none": 0, "static": 1, "dynamic": 2}
 
 
 @njit(cache=True)
-def _body_forces(parent, mass, h, ibar, motion, velocity, v, qdd, gravity, force):
+def _body_forces(tree, gravity, q, v, qdd, need, force, rot, pos, motion):
     """RNEA without external forces: ``force (n, 6)`` = the spatial force (n_O, f) each joint
-    transmits to its subtree (the subtree's I a + V ×* I V, gravity as a base acceleration)."""
+    transmits to its subtree (the subtree's I a + V ×* I V, gravity as a base acceleration), for
+    the joints where ``need (n,)`` (whose subtrees must all be needed too); ``rot (n, 3, 3)``,
+    ``pos (n, 3)``, ``motion (n, 6)``: the joint frames and motion subspaces at ``q``. The
+    products are those of :func:`eigenmotion.robot.tree.inverse_dynamics`."""
+    parent, rotation0, position0, axis, mass, com, inertia = tree[:7]
     n = parent.shape[0]
+    velocity = np.empty((n, 6))
+    forward_kinematics(parent, rotation0, position0, axis, q, v, rot, pos, motion, velocity)
     acc = np.empty((n, 6))
+    h = np.empty(3)
+    ibar = np.empty((3, 3))
+    c = np.empty(3)
     x = np.empty(6)
     tmp = np.empty(6)
     tmp2 = np.empty(6)
@@ -51,10 +60,32 @@ def _body_forces(parent, mass, h, ibar, motion, velocity, v, qdd, gravity, force
         acc[i, 3] += (w[1] * s[5] - w[2] * s[4] + w[4] * s[2] - w[5] * s[1]) * v[i]
         acc[i, 4] += (w[2] * s[3] - w[0] * s[5] + w[5] * s[0] - w[3] * s[2]) * v[i]
         acc[i, 5] += (w[0] * s[4] - w[1] * s[3] + w[3] * s[1] - w[4] * s[0]) * v[i]
+        if not need[i]:
+            continue
+        # h = m c and ibar = R I_c Rᵀ + m(|c|² 1 − c cᵀ) as eigenmotion.robot.tree.body_inertias
+        for r in range(3):
+            c[r] = (
+                pos[i, r]
+                + rot[i, r, 0] * com[i, 0]
+                + rot[i, r, 1] * com[i, 1]
+                + rot[i, r, 2] * com[i, 2]
+            )
+            h[r] = mass[i] * c[r]
+        cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
+        for r in range(3):
+            for col in range(3):
+                total = 0.0
+                for a in range(3):
+                    for b in range(3):
+                        total += rot[i, r, a] * inertia[i, a, b] * rot[i, col, b]
+                total -= mass[i] * c[r] * c[col]
+                if r == col:
+                    total += mass[i] * cc
+                ibar[r, col] = total
         for r in range(6):
             x[r] = acc[i, r]
-        _inertia_times(mass[i], h[i], ibar[i], x, tmp)
-        _inertia_times(mass[i], h[i], ibar[i], w, tmp2)
+        _inertia_times(mass[i], h, ibar, x, tmp)
+        _inertia_times(mass[i], h, ibar, w, tmp2)
         force[i, 0] = tmp[0] + w[1] * tmp2[2] - w[2] * tmp2[1] + w[4] * tmp2[5] - w[5] * tmp2[4]
         force[i, 1] = tmp[1] + w[2] * tmp2[0] - w[0] * tmp2[2] + w[5] * tmp2[3] - w[3] * tmp2[5]
         force[i, 2] = tmp[2] + w[0] * tmp2[1] - w[1] * tmp2[0] + w[3] * tmp2[4] - w[4] * tmp2[3]
@@ -63,7 +94,7 @@ def _body_forces(parent, mass, h, ibar, motion, velocity, v, qdd, gravity, force
         force[i, 5] = tmp[5] + w[0] * tmp2[4] - w[1] * tmp2[3]
     for i in range(n - 1, -1, -1):
         k = parent[i]
-        if k >= 0:
+        if k >= 0 and need[i] and need[k]:
             for r in range(6):
                 force[k, r] += force[i, r]
 
@@ -82,19 +113,44 @@ def _inertia_times(m, h, ibar, x, out):
 
 
 @njit(cache=True)
-def _dynamics_state(tree, gravity, q, v, qdd, force, rot, pos):
-    """Joint frames ``rot (n, 3, 3)``, ``pos (n, 3)`` at q and the transmitted forces of
-    :func:`_body_forces` at (q, v, qdd)."""
-    parent, rotation0, position0, axis, mass, com, inertia = tree[:7]
+def _gravity_torques(tree, gravity, q, out):
+    """g(q) ``out (n,)`` N·m: each joint's share of its subtree's weight, S_iᵀ Σ (h × (−g), −m g)
+    with h = m c (world centres of mass), the values of the RNEA at v = q̈ = 0."""
+    parent, rotation0, position0, axis, mass, com = tree[:6]
     n = parent.shape[0]
+    rot = np.empty((n, 3, 3))
+    pos = np.empty((n, 3))
     motion = np.empty((n, 6))
-    velocity = np.empty((n, 6))
-    h = np.empty((n, 3))
-    ibar = np.empty((n, 3, 3))
-    forward_kinematics(parent, rotation0, position0, axis, q, v, rot, pos, motion, velocity)
-    body_inertias(mass, com, inertia, rot, pos, h, ibar)
-    _body_forces(parent, mass, h, ibar, motion, velocity, v, qdd, gravity, force)
-    return motion
+    zeros = np.zeros(n)
+    forward_kinematics(
+        parent, rotation0, position0, axis, q, zeros, rot, pos, motion, np.empty((n, 6))
+    )
+    force = np.empty((n, 6))
+    gx, gy, gz = -gravity[0] + 0.0, -gravity[1] + 0.0, -gravity[2] + 0.0  # the base acceleration
+    h = np.empty(3)
+    for i in range(n):
+        for r in range(3):
+            h[r] = mass[i] * (
+                pos[i, r]
+                + rot[i, r, 0] * com[i, 0]
+                + rot[i, r, 1] * com[i, 1]
+                + rot[i, r, 2] * com[i, 2]
+            )
+        force[i, 0] = 0.0 + (h[1] * gz - h[2] * gy)
+        force[i, 1] = 0.0 + (h[2] * gx - h[0] * gz)
+        force[i, 2] = 0.0 + (h[0] * gy - h[1] * gx)
+        force[i, 3] = mass[i] * gx
+        force[i, 4] = mass[i] * gy
+        force[i, 5] = mass[i] * gz
+    for i in range(n - 1, -1, -1):
+        total = 0.0
+        for r in range(6):
+            total += motion[i, r] * force[i, r]
+        out[i] = total
+        k = parent[i]
+        if k >= 0:
+            for r in range(6):
+                force[k, r] += force[i, r]
 
 
 @njit(cache=True)
@@ -120,16 +176,7 @@ def servo_command(
         v_meas[i] = qvel[vadr[i]]
     g = np.zeros(n)
     if flags[1]:
-        zeros = np.zeros(n)
-        force = np.empty((n, 6))
-        rot = np.empty((n, 3, 3))
-        pos = np.empty((n, 3))
-        motion = _dynamics_state(tree, gravity, q_meas, zeros, zeros, force, rot, pos)
-        for i in range(n):
-            total = 0.0
-            for r in range(6):
-                total += motion[i, r] * force[i, r]
-            g[i] = total
+        _gravity_torques(tree, gravity, q_meas, g)
     for i in range(n):
         ff = 0.0
         if flags[0]:
@@ -149,8 +196,8 @@ def servo_command(
 
 @njit(cache=True)
 def wrist_wrenches(
-    tree, gravity, mode, q, v, a, wrist, wrist_offset, wrist_rotation, sensors, bias, hand, measured,
-    rot_out,
+    tree, gravity, mode, q, v, a, wrist, wrist_offset, wrist_rotation, need, sensors, bias, hand,
+    measured, rot_out,
 ):  # fmt: skip
     """Hand compensation, measured sensor wrench and wrist rotation of each hand at (q, v, a).
 
@@ -160,6 +207,7 @@ def wrist_wrenches(
         q, v, a: ``(nv,)`` measured joint state, rad, rad/s, rad/s².
         wrist: ``(K,)`` tree index of each wrist frame's joint (the hand's joint);
             wrist_offset ``(K, 3)`` m and wrist_rotation ``(K, 3, 3)``: the frame in that joint.
+        need: ``(n,)`` the joints in the hands' subtrees (whose dynamics the hands need).
         sensors: ``(sensordata, index (K, 6), simulated bias (K, 6), noise (K, 6), noisy)``:
             the raw readings (site frame) are ``sensordata[index] + bias (+ noise)``.
         bias: ``(K, 6)`` the tared bias, subtracted from the raw readings.
@@ -171,11 +219,12 @@ def wrist_wrenches(
     force = np.zeros((n, 6))
     rot = np.empty((n, 3, 3))
     pos = np.empty((n, 3))
+    motion = np.empty((n, 6))
     zeros = np.zeros(n)
     if mode == 2:
-        _dynamics_state(tree, gravity, q, v, a, force, rot, pos)
+        _body_forces(tree, gravity, q, v, a, need, force, rot, pos, motion)
     elif mode == 1:
-        _dynamics_state(tree, gravity, q, zeros, zeros, force, rot, pos)
+        _body_forces(tree, gravity, q, zeros, zeros, need, force, rot, pos, motion)
     else:
         parent, rotation0, position0, axis = tree[:4]
         forward_kinematics(
@@ -253,13 +302,13 @@ def environment_wrenches(tree, gravity, mode, state, wrist, sensors, bias, paylo
     measured ``state (3, nv)`` (q, v, a), then, when ``payload = (on, share, q, joints,
     offsets)`` is on, a downward force of ``share`` N at each palm centre (the points of
     :func:`palm_levers` at the angles ``q``) removed: what a held object's weight adds.
-    ``wrist``: (joints, offsets, rotations) as :func:`wrist_wrenches` takes them; ``scratch``:
+    ``wrist``: (joints, offsets, rotations, need) as :func:`wrist_wrenches` takes them; ``scratch``:
     ``((K, 6), (K, 3, 3))`` work arrays."""
     measured, rot = scratch
-    joints, offsets, rotations = wrist
+    joints, offsets, rotations, need = wrist
     wrist_wrenches(
-        tree, gravity, mode, state[0], state[1], state[2], joints, offsets, rotations, sensors,
-        bias, out, measured, rot,
+        tree, gravity, mode, state[0], state[1], state[2], joints, offsets, rotations, need,
+        sensors, bias, out, measured, rot,
     )  # fmt: skip
     for k in range(out.shape[0]):
         for c in range(6):
