@@ -452,8 +452,29 @@ def vdm_step(
         )
     else:
         energy = _rk4_reference(model, data, inputs)
-    data.t += opts.dt
-    if not energy <= opts.max_kinetic_energy:
+    finish_step(model, data, energy)
+
+
+def kernel_inputs(
+    model: VDMModel, data: VDMData, p_d: np.ndarray, v_d: np.ndarray | None, wrist_wrench
+) -> tuple:
+    """The checked inputs of one step as :func:`vdm_kernel.vdm_rk4` takes them (KernelInputs
+    order), springs evaluated on the VDM state (``spring_state == "vdm"``); arguments as
+    :func:`vdm_step`. For a caller that runs the compiled RK4 inside its own kernel, then
+    :func:`finish_step`."""
+    p_d, v_d, wrench = _inputs(model, data, p_d, v_d, wrist_wrench)
+    return (p_d, v_d, data.k_p, data.k_d, False, data._fixed, wrench)
+
+
+def finish_step(model: VDMModel, data: VDMData, energy: float) -> None:
+    """Close a step whose RK4 wrote ``data._q_new``, ``data._v_new`` and ``data.a`` (``energy``:
+    its return value): advance the time, check for divergence, make the new state current.
+
+    Raises:
+        DivergenceError: non-finite state or kinetic energy above ``max_kinetic_energy``.
+    """
+    data.t += model.options.dt
+    if not energy <= model.options.max_kinetic_energy:
         _diverged(model, data, energy)
     data.q, data._q_new = data._q_new, data.q
     data.v, data._v_new = data._v_new, data.v

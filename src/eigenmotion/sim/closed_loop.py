@@ -37,11 +37,11 @@ from eigenmotion.control.vdm import (
     make_data,
     make_vdm,
     set_gains,
-    vdm_step,
 )
 from eigenmotion.errors import DivergenceError, InputError
 from eigenmotion.robot.model import RobotModel, rest_pose
 from eigenmotion.sim.closed_loop_kernel import fed_wrench, held_targets
+from eigenmotion.sim.control_step import control_step
 from eigenmotion.sim.grip import GripController
 from eigenmotion.sim.observation import BallObserver
 from eigenmotion.sim.plant import started_plant
@@ -205,8 +205,7 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
                     levers = plant.palm_levers()
                 share = 0.5 * grip.payload if params.payload_compensation else 0.0
                 fed = _fed_wrench(wrench, u[k], levers, share, params.grip.tangential_feedback)
-            vdm_step(vdm, data, target, velocity, fed)
-            plant.step(data.q, data.v)
+            control_step(vdm, data, plant, target, velocity, fed)  # vdm_step, plant.step
             if k in waits and waits[k] < params.max_wait and not _settled(grip):
                 waits[k] += dt
             else:

@@ -227,15 +227,16 @@ class Plant:
         self._ctrl, self._qfrc = d.ctrl, d.qfrc_applied
         self._sensordata = d.sensordata
         self._index = np.array([self._qadr, self._vadr, self._act], dtype=np.int64)
-        self._limit = np.ascontiguousarray(self.effort_limit)
+        limit = np.ascontiguousarray(self.effort_limit)
         self._flags = np.array(
-            [
-                gains.velocity_feedforward,
-                gains.gravity_feedforward,
-                np.any(np.isfinite(self._limit)),
-            ],
+            [gains.velocity_feedforward, gains.gravity_feedforward, np.any(np.isfinite(limit))],
             dtype=np.bool_,
         )
+        servo_gains = np.array([self.k_p, self.k_d, limit], dtype=float)
+        self._servo = (
+            self._tree[:6], self._gravity, self._qpos, self._qvel, self._ctrl, self._qfrc,
+            self._index, servo_gains, self._state,
+        )  # fmt: skip
         self._zero_v = np.zeros(robot.nv)
         self._palm_index = {self.palm_geoms[s]: k for k, s in enumerate(self.sides)}
         self._contact_result = np.zeros(6)
@@ -316,24 +317,40 @@ class Plant:
         After the call, :meth:`wrist_wrenches` refers to the state at the start of the last
         physics step (when MuJoCo evaluated its sensors).
         """
-        m, d = self.model, self.data
-        q_des = np.ascontiguousarray(q_des, dtype=float)
-        v_des = self._zero_v if v_des is None else np.ascontiguousarray(v_des, dtype=float)
+        q_des = self._set_point(q_des, "q_des (rad)")
         flags = self._flags
-        if v_des is self._zero_v and flags[0]:
-            flags = flags.copy()
-            flags[0] = False
+        if v_des is None:
+            v_des = self._zero_v
+            if flags[0]:
+                flags = flags.copy()
+                flags[0] = False
+        else:
+            v_des = self._set_point(v_des, "v_des (rad/s)")
         for _ in range(self.params.substeps):
-            servo_command(
-                self._tree, self._gravity, self._qpos, self._qvel, self._ctrl, self._qfrc,
-                self._index, q_des, v_des, self.k_p, self.k_d, self._limit, flags,
-                self._q_meas, self._v_meas,
-            )  # fmt: skip
-            mujoco.mj_step(m, d)
-            acc = self._qacc_robot
-            self._a_meas[:] = self._qacc[self._vadr] if acc is None else acc
-            if self._noisy:
-                self._noise[:] = self._rng.standard_normal(self._noise.shape) * self._noise_sigma
+            servo_command(self._servo, q_des, v_des, flags)
+            self.physics_step()
+
+    @property
+    def servo_inputs(self) -> tuple[tuple, np.ndarray]:
+        """``(servo, flags)``: what :func:`~eigenmotion.sim.plant_kernel.servo_command` takes
+        besides the set-points (for a caller that runs it inside its own compiled step, then
+        :meth:`physics_step`)."""
+        return self._servo, self._flags
+
+    def _set_point(self, x: np.ndarray, name: str) -> np.ndarray:
+        x = np.ascontiguousarray(x, dtype=float)
+        if x.shape != self._zero_v.shape:
+            raise InputError(f"{name} must be ({len(self._zero_v)},), got {x.shape}")
+        return x
+
+    def physics_step(self) -> None:
+        """One MuJoCo step with the servo command already in place (what :meth:`step` does after
+        writing it): the measured acceleration and the next F/T noise draw follow it."""
+        mujoco.mj_step(self.model, self.data)
+        acc = self._qacc_robot
+        self._a_meas[:] = self._qacc[self._vadr] if acc is None else acc
+        if self._noisy:
+            self._noise[:] = self._rng.standard_normal(self._noise.shape) * self._noise_sigma
 
     def servo_feedback(self, q: np.ndarray, v: np.ndarray, q_des: np.ndarray) -> np.ndarray:
         """The servo feedback K_s (q_d − q) − D_s q̇ ``(nv,)`` N·m (the actuators' force)."""

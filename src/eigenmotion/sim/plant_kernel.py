@@ -154,22 +154,24 @@ def _gravity_torques(tree, gravity, q, out):
 
 
 @njit(cache=True)
-def servo_command(
-    tree, gravity, qpos, qvel, ctrl, qfrc, idx, q_des, v_des, k_p, k_d, limit, flags, q_meas, v_meas
-):
+def servo_command(servo, q_des, v_des, flags):
     """Servo set-points and feed-forward for the next physics step, written into MuJoCo's arrays.
 
     Args:
-        tree: the robot's tree arrays (real inertias); gravity: ``(3,)`` m/s².
-        qpos, qvel, ctrl, qfrc: MuJoCo's ``qpos``, ``qvel``, ``ctrl``, ``qfrc_applied``.
-        idx: ``(3, nv)`` qpos addresses, dof addresses and actuators of the robot joints.
+        servo: ``(tree, gravity, qpos, qvel, ctrl, qfrc, idx, gains, state)``: the robot's tree
+            arrays (real inertias; the first six are used), gravity ``(3,)`` m/s², MuJoCo's
+            ``qpos``, ``qvel``, ``ctrl`` and ``qfrc_applied``, ``idx (3, nv)`` the qpos
+            addresses, dof addresses and actuators of the robot joints, ``gains (3, nv)`` K_s,
+            D_s and τ_max, and ``state (3, nv)`` whose first two rows get the joint angles and
+            velocities the step starts from.
         q_des, v_des: ``(nv,)`` set-points, rad and rad/s.
-        k_p, k_d, limit: ``(nv,)`` servo gains and effort limits τ_max.
         flags: ``(3,)`` velocity feed-forward, gravity feed-forward, clip (0/1).
-        q_meas, v_meas: ``(nv,)`` outputs: the joint state the step starts from.
     """
+    tree, gravity, qpos, qvel, ctrl, qfrc, idx, gains, state = servo
     n = q_des.shape[0]
     qadr, vadr, act = idx[0], idx[1], idx[2]
+    k_p, k_d, limit = gains[0], gains[1], gains[2]
+    q_meas, v_meas = state[0], state[1]
     for i in range(n):
         ctrl[act[i]] = q_des[i]
         q_meas[i] = qpos[qadr[i]]
@@ -202,7 +204,7 @@ def wrist_wrenches(
     """Hand compensation, measured sensor wrench and wrist rotation of each hand at (q, v, a).
 
     Args:
-        tree, gravity: as :func:`servo_command`.
+        tree, gravity: the robot's tree arrays (real inertias) and gravity ``(3,)`` m/s².
         mode: :data:`COMPENSATION` code (0: no hand wrench, 1: its weight, 2: weight + motion).
         q, v, a: ``(nv,)`` measured joint state, rad, rad/s, rad/s².
         wrist: ``(K,)`` tree index of each wrist frame's joint (the hand's joint);

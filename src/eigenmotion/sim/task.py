@@ -84,6 +84,7 @@ from eigenmotion.generate.object_frame import (
 from eigenmotion.robot.model import RobotModel, rest_pose
 from eigenmotion.robot.reach import check_reachable
 from eigenmotion.robot.scene import BallParams
+from eigenmotion.sim.control_step import control_step
 from eigenmotion.sim.criteria import TaskCriteria, evaluate_task
 from eigenmotion.sim.grip import GripParams
 from eigenmotion.sim.observation import PerceptionParams
@@ -447,9 +448,9 @@ def run_task(
         if encoder:
             q_enc, v_enc = plant.encoders()
             vdm_step(vdm, data, p_all[k], v_all[k], wrench, q_enc, v_enc)
-        else:
-            vdm_step(vdm, data, p_all[k], v_all[k], wrench)
-        plant.step(data.q, data.v)
+            plant.step(data.q, data.v)
+        else:  # vdm_step then plant.step, in one compiled call
+            control_step(vdm, data, plant, p_all[k], v_all[k], wrench)
         if (k + 1) % log_every == 0:
             log.add(vdm, plant, data, t, phase_all[k], p_all[k], obj_all[k], wrench)
     task_log = log.finish(names, plant.sides)

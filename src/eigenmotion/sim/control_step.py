@@ -1,0 +1,70 @@
+"""One control step of the task: the VDM's RK4 step (docs/method.md §7) and the servo command on
+its new set-points in one compiled call, then the physics step.
+
+:func:`control_step` gives the numbers of ``vdm_step(vdm, data, p_d, v_d, wrench)`` followed by
+``plant.step(data.q, data.v)`` (``tests/test_control_step.py`` checks them bit for bit) without
+the Python between the two compiled parts. It falls back to those two calls where the fused call
+does not apply: the Pinocchio backend, springs on the encoder state (docs/method.md §13 #2) or
+several physics steps per control step.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from eigenmotion.control.vdm import VDMData, VDMModel, finish_step, kernel_inputs, vdm_step
+from eigenmotion.control.vdm_kernel import vdm_rk4
+from eigenmotion.robot.tree import njit
+from eigenmotion.sim.plant import Plant
+from eigenmotion.sim.plant_kernel import servo_command
+
+
+@njit(cache=True)
+def _act(model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, servo, flags):
+    """:func:`vdm_rk4`, then (unless it diverged) :func:`servo_command` on its new state."""
+    energy = vdm_rk4(model, q, v, dt, inputs, q_out, v_out, a_out)
+    if energy <= max_energy:
+        servo_command(servo, q_out, v_out, flags)
+    return energy
+
+
+def fused(vdm: VDMModel, plant: Plant) -> bool:
+    """Whether :func:`control_step` runs the VDM and the servo command in one compiled call."""
+    return (
+        vdm.backend == "numba"
+        and vdm.options.spring_state == "vdm"
+        and plant.params.substeps == 1
+        and vdm.nv == plant.robot.nv
+    )
+
+
+def control_step(
+    vdm: VDMModel,
+    data: VDMData,
+    plant: Plant,
+    p_d: np.ndarray,
+    v_d: np.ndarray | None,
+    wrench: np.ndarray | None,
+) -> None:
+    """Advance the VDM by one period and the plant by one control period on its set-points.
+
+    Args:
+        vdm, data: the VDM and its state; plant: the plant it commands.
+        p_d, v_d: ``(P, 3)`` target positions (m) and velocities (m/s) of the spring points.
+        wrench: ``(K, 6)`` measured wrist wrenches fed back (N, N·m, world), as ``vdm_step``.
+    Raises:
+        DivergenceError: as ``vdm_step`` (before the physics step).
+    """
+    if not fused(vdm, plant):
+        vdm_step(vdm, data, p_d, v_d, wrench)
+        plant.step(data.q, data.v)
+        return
+    inputs = kernel_inputs(vdm, data, p_d, v_d, wrench)
+    servo, flags = plant.servo_inputs
+    opts = vdm.options
+    energy = _act(
+        vdm.kernel_tuple, data.q, data.v, opts.dt, inputs, data._q_new, data._v_new, data.a,
+        opts.max_kinetic_energy, servo, flags,
+    )  # fmt: skip
+    finish_step(vdm, data, energy)
+    plant.physics_step()
