@@ -20,11 +20,12 @@ from eigenmotion.sim.plant_kernel import servo_command
 
 
 @njit(cache=True)
-def _act(model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, servo, flags):
+def _act(model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, servo):
     """:func:`vdm_rk4`, then (unless it diverged) :func:`servo_command` on its new state."""
     energy = vdm_rk4(model, q, v, dt, inputs, q_out, v_out, a_out)
     if energy <= max_energy:
-        servo_command(servo, q_out, v_out, flags)
+        fdata, idata, mdata, mj = servo
+        servo_command(fdata, idata, mdata, mj, q_out, v_out, True)
     return energy
 
 
@@ -34,7 +35,7 @@ def fused(vdm: VDMModel, plant: Plant) -> bool:
         vdm.backend == "numba"
         and vdm.options.spring_state == "vdm"
         and plant.params.substeps == 1
-        and vdm.nv == plant.robot.nv
+        and (vdm.robot is plant.robot or vdm.nv == plant.robot.nv)
     )
 
 
@@ -60,11 +61,10 @@ def control_step(
         plant.step(data.q, data.v)
         return
     inputs = kernel_inputs(vdm, data, p_d, v_d, wrench)
-    servo, flags = plant.servo_inputs
     opts = vdm.options
     energy = _act(
         vdm.kernel_tuple, data.q, data.v, opts.dt, inputs, data._q_new, data._v_new, data.a,
-        opts.max_kinetic_energy, servo, flags,
+        opts.max_kinetic_energy, plant.servo_inputs,
     )  # fmt: skip
     finish_step(vdm, data, energy)
     plant.physics_step()

@@ -42,6 +42,7 @@ from eigenmotion.robot.tree import extract_tree
 from eigenmotion.sim.plant_kernel import (
     COMPENSATION,
     environment_wrenches,
+    pack,
     palm_levers,
     servo_command,
     wrist_wrenches,
@@ -203,7 +204,6 @@ class Plant:
         self._raw_bias = (
             bias.reshape(len(self.sides), 6) if bias.size else np.zeros((len(self.sides), 6))
         )
-        self.bias = np.zeros((len(self.sides), 6))
         self._sensor_index = np.array(
             [[fa + i for i in range(3)] + [ta + i for i in range(3)] for fa, ta in self._sensors],
             dtype=np.int64,
@@ -211,9 +211,14 @@ class Plant:
         self._noise_sigma = self.params.noise_sigma()
         self._noisy = bool(np.any(self._noise_sigma > 0))
         self._rng = np.random.default_rng(self.params.ft_seed)
-        self._noise = np.zeros((len(self.sides), 6))
-        self._state = np.zeros((3, robot.nv))  # the measured q, q̇, q̈ (see :meth:`step`)
+        # one mutable buffer for the kernels: the measured q, q̇, q̈ (see :meth:`step`), the
+        # tared bias and the current F/T noise
+        k, nv = len(self.sides), robot.nv
+        self._buffer = np.zeros(3 * nv + 12 * k)
+        self._state = self._buffer[: 3 * nv].reshape(3, nv)
         self._q_meas, self._v_meas, self._a_meas = self._state
+        self.bias = self._buffer[3 * nv : 3 * nv + 6 * k].reshape(k, 6)
+        self._noise = self._buffer[3 * nv + 6 * k :].reshape(k, 6)
         self._ball_rest = np.array(self.world.ball.position, dtype=float)
         self._compiled(robot)
 
@@ -221,53 +226,40 @@ class Plant:
         """What the compiled per-step kernels (:mod:`eigenmotion.sim.plant_kernel`) take."""
         pm, d, gains = robot.pin_model, self.data, self.params.servo
         tree = extract_tree(pm, 1.0, gravity=True)
-        self._tree, self._gravity = tree.arrays(), np.ascontiguousarray(tree.gravity)
         # MuJoCo's arrays as NumPy views (their buffers live as long as ``self.data``)
-        self._qpos, self._qvel, self._qacc = d.qpos, d.qvel, d.qacc
-        self._ctrl, self._qfrc = d.ctrl, d.qfrc_applied
-        self._sensordata = d.sensordata
-        self._index = np.array([self._qadr, self._vadr, self._act], dtype=np.int64)
+        self._qpos, self._qacc, self._sensordata = d.qpos, d.qacc, d.sensordata
+        self._mj = (d.qpos, d.qvel, d.ctrl, d.qfrc_applied)
         limit = np.ascontiguousarray(self.effort_limit)
-        self._flags = np.array(
-            [gains.velocity_feedforward, gains.gravity_feedforward, np.any(np.isfinite(limit))],
-            dtype=np.bool_,
-        )
-        servo_gains = np.array([self.k_p, self.k_d, limit], dtype=float)
-        self._servo = (
-            self._tree[:6], self._gravity, self._qpos, self._qvel, self._ctrl, self._qfrc,
-            self._index, servo_gains, self._state,
-        )  # fmt: skip
+        flags = [gains.velocity_feedforward, gains.gravity_feedforward, np.any(np.isfinite(limit))]
         self._zero_v = np.zeros(robot.nv)
         self._palm_index = {self.palm_geoms[s]: k for k, s in enumerate(self.sides)}
         self._contact_result = np.zeros(6)
         frames = [pm.frames[f] for f in self._wrist_frame]
-        self._wrist_joint = np.array([f.parentJoint - 1 for f in frames], dtype=np.int64)
-        self._wrist_offset = np.array([f.placement.translation for f in frames]).reshape(-1, 3)
-        self._wrist_rotation = np.array([f.placement.rotation for f in frames]).reshape(-1, 3, 3)
-        self._sensors_in = (
-            self._sensordata,
-            self._sensor_index,
-            self._raw_bias,
-            self._noise,
+        wrist = (
+            np.array([f.parentJoint - 1 for f in frames], dtype=np.int64),
+            np.array([f.placement.translation for f in frames]).reshape(-1, 3),
+            np.array([f.placement.rotation for f in frames]).reshape(-1, 3, 3),
+        )
+        names = [f"{s}_{p}" for s in self.sides for p in ("thumb", "pinky", "wrist")]
+        levers = (np.zeros(0, dtype=np.int64), np.zeros((0, 3)))
+        self._has_levers = all(n in robot.point_names for n in names) and bool(self.sides)
+        if self._has_levers:
+            lever = [pm.frames[f] for f in robot.frame_ids(names)]
+            levers = (
+                np.array([f.parentJoint - 1 for f in lever], dtype=np.int64),
+                np.array([f.placement.translation for f in lever]),
+            )
+        self._fixed = pack(
+            tree,
+            np.array([self._qadr, self._vadr, self._act]),
+            np.array([self.k_p, self.k_d, limit], dtype=float),
+            np.array(flags),
+            wrist,
+            (self._sensor_index, self._raw_bias),
+            levers,
+            COMPENSATION[self.params.ft_compensation],
             self._noisy,
         )
-        self._mode = COMPENSATION[self.params.ft_compensation]
-        names = [f"{s}_{p}" for s in self.sides for p in ("thumb", "pinky", "wrist")]
-        self._lever_joint = np.zeros(0, dtype=np.int64)
-        self._lever_offset = np.zeros((0, 3))
-        if all(n in robot.point_names for n in names):
-            lever = [pm.frames[f] for f in robot.frame_ids(names)]
-            self._lever_joint = np.array([f.parentJoint - 1 for f in lever], dtype=np.int64)
-            self._lever_offset = np.array([f.placement.translation for f in lever])
-        self._wrist = (
-            self._wrist_joint,
-            self._wrist_offset,
-            self._wrist_rotation,
-            _subtrees(tree.parent, self._wrist_joint),
-        )
-        k = len(self.sides)
-        self._scratch = (np.empty((k, 6)), np.empty((k, 3, 3)))
-        self._no_payload = (False, 0.0, self._zero_v, self._lever_joint, self._lever_offset)
         lo = int(self._vadr[0]) if len(self._vadr) else 0
         contiguous = np.array_equal(self._vadr, np.arange(lo, lo + len(self._vadr)))
         self._qacc_robot = self._qacc[lo : lo + len(self._vadr)] if contiguous else None
@@ -318,24 +310,19 @@ class Plant:
         physics step (when MuJoCo evaluated its sensors).
         """
         q_des = self._set_point(q_des, "q_des (rad)")
-        flags = self._flags
-        if v_des is None:
-            v_des = self._zero_v
-            if flags[0]:
-                flags = flags.copy()
-                flags[0] = False
-        else:
-            v_des = self._set_point(v_des, "v_des (rad/s)")
+        feedforward = v_des is not None
+        v_des = self._set_point(v_des, "v_des (rad/s)") if feedforward else self._zero_v
+        fixed, mj = self._fixed, self._mj
         for _ in range(self.params.substeps):
-            servo_command(self._servo, q_des, v_des, flags)
+            servo_command(fixed[0], fixed[1], self._buffer, mj, q_des, v_des, feedforward)
             self.physics_step()
 
     @property
-    def servo_inputs(self) -> tuple[tuple, np.ndarray]:
-        """``(servo, flags)``: what :func:`~eigenmotion.sim.plant_kernel.servo_command` takes
-        besides the set-points (for a caller that runs it inside its own compiled step, then
-        :meth:`physics_step`)."""
-        return self._servo, self._flags
+    def servo_inputs(self) -> tuple:
+        """``(fdata, idata, mdata, mj)``: what :func:`~eigenmotion.sim.plant_kernel.servo_command`
+        takes besides the set-points (for a caller that runs it inside its own compiled step,
+        then :meth:`physics_step`)."""
+        return (*self._fixed, self._buffer, self._mj)
 
     def _set_point(self, x: np.ndarray, name: str) -> np.ndarray:
         x = np.ascontiguousarray(x, dtype=float)
@@ -377,10 +364,10 @@ class Plant:
         measured state: one compiled pass (:func:`~eigenmotion.sim.plant_kernel.wrist_wrenches`)."""
         k = len(self.sides)
         hand, measured, rot = np.empty((k, 6)), np.empty((k, 6)), np.empty((k, 3, 3))
+        fdata, idata = self._fixed
         wrist_wrenches(
-            self._tree, self._gravity, COMPENSATION[mode], self._q_meas, self._v_meas,
-            self._a_meas, *self._wrist, self._sensors_in, self.bias, hand, measured, rot,
-        )  # fmt: skip
+            fdata, idata, self._buffer, self._sensordata, COMPENSATION[mode], hand, measured, rot
+        )
         return hand, measured, rot
 
     def hand_wrenches(self, mode: str | None = None) -> np.ndarray:
@@ -396,29 +383,29 @@ class Plant:
     def wrist_wrenches(self, payload: float | None = None) -> np.ndarray:
         """Wrench ``(K, 6)`` the environment exerts on each hand: force (N) and moment about the
         wrist point (N·m), world frame, hand weight/dynamics and sensor bias removed; with
-        ``payload`` N, also a held object's weight: a downward force of ``payload`` N at each
-        palm centre (:meth:`palm_levers`, encoder angles now)."""
+        ``payload`` N (>= 0), also a held object's weight: a downward force of ``payload`` N at
+        each palm centre (:meth:`palm_levers`, encoder angles now)."""
         out = np.empty((len(self.sides), 6))
-        if payload is None:
-            held = self._no_payload
-        else:
-            held = (True, float(payload), self._qpos[self._qadr], *self._levers())
-        environment_wrenches(
-            self._tree, self._gravity, self._mode, self._state, self._wrist, self._sensors_in,
-            self.bias, held, out, self._scratch,
-        )  # fmt: skip
+        share = -1.0
+        if payload is not None:
+            self._levers()
+            share = float(payload)
+            if not share >= 0:
+                raise InputError(f"payload must be >= 0 N, got {payload}")
+        fdata, idata = self._fixed
+        environment_wrenches(fdata, idata, self._buffer, self._sensordata, self._qpos, share, out)
         return out
 
-    def _levers(self) -> tuple[np.ndarray, np.ndarray]:
-        if len(self._lever_joint) != 3 * len(self.sides):
+    def _levers(self) -> None:
+        if not self._has_levers:
             raise InputError("the robot lacks the thumb, pinky and wrist points of its hands")
-        return self._lever_joint, self._lever_offset
 
     def palm_levers(self) -> np.ndarray:
         """Palm centre (thumb + pinky)/2 − wrist point ``(K, 3)`` m of each hand at the encoder
         angles now (the lever of a force at the palm about the wrist point)."""
+        self._levers()
         out = np.empty((len(self.sides), 3))
-        palm_levers(self._tree, self._qpos[self._qadr], *self._levers(), out)
+        palm_levers(*self._fixed, self._qpos[self._qadr], out)
         return out
 
     def tare(self, n_steps: int = 50, q_hold: np.ndarray | None = None) -> np.ndarray:
@@ -491,17 +478,6 @@ class Plant:
                 if pair == {palm, self.ball_geom}:
                     touching.add(side)
         return touching
-
-
-def _subtrees(parent: np.ndarray, roots: np.ndarray) -> np.ndarray:
-    """``(n,)`` whether each joint of the tree ``parent`` is one of ``roots`` or below one."""
-    need = np.zeros(len(parent), dtype=np.bool_)
-    for i in range(len(parent)):
-        k = i
-        while k >= 0 and not need[i]:
-            need[i] = k in roots
-            k = parent[k]
-    return need
 
 
 def started_plant(

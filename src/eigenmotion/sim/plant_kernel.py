@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from eigenmotion.robot.tree import forward_kinematics, njit
+from eigenmotion.robot.tree import RevoluteTree, forward_kinematics, njit
 
 #: ``mode`` codes of :func:`wrist_wrenches` (PlantParams.ft_compensation).
 COMPENSATION = {"none": 0, "static": 1, "dynamic": 2}
@@ -153,21 +153,129 @@ def _gravity_torques(tree, gravity, q, out):
                 force[k, r] += force[i, r]
 
 
+def pack(
+    tree: RevoluteTree,
+    index: np.ndarray,
+    gains: np.ndarray,
+    flags: np.ndarray,
+    wrist: tuple[np.ndarray, np.ndarray, np.ndarray],
+    sensors: tuple[np.ndarray, np.ndarray],
+    levers: tuple[np.ndarray, np.ndarray],
+    mode: int,
+    noisy: bool,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The fixed inputs of the kernels as one float and one int array (the kernels unpack them
+    with :func:`_unpack`; a call then types three arrays instead of some thirty).
+
+    Args:
+        tree: the robot's tree (real inertias, gravity on), ``n`` joints.
+        index: ``(3, n)`` qpos addresses, dof addresses and actuators of the robot joints.
+        gains: ``(3, n)`` servo K_s, D_s and τ_max.
+        flags: ``(3,)`` velocity feed-forward, gravity feed-forward, clip the feed-forward.
+        wrist: ``(K,)`` joint of each wrist frame, ``(K, 3)`` its offset (m) and ``(K, 3, 3)``
+            its rotation in that joint.
+        sensors: ``(K, 6)`` sensordata addresses of the F/T readings and ``(K, 6)`` their
+            simulated bias.
+        levers: ``(3K,)`` joints and ``(3K, 3)`` offsets of each hand's thumb, pinky and wrist
+            points (empty: the robot lacks them).
+        mode: :data:`COMPENSATION` code of the wrist wrenches; noisy: add the F/T noise.
+    """
+    n, k = tree.n, len(wrist[0])
+    floats = [
+        tree.rotation0, tree.position0, tree.axis, tree.mass, tree.com, tree.inertia,
+        tree.gravity, wrist[1], wrist[2], sensors[1], gains,
+        levers[1] if len(levers[0]) else np.zeros((3 * k, 3)),
+    ]  # fmt: skip
+    lever_joint = np.asarray(levers[0]) if len(levers[0]) else np.full(3 * k, -1)
+    need = _subtrees(tree.parent, np.asarray(wrist[0]))
+    header = [n, k, int(len(levers[0]) == 3 * k), *np.asarray(flags, dtype=int), mode, noisy]
+    ints = [header, tree.parent, index, wrist[0], need, sensors[0], lever_joint]
+    return (
+        np.concatenate([np.ravel(np.asarray(x, dtype=float)) for x in floats]),
+        np.concatenate([np.ravel(np.asarray(x, dtype=np.int64)) for x in ints]),
+    )
+
+
+def _subtrees(parent: np.ndarray, roots: np.ndarray) -> np.ndarray:
+    """``(n,)`` whether each joint of the tree ``parent`` is one of ``roots`` or below one."""
+    need = np.zeros(len(parent), dtype=bool)
+    for i in range(len(parent)):
+        k = i
+        while k >= 0 and not need[i]:
+            need[i] = k in roots
+            k = parent[k]
+    return need
+
+
 @njit(cache=True)
-def servo_command(servo, q_des, v_des, flags):
+def _unpack(fdata, idata):
+    """Views of the arrays :func:`pack` packed: ``(tree, gravity, wrist, wrist_offset,
+    wrist_rotation, need, sensor_index, raw_bias, gains, lever_joint, lever_offset, index,
+    flags, has_levers)``."""
+    n, k, has_levers = idata[0], idata[1], idata[2]
+    flags = idata[3:6]
+    at = 0
+    sizes = (9 * n, 3 * n, 3 * n, n, 3 * n, 9 * n, 3, 3 * k, 9 * k, 6 * k, 3 * n, 9 * k)
+    views = []
+    for size in sizes:
+        views.append(fdata[at : at + size])
+        at += size
+    rotation0 = views[0].reshape((n, 3, 3))
+    position0 = views[1].reshape((n, 3))
+    axis = views[2].reshape((n, 3))
+    mass = views[3]
+    com = views[4].reshape((n, 3))
+    inertia = views[5].reshape((n, 3, 3))
+    gravity = views[6]
+    wrist_offset = views[7].reshape((k, 3))
+    wrist_rotation = views[8].reshape((k, 3, 3))
+    raw_bias = views[9].reshape((k, 6))
+    gains = views[10].reshape((3, n))
+    lever_offset = views[11].reshape((3 * k, 3))
+    at = 8  # after the header: n, K, has_levers, flags (3), mode, noisy
+    parent = idata[at : at + n]
+    at += n
+    index = idata[at : at + 3 * n].reshape((3, n))
+    at += 3 * n
+    wrist = idata[at : at + k]
+    at += k
+    need = idata[at : at + n]
+    at += n
+    sensor_index = idata[at : at + 6 * k].reshape((k, 6))
+    at += 6 * k
+    lever_joint = idata[at : at + 3 * k]
+    tree = (parent, rotation0, position0, axis, mass, com, inertia)
+    return (
+        tree, gravity, wrist, wrist_offset, wrist_rotation, need, sensor_index, raw_bias, gains,
+        lever_joint, lever_offset, index, flags, has_levers,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def _buffers(idata, mdata):
+    """Views of the mutable buffer: the measured ``state (3, n)`` (q, q̇, q̈), the tared
+    ``bias (K, 6)`` and the current F/T ``noise (K, 6)``."""
+    n, k = idata[0], idata[1]
+    state = mdata[: 3 * n].reshape((3, n))
+    bias = mdata[3 * n : 3 * n + 6 * k].reshape((k, 6))
+    noise = mdata[3 * n + 6 * k : 3 * n + 12 * k].reshape((k, 6))
+    return state, bias, noise
+
+
+@njit(cache=True)
+def servo_command(fdata, idata, mdata, mj, q_des, v_des, velocity_feedforward):
     """Servo set-points and feed-forward for the next physics step, written into MuJoCo's arrays.
 
     Args:
-        servo: ``(tree, gravity, qpos, qvel, ctrl, qfrc, idx, gains, state)``: the robot's tree
-            arrays (real inertias; the first six are used), gravity ``(3,)`` m/s², MuJoCo's
-            ``qpos``, ``qvel``, ``ctrl`` and ``qfrc_applied``, ``idx (3, nv)`` the qpos
-            addresses, dof addresses and actuators of the robot joints, ``gains (3, nv)`` K_s,
-            D_s and τ_max, and ``state (3, nv)`` whose first two rows get the joint angles and
-            velocities the step starts from.
+        fdata, idata: the packed fixed inputs (:func:`pack`); mdata: the mutable buffer (its
+            state rows q, q̇ get the joint angles and velocities the step starts from).
+        mj: MuJoCo's ``(qpos, qvel, ctrl, qfrc_applied)``.
         q_des, v_des: ``(nv,)`` set-points, rad and rad/s.
-        flags: ``(3,)`` velocity feed-forward, gravity feed-forward, clip (0/1).
+        velocity_feedforward: add D_s q̇_d (when the packed flag is set too).
     """
-    tree, gravity, qpos, qvel, ctrl, qfrc, idx, gains, state = servo
+    tree, gravity, _, _, _, _, _, _, gains, _, _, idx, flags, _ = _unpack(fdata, idata)
+    state = _buffers(idata, mdata)[0]
+    qpos, qvel, ctrl, qfrc = mj
     n = q_des.shape[0]
     qadr, vadr, act = idx[0], idx[1], idx[2]
     k_p, k_d, limit = gains[0], gains[1], gains[2]
@@ -181,7 +289,7 @@ def servo_command(servo, q_des, v_des, flags):
         _gravity_torques(tree, gravity, q_meas, g)
     for i in range(n):
         ff = 0.0
-        if flags[0]:
+        if flags[0] and velocity_feedforward:
             ff += k_d[i] * v_des[i]
         if flags[1]:
             ff += g[i]
@@ -197,26 +305,24 @@ def servo_command(servo, q_des, v_des, flags):
 
 
 @njit(cache=True)
-def wrist_wrenches(
-    tree, gravity, mode, q, v, a, wrist, wrist_offset, wrist_rotation, need, sensors, bias, hand,
-    measured, rot_out,
-):  # fmt: skip
-    """Hand compensation, measured sensor wrench and wrist rotation of each hand at (q, v, a).
+def wrist_wrenches(fdata, idata, mdata, sensordata, mode, hand, measured, rot_out):
+    """Hand compensation, measured sensor wrench and wrist rotation of each hand at the measured
+    state (the buffer's q, q̇, q̈).
 
     Args:
-        tree, gravity: the robot's tree arrays (real inertias) and gravity ``(3,)`` m/s².
+        fdata, idata, mdata: :func:`pack`'s arrays and the mutable buffer.
+        sensordata: MuJoCo's sensor data: the raw readings (site frame) are
+            ``sensordata[index] + simulated bias (+ the buffer's noise when noisy)``.
         mode: :data:`COMPENSATION` code (0: no hand wrench, 1: its weight, 2: weight + motion).
-        q, v, a: ``(nv,)`` measured joint state, rad, rad/s, rad/s².
-        wrist: ``(K,)`` tree index of each wrist frame's joint (the hand's joint);
-            wrist_offset ``(K, 3)`` m and wrist_rotation ``(K, 3, 3)``: the frame in that joint.
-        need: ``(n,)`` the joints in the hands' subtrees (whose dynamics the hands need).
-        sensors: ``(sensordata, index (K, 6), simulated bias (K, 6), noise (K, 6), noisy)``:
-            the raw readings (site frame) are ``sensordata[index] + bias (+ noise)``.
-        bias: ``(K, 6)`` the tared bias, subtracted from the raw readings.
         hand, measured: ``(K, 6)`` outputs (force N, moment about the wrist point N·m, world):
-            the wrench the forearm must exert on the hand, and the sensor's.
+            the wrench the forearm must exert on the hand, and the sensor's (bias removed).
         rot_out: ``(K, 3, 3)`` output: the wrist frames' world rotations.
     """
+    unpacked = _unpack(fdata, idata)
+    tree, gravity, wrist, wrist_offset, wrist_rotation, need, index, raw_bias = unpacked[:8]
+    state, bias, noise = _buffers(idata, mdata)
+    noisy = idata[7]
+    q, v, a = state[0], state[1], state[2]
     n = q.shape[0]
     force = np.zeros((n, 6))
     rot = np.empty((n, 3, 3))
@@ -233,7 +339,6 @@ def wrist_wrenches(
             parent, rotation0, position0, axis, q, zeros, rot, pos, np.empty((n, 6)),
             np.empty((n, 6)),
         )  # fmt: skip
-    sensordata, index, raw_bias, noise, noisy = sensors
     raw = np.empty(6)
     p = np.empty(3)
     for k in range(wrist.shape[0]):
@@ -269,9 +374,40 @@ def wrist_wrenches(
 
 
 @njit(cache=True)
-def palm_levers(tree, q, point_joint, point_offset, out):
-    """Palm centre (T + Pk)/2 − wrist point ``out (K, 3)`` m of each hand at ``q``; the points
-    are ``(3K,)`` joints and ``(3K, 3)`` offsets ordered thumb, pinky, wrist per hand."""
+def environment_wrenches(fdata, idata, mdata, sensordata, qpos, share, out):
+    """The wrench ``out (K, 6)`` the environment exerts on each hand (force N, moment about the
+    wrist point N·m, world): hand compensation − sensor wrench of :func:`wrist_wrenches` (mode
+    from the packed flags), then, for ``share`` > 0 N, a held object's weight removed: a downward
+    force of ``share`` N at each palm centre (:func:`palm_levers` at the angles in ``qpos``)."""
+    k = out.shape[0]
+    measured = np.empty((k, 6))
+    rot = np.empty((k, 3, 3))
+    wrist_wrenches(fdata, idata, mdata, sensordata, idata[6], out, measured, rot)
+    for j in range(k):
+        for c in range(6):
+            out[j, c] -= measured[j, c]
+    if share >= 0.0:
+        idx = _unpack(fdata, idata)[11]
+        n = idata[0]
+        q = np.empty(n)
+        for i in range(n):
+            q[i] = qpos[idx[0, i]]
+        levers = np.empty((k, 3))
+        palm_levers(fdata, idata, q, levers)
+        for j in range(k):  # + (0, 0, share, lever × (0, 0, share))
+            out[j, 0] += 0.0
+            out[j, 1] += 0.0
+            out[j, 2] += share
+            out[j, 3] += levers[j, 1] * share
+            out[j, 4] += -levers[j, 0] * share
+            out[j, 5] += 0.0
+
+
+@njit(cache=True)
+def palm_levers(fdata, idata, q, out):
+    """Palm centre (T + Pk)/2 − wrist point ``out (K, 3)`` m of each hand at the angles ``q``."""
+    unpacked = _unpack(fdata, idata)
+    tree, point_joint, point_offset = unpacked[0], unpacked[9], unpacked[10]
     parent, rotation0, position0, axis = tree[:4]
     n = parent.shape[0]
     rot = np.empty((n, 3, 3))
@@ -295,34 +431,3 @@ def palm_levers(tree, q, point_joint, point_offset, out):
     for k in range(out.shape[0]):
         for r in range(3):
             out[k, r] = 0.5 * (pts[3 * k, r] + pts[3 * k + 1, r]) - pts[3 * k + 2, r]
-
-
-@njit(cache=True)
-def environment_wrenches(tree, gravity, mode, state, wrist, sensors, bias, payload, out, scratch):
-    """The wrench ``out (K, 6)`` the environment exerts on each hand (force N, moment about the
-    wrist point N·m, world): hand compensation − sensor wrench of :func:`wrist_wrenches` at the
-    measured ``state (3, nv)`` (q, v, a), then, when ``payload = (on, share, q, joints,
-    offsets)`` is on, a downward force of ``share`` N at each palm centre (the points of
-    :func:`palm_levers` at the angles ``q``) removed: what a held object's weight adds.
-    ``wrist``: (joints, offsets, rotations, need) as :func:`wrist_wrenches` takes them; ``scratch``:
-    ``((K, 6), (K, 3, 3))`` work arrays."""
-    measured, rot = scratch
-    joints, offsets, rotations, need = wrist
-    wrist_wrenches(
-        tree, gravity, mode, state[0], state[1], state[2], joints, offsets, rotations, need,
-        sensors, bias, out, measured, rot,
-    )  # fmt: skip
-    for k in range(out.shape[0]):
-        for c in range(6):
-            out[k, c] -= measured[k, c]
-    on, share, q, point_joint, point_offset = payload
-    if on:
-        levers = np.empty((out.shape[0], 3))
-        palm_levers(tree, q, point_joint, point_offset, levers)
-        for k in range(out.shape[0]):  # + (0, 0, share, lever × (0, 0, share))
-            out[k, 0] += 0.0
-            out[k, 1] += 0.0
-            out[k, 2] += share
-            out[k, 3] += levers[k, 1] * share
-            out[k, 4] += -levers[k, 0] * share
-            out[k, 5] += 0.0
