@@ -41,6 +41,7 @@ from eigenmotion.robot.scene import build_scene
 from eigenmotion.robot.tree import extract_tree
 from eigenmotion.sim.plant_kernel import (
     COMPENSATION,
+    buffer_size,
     environment_wrenches,
     pack,
     palm_levers,
@@ -214,11 +215,11 @@ class Plant:
         # one mutable buffer for the kernels: the measured q, q̇, q̈ (see :meth:`step`), the
         # tared bias and the current F/T noise
         k, nv = len(self.sides), robot.nv
-        self._buffer = np.zeros(3 * nv + 12 * k)
+        self._buffer = np.zeros(buffer_size(nv, k))
         self._state = self._buffer[: 3 * nv].reshape(3, nv)
         self._q_meas, self._v_meas, self._a_meas = self._state
         self.bias = self._buffer[3 * nv : 3 * nv + 6 * k].reshape(k, 6)
-        self._noise = self._buffer[3 * nv + 6 * k :].reshape(k, 6)
+        self._noise = self._buffer[3 * nv + 6 * k : 3 * nv + 12 * k].reshape(k, 6)
         self._ball_rest = np.array(self.world.ball.position, dtype=float)
         self._compiled(robot)
 
@@ -405,7 +406,7 @@ class Plant:
         angles now (the lever of a force at the palm about the wrist point)."""
         self._levers()
         out = np.empty((len(self.sides), 3))
-        palm_levers(*self._fixed, self._qpos[self._qadr], out)
+        palm_levers(*self._fixed, self._buffer, self._qpos[self._qadr], out)
         return out
 
     def tare(self, n_steps: int = 50, q_hold: np.ndarray | None = None) -> np.ndarray:

@@ -27,16 +27,20 @@ COMPENSATION = {"none": 0, "static": 1, "dynamic": 2}
 
 
 @njit(cache=True)
-def _body_forces(tree, gravity, q, v, qdd, need, force, rot, pos, motion):
+def _body_forces(tree, gravity, v, qdd, need, force, rot, pos, motion):
     """RNEA without external forces: ``force (n, 6)`` = the spatial force (n_O, f) each joint
     transmits to its subtree (the subtree's I a + V ×* I V, gravity as a base acceleration), for
     the joints where ``need (n,)`` (whose subtrees must all be needed too); ``rot (n, 3, 3)``,
-    ``pos (n, 3)``, ``motion (n, 6)``: the joint frames and motion subspaces at ``q``. The
-    products are those of :func:`eigenmotion.robot.tree.inverse_dynamics`."""
-    parent, rotation0, position0, axis, mass, com, inertia = tree[:7]
+    ``pos (n, 3)``, ``motion (n, 6)``: the joint frames and motion subspaces (:func:`_frames`).
+    The products are those of :func:`eigenmotion.robot.tree.inverse_dynamics`."""
+    parent, mass, com, inertia = tree[0], tree[4], tree[5], tree[6]
     n = parent.shape[0]
     velocity = np.empty((n, 6))
-    forward_kinematics(parent, rotation0, position0, axis, q, v, rot, pos, motion, velocity)
+    for i in range(n):  # body velocities, as eigenmotion.robot.tree.forward_kinematics
+        k = parent[i]
+        for r in range(6):
+            base = velocity[k, r] if k >= 0 else 0.0
+            velocity[i, r] = base + motion[i, r] * v[i]
     acc = np.empty((n, 6))
     h = np.empty(3)
     ibar = np.empty((3, 3))
@@ -113,18 +117,12 @@ def _inertia_times(m, h, ibar, x, out):
 
 
 @njit(cache=True)
-def _gravity_torques(tree, gravity, q, out):
+def _gravity_torques(tree, gravity, rot, pos, motion, out):
     """g(q) ``out (n,)`` N·m: each joint's share of its subtree's weight, S_iᵀ Σ (h × (−g), −m g)
-    with h = m c (world centres of mass), the values of the RNEA at v = q̈ = 0."""
-    parent, rotation0, position0, axis, mass, com = tree[:6]
+    with h = m c (world centres of mass), the values of the RNEA at v = q̈ = 0; the frames
+    ``rot``, ``pos``, ``motion`` at q from :func:`_frames`."""
+    parent, mass, com = tree[0], tree[4], tree[5]
     n = parent.shape[0]
-    rot = np.empty((n, 3, 3))
-    pos = np.empty((n, 3))
-    motion = np.empty((n, 6))
-    zeros = np.zeros(n)
-    forward_kinematics(
-        parent, rotation0, position0, axis, q, zeros, rot, pos, motion, np.empty((n, 6))
-    )
     force = np.empty((n, 6))
     gx, gy, gz = -gravity[0] + 0.0, -gravity[1] + 0.0, -gravity[2] + 0.0  # the base acceleration
     h = np.empty(3)
@@ -262,6 +260,41 @@ def _buffers(idata, mdata):
     return state, bias, noise
 
 
+def buffer_size(n: int, k: int) -> int:
+    """Length of the mutable buffer of the kernels for ``n`` joints and ``K`` hands."""
+    return 3 * n + 12 * k + n + 1 + 18 * n
+
+
+@njit(cache=True)
+def _frames(tree, idata, mdata, q):
+    """World joint rotations ``(n, 3, 3)``, origins ``(n, 3)`` and motion subspaces ``(n, 6)`` at
+    ``q`` (:func:`~eigenmotion.robot.tree.forward_kinematics`), kept in the buffer with the q they
+    belong to: the servo command, the next wrist wrenches and the palm levers of one state share
+    one pass."""
+    n, k = idata[0], idata[1]
+    at = 3 * n + 12 * k
+    fk_q = mdata[at : at + n]
+    valid = mdata[at + n : at + n + 1]
+    at += n + 1
+    rot = mdata[at : at + 9 * n].reshape((n, 3, 3))
+    pos = mdata[at + 9 * n : at + 12 * n].reshape((n, 3))
+    motion = mdata[at + 12 * n : at + 18 * n].reshape((n, 6))
+    same = valid[0] == 1.0
+    for i in range(n):
+        if not same:
+            break
+        same = fk_q[i] == q[i]
+    if not same:
+        parent, rotation0, position0, axis = tree[:4]
+        forward_kinematics(
+            parent, rotation0, position0, axis, q, np.zeros(n), rot, pos, motion, np.empty((n, 6))
+        )
+        for i in range(n):
+            fk_q[i] = q[i]
+        valid[0] = 1.0
+    return rot, pos, motion
+
+
 @njit(cache=True)
 def servo_command(fdata, idata, mdata, mj, q_des, v_des, velocity_feedforward):
     """Servo set-points and feed-forward for the next physics step, written into MuJoCo's arrays.
@@ -286,7 +319,8 @@ def servo_command(fdata, idata, mdata, mj, q_des, v_des, velocity_feedforward):
         v_meas[i] = qvel[vadr[i]]
     g = np.zeros(n)
     if flags[1]:
-        _gravity_torques(tree, gravity, q_meas, g)
+        rot, pos, motion = _frames(tree, idata, mdata, q_meas)
+        _gravity_torques(tree, gravity, rot, pos, motion, g)
     for i in range(n):
         ff = 0.0
         if flags[0] and velocity_feedforward:
@@ -325,20 +359,12 @@ def wrist_wrenches(fdata, idata, mdata, sensordata, mode, hand, measured, rot_ou
     q, v, a = state[0], state[1], state[2]
     n = q.shape[0]
     force = np.zeros((n, 6))
-    rot = np.empty((n, 3, 3))
-    pos = np.empty((n, 3))
-    motion = np.empty((n, 6))
+    rot, pos, motion = _frames(tree, idata, mdata, q)
     zeros = np.zeros(n)
     if mode == 2:
-        _body_forces(tree, gravity, q, v, a, need, force, rot, pos, motion)
+        _body_forces(tree, gravity, v, a, need, force, rot, pos, motion)
     elif mode == 1:
-        _body_forces(tree, gravity, q, zeros, zeros, need, force, rot, pos, motion)
-    else:
-        parent, rotation0, position0, axis = tree[:4]
-        forward_kinematics(
-            parent, rotation0, position0, axis, q, zeros, rot, pos, np.empty((n, 6)),
-            np.empty((n, 6)),
-        )  # fmt: skip
+        _body_forces(tree, gravity, zeros, zeros, need, force, rot, pos, motion)
     raw = np.empty(6)
     p = np.empty(3)
     for k in range(wrist.shape[0]):
@@ -393,7 +419,7 @@ def environment_wrenches(fdata, idata, mdata, sensordata, qpos, share, out):
         for i in range(n):
             q[i] = qpos[idx[0, i]]
         levers = np.empty((k, 3))
-        palm_levers(fdata, idata, q, levers)
+        palm_levers(fdata, idata, mdata, q, levers)
         for j in range(k):  # + (0, 0, share, lever × (0, 0, share))
             out[j, 0] += 0.0
             out[j, 1] += 0.0
@@ -404,18 +430,12 @@ def environment_wrenches(fdata, idata, mdata, sensordata, qpos, share, out):
 
 
 @njit(cache=True)
-def palm_levers(fdata, idata, q, out):
-    """Palm centre (T + Pk)/2 − wrist point ``out (K, 3)`` m of each hand at the angles ``q``."""
+def palm_levers(fdata, idata, mdata, q, out):
+    """Palm centre (T + Pk)/2 − wrist point ``out (K, 3)`` m of each hand at the angles ``q``
+    (``mdata``: the mutable buffer, for :func:`_frames`)."""
     unpacked = _unpack(fdata, idata)
     tree, point_joint, point_offset = unpacked[0], unpacked[9], unpacked[10]
-    parent, rotation0, position0, axis = tree[:4]
-    n = parent.shape[0]
-    rot = np.empty((n, 3, 3))
-    pos = np.empty((n, 3))
-    zeros = np.zeros(n)
-    forward_kinematics(
-        parent, rotation0, position0, axis, q, zeros, rot, pos, np.empty((n, 6)), np.empty((n, 6))
-    )
+    rot, pos, _ = _frames(tree, idata, mdata, q)
     pts = np.empty((point_joint.shape[0], 3))
     for j in range(point_joint.shape[0]):
         i = point_joint[j]
