@@ -161,11 +161,12 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
     index, step, t = 0.0, 0, 0.0
     blend_end = sched.bounds["grasp"][0] + params.gain_blend_time
     lift, hold_time = params.grip.lift, max(params.hold_time, dt)
+    phase_of, r_of = sched.phase.tolist(), r_plan.tolist()  # Python scalars per step
     wall = time.perf_counter()
     try:
         while index < n:
             k = int(index)
-            phase = int(sched.phase[k])
+            phase = phase_of[k]
             step += 1
             t = step * dt
             if phases[phase] not in phase_start:
@@ -183,19 +184,20 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
                 s_lift = min((t - phase_start[phases[_HOLD]]) / hold_time, 1.0)
                 offset[2] += lift * s_lift**2 * (3 - 2 * s_lift)
             wrench = plant.wrist_wrenches()
+            u_k, r_k = u[k], r_of[k]
             if phase == _REACH:
-                radius = r_plan[k] + offset[3]
+                radius = r_k + offset[3]
             else:
                 if math.isnan(grip.radius):
-                    grip.start(r_plan[k] + offset[3])
+                    grip.start(r_k + offset[3])
                 grip.weighing = phase <= _MOVE
-                radius = grip.update(t, wrench, u[k])
+                radius = grip.update(t, wrench, u_k)
             rate = grip.speed(t) if phase == _MOVE else 1.0
             target = np.empty_like(sched.targets[k])
-            shift = radius - r_plan[k]
-            surface = max(radius, grip.r_surface) - r_plan[k]
+            shift = radius - r_k
+            surface = max(radius, grip.r_surface) - r_k
             held_targets(
-                sched.targets[k], follow, offset, hand_rows, on_surface, u[k], shift, surface,
+                sched.targets[k], follow, offset, hand_rows, on_surface, u_k, shift, surface,
                 target,
             )  # fmt: skip
             velocity = sched.velocities[k] if rate == 1.0 else sched.velocities[k] * rate
@@ -204,7 +206,7 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
                 if step % _LEVER_EVERY == 0 or levers is None:  # the palm levers, at 100 Hz
                     levers = plant.palm_levers()
                 share = 0.5 * grip.payload if params.payload_compensation else 0.0
-                fed = _fed_wrench(wrench, u[k], levers, share, params.grip.tangential_feedback)
+                fed = _fed_wrench(wrench, u_k, levers, share, params.grip.tangential_feedback)
             control_step(vdm, data, plant, target, velocity, fed)  # vdm_step, plant.step
             if k in waits and waits[k] < params.max_wait and not _settled(grip):
                 waits[k] += dt
@@ -220,8 +222,8 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
                 signals["payload_N"][i] = grip.payload
     except DivergenceError:
         failure = "diverged"
+    task_log = log.finish(names, plant.sides)  # (its derived columns are part of the run)
     wall = time.perf_counter() - wall
-    task_log = log.finish(names, plant.sides)
     task_log.signals.update({k: v[: log.i] for k, v in signals.items()})
     bounds = _bounds(phase_start, t, phases)
     metrics = kit.evaluate(task_log, params.success_criteria(), true_ball)
@@ -264,9 +266,7 @@ def _fed_wrench(
     the measured moment (about the wrist point) changed by lever × (the force added or removed,
     taken to act at the palm centre)."""
     out = np.empty((2, 6))
-    wrench = np.ascontiguousarray(wrench, dtype=float)
-    along = wrench[:, :3] @ u  # (2,)
-    fed_wrench(wrench, along, np.ascontiguousarray(u, dtype=float), levers, share, tangential, out)
+    fed_wrench(wrench, wrench[:, :3] @ u, u, levers, share, tangential, out)
     return out
 
 
