@@ -64,3 +64,37 @@ def test_palm_gains_set_only_the_middle_fingers():
     assert {k: v for k, v in palm.point_k_p.items() if "middle" not in k} == {
         k: v for k, v in base.point_k_p.items() if "middle" not in k
     }
+
+
+def test_step_kernels_match_the_numpy_formulas():
+    import numpy as np
+
+    from eigenmotion.sim.closed_loop_kernel import fed_wrench, held_targets
+
+    rng = np.random.default_rng(1)
+    base, offset = rng.normal(size=(10, 3)), rng.normal(size=4)
+    follow = np.array([0, 1, 2, 3, 4, 5, 6, 7])
+    hands = np.array([[0, 1, 2, 6], [3, 4, 5, 7]])
+    on_surface = np.array([False, True, False, True])
+    u = rng.normal(size=3)
+    u /= np.linalg.norm(u)
+    out = np.empty_like(base)
+    held_targets(base, follow, offset, hands, on_surface, u, 0.02, -0.01, out)
+    expected = base.copy()
+    expected[follow] += offset[:3]
+    step = np.where(on_surface[:, None], -0.01 * u, 0.02 * u)
+    expected[hands[0]] += step
+    expected[hands[1]] -= step
+    np.testing.assert_array_equal(out, expected)
+    for tangential in (0.0, 0.3, 1.0):
+        wrench, levers = rng.normal(size=(2, 6)), rng.normal(size=(2, 3))
+        f = wrench[:, :3]
+        along = f @ u
+        force = (1.0 - tangential) * along[:, None] * u + tangential * f
+        force[:, 2] += tangential * 1.5
+        reference = wrench.copy()
+        reference[:, :3] = force
+        reference[:, 3:] += np.cross(levers, force - f)
+        fed = np.empty((2, 6))
+        fed_wrench(wrench, along, u, levers, 1.5, tangential, fed)
+        np.testing.assert_array_equal(fed, reference)

@@ -261,6 +261,7 @@ class Plant:
             COMPENSATION[self.params.ft_compensation],
             self._noisy,
         )
+        self._servo_inputs = (*self._fixed, self._buffer, self._mj)
         lo = int(self._vadr[0]) if len(self._vadr) else 0
         contiguous = np.array_equal(self._vadr, np.arange(lo, lo + len(self._vadr)))
         self._qacc_robot = self._qacc[lo : lo + len(self._vadr)] if contiguous else None
@@ -323,7 +324,7 @@ class Plant:
         """``(fdata, idata, mdata, mj)``: what :func:`~eigenmotion.sim.plant_kernel.servo_command`
         takes besides the set-points (for a caller that runs it inside its own compiled step,
         then :meth:`physics_step`)."""
-        return (*self._fixed, self._buffer, self._mj)
+        return self._servo_inputs
 
     def _set_point(self, x: np.ndarray, name: str) -> np.ndarray:
         x = np.ascontiguousarray(x, dtype=float)

@@ -1,0 +1,52 @@
+"""control_step gives the numbers of vdm_step followed by Plant.step, bit for bit."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from eigenmotion.control.vdm import VDMOptions, make_data, make_vdm, point_states, vdm_step
+from eigenmotion.robot.model import rest_pose
+from eigenmotion.sim.control_step import control_step, fused
+from eigenmotion.sim.plant import Plant, PlantParams
+
+
+def _run(robot, options, stepper, n=150):
+    plant = Plant(robot, PlantParams(ft_noise=0.3, ft_seed=2))
+    q0 = rest_pose(robot)
+    plant.reset(q0)
+    vdm = make_vdm(robot, options=options)
+    data = make_data(vdm, q0)
+    rest = point_states(vdm, q0, np.zeros(robot.nv))[0][: vdm.n_points]
+    rng = np.random.default_rng(0)
+    drift = rng.normal(size=rest.shape) * 0.1
+    for k in range(n):
+        targets = rest + drift * min(k / 100, 1.0)
+        wrench = plant.wrist_wrenches(0.5 if k > n // 2 else None)
+        stepper(vdm, data, plant, targets, drift / 100, wrench)
+    return data.q, data.v, data.a, plant.data.qpos.copy(), plant.wrist_wrenches(), vdm, plant
+
+
+def _two_calls(vdm, data, plant, targets, velocities, wrench):
+    vdm_step(vdm, data, targets, velocities, wrench)
+    plant.step(data.q, data.v)
+
+
+def test_fused_step_is_vdm_step_then_plant_step(robot):
+    options = VDMOptions(damper="relative")
+    fused_run = _run(robot, options, control_step)
+    reference = _run(robot, options, _two_calls)
+    assert fused(fused_run[5], fused_run[6])
+    for a, b in zip(fused_run[:5], reference[:5], strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert np.abs(fused_run[0] - rest_pose(robot)).max() > 1e-3  # it moved
+
+
+def test_encoder_springs_fall_back_to_the_two_calls(robot):
+    options = VDMOptions(spring_state="encoder")
+    vdm = make_vdm(robot, options=options)
+    plant = Plant(robot)
+    assert not fused(vdm, plant)
+    assert not fused(make_vdm(robot), Plant(robot, PlantParams(substeps=2)))
+    assert fused(make_vdm(robot, options=replace(options, spring_state="vdm")), plant)
