@@ -1,4 +1,5 @@
-"""control_step gives the numbers of vdm_step followed by Plant.step, bit for bit."""
+"""control_step gives the numbers of Plant.wrist_wrenches, vdm_step and Plant.step, bit for
+bit."""
 
 from __future__ import annotations
 
@@ -21,26 +22,41 @@ def _run(robot, options, stepper, n=150):
     rest = point_states(vdm, q0, np.zeros(robot.nv))[0][: vdm.n_points]
     rng = np.random.default_rng(0)
     drift = rng.normal(size=rest.shape) * 0.1
+    fed = []
     for k in range(n):
         targets = rest + drift * min(k / 100, 1.0)
-        wrench = plant.wrist_wrenches(0.5 if k > n // 2 else None)
-        stepper(vdm, data, plant, targets, drift / 100, wrench)
-    return data.q, data.v, data.a, plant.data.qpos.copy(), plant.wrist_wrenches(), vdm, plant
+        fed.append(stepper(vdm, data, plant, targets, drift / 100, 0.5 if k > n // 2 else None))
+    state = (data.q, data.v, data.a, plant.data.qpos.copy(), plant.wrist_wrenches(), np.array(fed))
+    return state, vdm, plant
 
 
-def _two_calls(vdm, data, plant, targets, velocities, wrench):
+def _sensing(vdm, data, plant, targets, velocities, payload):
+    return control_step(vdm, data, plant, targets, velocities, payload=payload)
+
+
+def _given(vdm, data, plant, targets, velocities, payload):
+    wrench = plant.wrist_wrenches(payload)
+    control_step(vdm, data, plant, targets, velocities, wrench)
+    return wrench
+
+
+def _three_calls(vdm, data, plant, targets, velocities, payload):
+    wrench = plant.wrist_wrenches(payload)
     vdm_step(vdm, data, targets, velocities, wrench)
     plant.step(data.q, data.v)
+    return wrench
 
 
-def test_fused_step_is_vdm_step_then_plant_step(robot):
+def test_fused_step_is_wrenches_vdm_step_then_plant_step(robot):
     options = VDMOptions(damper="relative")
-    fused_run = _run(robot, options, control_step)
-    reference = _run(robot, options, _two_calls)
-    assert fused(fused_run[5], fused_run[6])
-    for a, b in zip(fused_run[:5], reference[:5], strict=True):
-        np.testing.assert_array_equal(a, b)
-    assert np.abs(fused_run[0] - rest_pose(robot)).max() > 1e-3  # it moved
+    reference = _run(robot, options, _three_calls)[0]
+    for stepper in (_sensing, _given):
+        state, vdm, plant = _run(robot, options, stepper)
+        assert fused(vdm, plant)
+        for a, b in zip(state, reference, strict=True):
+            np.testing.assert_array_equal(a, b)
+    assert np.abs(state[0] - rest_pose(robot)).max() > 1e-3  # it moved
+    assert np.abs(state[5]).max() > 0.1  # noisy, with the payload removed
 
 
 def test_encoder_springs_fall_back_to_the_two_calls(robot):

@@ -1,9 +1,11 @@
-"""One control step of the task: the VDM's RK4 step (docs/method.md §7) and the servo command on
-its new set-points in one compiled call, then the physics step.
+"""One control step of the task: the wrist wrenches (unless given), the VDM's RK4 step
+(docs/method.md §7) and the servo command on its new set-points in one compiled call, then the
+physics step.
 
-:func:`control_step` gives the numbers of ``vdm_step(vdm, data, p_d, v_d, wrench)`` followed by
-``plant.step(data.q, data.v)`` (``tests/test_control_step.py`` checks them bit for bit) without
-the Python between the two compiled parts. It falls back to those two calls where the fused call
+:func:`control_step` gives the numbers of ``wrench = plant.wrist_wrenches(payload)``,
+``vdm_step(vdm, data, p_d, v_d, wrench)`` and ``plant.step(data.q, data.v)``
+(``tests/test_control_step.py`` checks them bit for bit) without the Python between the compiled
+parts. It falls back to those two calls where the fused call
 does not apply: the Pinocchio backend, springs on the encoder state (docs/method.md §13 #2) or
 several physics steps per control step.
 """
@@ -16,15 +18,19 @@ from eigenmotion.control.vdm import VDMData, VDMModel, finish_step, kernel_input
 from eigenmotion.control.vdm_kernel import vdm_rk4
 from eigenmotion.robot.tree import njit
 from eigenmotion.sim.plant import Plant
-from eigenmotion.sim.plant_kernel import servo_command
+from eigenmotion.sim.plant_kernel import environment_wrenches, servo_command
 
 
 @njit(cache=True)
-def _act(model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, servo):
-    """:func:`vdm_rk4`, then (unless it diverged) :func:`servo_command` on its new state."""
+def _act(model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, servo, sense):
+    """(When ``sense[0]``) :func:`environment_wrenches` into the step's wrench, :func:`vdm_rk4`,
+    then (unless it diverged) :func:`servo_command` on its new state."""
+    fdata, idata, mdata, mj = servo
+    on, sensordata, share = sense
+    if on:
+        environment_wrenches(fdata, idata, mdata, sensordata, mj[0], share, inputs[6])
     energy = vdm_rk4(model, q, v, dt, inputs, q_out, v_out, a_out)
     if energy <= max_energy:
-        fdata, idata, mdata, mj = servo
         servo_command(fdata, idata, mdata, mj, q_out, v_out, True)
     return energy
 
@@ -45,26 +51,39 @@ def control_step(
     plant: Plant,
     p_d: np.ndarray,
     v_d: np.ndarray | None,
-    wrench: np.ndarray | None,
-) -> None:
+    wrench: np.ndarray | None = None,
+    payload: float | None = None,
+) -> np.ndarray | None:
     """Advance the VDM by one period and the plant by one control period on its set-points.
 
     Args:
         vdm, data: the VDM and its state; plant: the plant it commands.
         p_d, v_d: ``(P, 3)`` target positions (m) and velocities (m/s) of the spring points.
-        wrench: ``(K, 6)`` measured wrist wrenches fed back (N, N·m, world), as ``vdm_step``.
+        wrench: ``(K, 6)`` wrist wrenches fed back (N, N·m, world), as ``vdm_step`` takes them;
+            ``None``: the plant's :meth:`~eigenmotion.sim.plant.Plant.wrist_wrenches` now
+            (with ``payload`` N per hand removed), computed in the same call.
+    Returns:
+        The wrench fed back.
     Raises:
         DivergenceError: as ``vdm_step`` (before the physics step).
     """
-    if not fused(vdm, plant):
+    fuse = fused(vdm, plant)
+    sense = wrench is None and fuse and vdm.wrist_sides == plant.sides
+    if wrench is None and not sense:
+        wrench = plant.wrist_wrenches(payload)
+    if not fuse:
         vdm_step(vdm, data, p_d, v_d, wrench)
         plant.step(data.q, data.v)
-        return
+        return wrench
+    share = 0.0
+    if sense:
+        wrench, share = np.empty((len(plant.sides), 6)), plant.payload_share(payload)
     inputs = kernel_inputs(vdm, data, p_d, v_d, wrench)
     opts = vdm.options
     energy = _act(
         vdm.kernel_tuple, data.q, data.v, opts.dt, inputs, data._q_new, data._v_new, data.a,
-        opts.max_kinetic_energy, plant.servo_inputs,
+        opts.max_kinetic_energy, plant.servo_inputs, (sense, plant.sensor_data, share),
     )  # fmt: skip
     finish_step(vdm, data, energy)
     plant.physics_step()
+    return wrench

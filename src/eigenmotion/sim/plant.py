@@ -388,15 +388,32 @@ class Plant:
         ``payload`` N (>= 0), also a held object's weight: a downward force of ``payload`` N at
         each palm centre (:meth:`palm_levers`, encoder angles now)."""
         out = np.empty((len(self.sides), 6))
-        share = -1.0
-        if payload is not None:
-            self._levers()
-            share = float(payload)
-            if not share >= 0:
-                raise InputError(f"payload must be >= 0 N, got {payload}")
         fdata, idata = self._fixed
-        environment_wrenches(fdata, idata, self._buffer, self._sensordata, self._qpos, share, out)
+        environment_wrenches(
+            fdata,
+            idata,
+            self._buffer,
+            self._sensordata,
+            self._qpos,
+            self.payload_share(payload),
+            out,
+        )
         return out
+
+    def payload_share(self, payload: float | None) -> float:
+        """``payload`` N (>= 0) as the compiled wrist wrenches take it: -1 for none."""
+        if payload is None:
+            return -1.0
+        self._levers()
+        share = float(payload)
+        if not share >= 0:
+            raise InputError(f"payload must be >= 0 N, got {payload}")
+        return share
+
+    @property
+    def sensor_data(self) -> np.ndarray:
+        """MuJoCo's sensor data (a view), as the compiled wrist wrenches read it."""
+        return self._sensordata
 
     def _levers(self) -> None:
         if not self._has_levers:

@@ -444,13 +444,13 @@ def run_task(
             set_gains(vdm, data, *blend_gains(params.reach_gains, params.hold_gains, names, s))
             blending = s < 1.0
         share = min((t - grasp_end) / ramp, 1.0) * payload if compensate and t > grasp_end else None
-        wrench = plant.wrist_wrenches(share)  # the held ball's weight removed (share N per hand)
-        if encoder:
+        if encoder:  # the held ball's weight removed from the wrenches (share N per hand)
+            wrench = plant.wrist_wrenches(share)
             q_enc, v_enc = plant.encoders()
             vdm_step(vdm, data, p_all[k], v_all[k], wrench, q_enc, v_enc)
             plant.step(data.q, data.v)
-        else:  # vdm_step then plant.step, in one compiled call
-            control_step(vdm, data, plant, p_all[k], v_all[k], wrench)
+        else:  # the same wrenches, vdm_step and plant.step in one compiled call
+            wrench = control_step(vdm, data, plant, p_all[k], v_all[k], payload=share)
         if (k + 1) % log_every == 0:
             log.add(vdm, plant, data, t, phase_all[k], p_all[k], obj_all[k], wrench)
     task_log = log.finish(names, plant.sides)
