@@ -18,20 +18,23 @@ from eigenmotion.control.vdm import VDMData, VDMModel, finish_step, kernel_input
 from eigenmotion.control.vdm_kernel import vdm_rk4
 from eigenmotion.robot.tree import njit
 from eigenmotion.sim.plant import Plant
-from eigenmotion.sim.plant_kernel import environment_wrenches, servo_command
+from eigenmotion.sim.plant_kernel import environment, unpack
+from eigenmotion.sim.plant_kernel import servo as plant_servo
 
 
 @njit(cache=True)
 def _act(model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, servo, sense):
-    """(When ``sense[0]``) :func:`environment_wrenches` into the step's wrench, :func:`vdm_rk4`,
-    then (unless it diverged) :func:`servo_command` on its new state."""
+    """(When ``sense[0]``) the plant's wrist wrenches into the step's wrench
+    (:func:`~eigenmotion.sim.plant_kernel.environment`), :func:`vdm_rk4`, then (unless it
+    diverged) the servo command on its new state (:func:`~eigenmotion.sim.plant_kernel.servo`)."""
     fdata, idata, mdata, mj = servo
+    fixed = unpack(fdata, idata)
     on, sensordata, share = sense
     if on:
-        environment_wrenches(fdata, idata, mdata, sensordata, mj[0], share, inputs[6])
+        environment(fixed, idata, mdata, sensordata, mj[0], share, inputs[6])
     energy = vdm_rk4(model, q, v, dt, inputs, q_out, v_out, a_out)
     if energy <= max_energy:
-        servo_command(fdata, idata, mdata, mj, q_out, v_out, True)
+        plant_servo(fixed, idata, mdata, mj, q_out, v_out, True)
     return energy
 
 

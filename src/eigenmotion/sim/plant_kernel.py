@@ -163,7 +163,7 @@ def pack(
     noisy: bool,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The fixed inputs of the kernels as one float and one int array (the kernels unpack them
-    with :func:`_unpack`; a call then types three arrays instead of some thirty).
+    with :func:`unpack`; a call then types three arrays instead of some thirty).
 
     Args:
         tree: the robot's tree (real inertias, gravity on), ``n`` joints.
@@ -206,7 +206,7 @@ def _subtrees(parent: np.ndarray, roots: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def _unpack(fdata, idata):
+def unpack(fdata, idata):
     """Views of the arrays :func:`pack` packed: ``(tree, gravity, wrist, wrist_offset,
     wrist_rotation, need, sensor_index, raw_bias, gains, lever_joint, lever_offset, index,
     flags, has_levers)``."""
@@ -297,16 +297,23 @@ def _frames(tree, idata, mdata, q):
 
 @njit(cache=True)
 def servo_command(fdata, idata, mdata, mj, q_des, v_des, velocity_feedforward):
+    """:func:`servo` on the packed inputs."""
+    servo(unpack(fdata, idata), idata, mdata, mj, q_des, v_des, velocity_feedforward)
+
+
+@njit(cache=True)
+def servo(fixed, idata, mdata, mj, q_des, v_des, velocity_feedforward):
     """Servo set-points and feed-forward for the next physics step, written into MuJoCo's arrays.
 
     Args:
-        fdata, idata: the packed fixed inputs (:func:`pack`); mdata: the mutable buffer (its
-            state rows q, q̇ get the joint angles and velocities the step starts from).
+        fixed: the unpacked fixed inputs (:func:`unpack`), idata: the packed ints; mdata: the
+            mutable buffer (its state rows q, q̇ get the joint angles and velocities the step
+            starts from).
         mj: MuJoCo's ``(qpos, qvel, ctrl, qfrc_applied)``.
         q_des, v_des: ``(nv,)`` set-points, rad and rad/s.
         velocity_feedforward: add D_s q̇_d (when the packed flag is set too).
     """
-    tree, gravity, _, _, _, _, _, _, gains, _, _, idx, flags, _ = _unpack(fdata, idata)
+    tree, gravity, _, _, _, _, _, _, gains, _, _, idx, flags, _ = fixed
     state = _buffers(idata, mdata)[0]
     qpos, qvel, ctrl, qfrc = mj
     n = q_des.shape[0]
@@ -340,11 +347,19 @@ def servo_command(fdata, idata, mdata, mj, q_des, v_des, velocity_feedforward):
 
 @njit(cache=True)
 def wrist_wrenches(fdata, idata, mdata, sensordata, mode, hand, measured, rot_out):
+    """:func:`_wrist_wrenches` on the packed inputs."""
+    fixed = unpack(fdata, idata)
+    _wrist_wrenches(fixed, idata, mdata, sensordata, mode, hand, measured, rot_out)
+
+
+@njit(cache=True)
+def _wrist_wrenches(fixed, idata, mdata, sensordata, mode, hand, measured, rot_out):
     """Hand compensation, measured sensor wrench and wrist rotation of each hand at the measured
     state (the buffer's q, q̇, q̈).
 
     Args:
-        fdata, idata, mdata: :func:`pack`'s arrays and the mutable buffer.
+        fixed, idata, mdata: the unpacked fixed inputs (:func:`unpack`), the packed ints and
+            the mutable buffer.
         sensordata: MuJoCo's sensor data: the raw readings (site frame) are
             ``sensordata[index] + simulated bias (+ the buffer's noise when noisy)``.
         mode: :data:`COMPENSATION` code (0: no hand wrench, 1: its weight, 2: weight + motion).
@@ -352,8 +367,7 @@ def wrist_wrenches(fdata, idata, mdata, sensordata, mode, hand, measured, rot_ou
             the wrench the forearm must exert on the hand, and the sensor's (bias removed).
         rot_out: ``(K, 3, 3)`` output: the wrist frames' world rotations.
     """
-    unpacked = _unpack(fdata, idata)
-    tree, gravity, wrist, wrist_offset, wrist_rotation, need, index, raw_bias = unpacked[:8]
+    tree, gravity, wrist, wrist_offset, wrist_rotation, need, index, raw_bias = fixed[:8]
     state, bias, noise = _buffers(idata, mdata)
     noisy = idata[7]
     q, v, a = state[0], state[1], state[2]
@@ -401,6 +415,12 @@ def wrist_wrenches(fdata, idata, mdata, sensordata, mode, hand, measured, rot_ou
 
 @njit(cache=True)
 def environment_wrenches(fdata, idata, mdata, sensordata, qpos, share, out):
+    """:func:`environment` on the packed inputs."""
+    environment(unpack(fdata, idata), idata, mdata, sensordata, qpos, share, out)
+
+
+@njit(cache=True)
+def environment(fixed, idata, mdata, sensordata, qpos, share, out):
     """The wrench ``out (K, 6)`` the environment exerts on each hand (force N, moment about the
     wrist point N·m, world): hand compensation − sensor wrench of :func:`wrist_wrenches` (mode
     from the packed flags), then, for ``share`` > 0 N, a held object's weight removed: a downward
@@ -408,18 +428,18 @@ def environment_wrenches(fdata, idata, mdata, sensordata, qpos, share, out):
     k = out.shape[0]
     measured = np.empty((k, 6))
     rot = np.empty((k, 3, 3))
-    wrist_wrenches(fdata, idata, mdata, sensordata, idata[6], out, measured, rot)
+    _wrist_wrenches(fixed, idata, mdata, sensordata, idata[6], out, measured, rot)
     for j in range(k):
         for c in range(6):
             out[j, c] -= measured[j, c]
     if share >= 0.0:
-        idx = _unpack(fdata, idata)[11]
+        idx = fixed[11]
         n = idata[0]
         q = np.empty(n)
         for i in range(n):
             q[i] = qpos[idx[0, i]]
         levers = np.empty((k, 3))
-        palm_levers(fdata, idata, mdata, q, levers)
+        _palm_levers(fixed, idata, mdata, q, levers)
         for j in range(k):  # + (0, 0, share, lever × (0, 0, share))
             out[j, 0] += 0.0
             out[j, 1] += 0.0
@@ -431,10 +451,15 @@ def environment_wrenches(fdata, idata, mdata, sensordata, qpos, share, out):
 
 @njit(cache=True)
 def palm_levers(fdata, idata, mdata, q, out):
+    """:func:`_palm_levers` on the packed inputs."""
+    _palm_levers(unpack(fdata, idata), idata, mdata, q, out)
+
+
+@njit(cache=True)
+def _palm_levers(fixed, idata, mdata, q, out):
     """Palm centre (T + Pk)/2 − wrist point ``out (K, 3)`` m of each hand at the angles ``q``
     (``mdata``: the mutable buffer, for :func:`_frames`)."""
-    unpacked = _unpack(fdata, idata)
-    tree, point_joint, point_offset = unpacked[0], unpacked[9], unpacked[10]
+    tree, point_joint, point_offset = fixed[0], fixed[9], fixed[10]
     rot, pos, _ = _frames(tree, idata, mdata, q)
     pts = np.empty((point_joint.shape[0], 3))
     for j in range(point_joint.shape[0]):
