@@ -8,7 +8,7 @@ Each joint is an independent PD position servo tracking the VDM set-points,
 with per-joint gains K_s, D_s from the robot config (``[joints.servo]``; 400 N·m/rad and
 15 N·m·s/rad by default) unless :class:`ServoGains` sets one pair for every joint. The position and
 velocity feedback are MuJoCo actuators (so the ``implicitfast`` integrator treats the servo damping
-implicitly); the velocity feed-forward D_s q̇_d and the gravity feed-forward g(q) (Pinocchio,
+implicitly); the velocity feed-forward D_s q̇_d and the gravity feed-forward g(q) (the robot model,
 measured angles) are applied as joint forces. The whole command respects the joint's effort
 limit τ_max: the feed-forward is clipped so that feedback + feed-forward stays within ±τ_max
 (clipping the feedback alone, as a force range on the actuator would, breaks the cancellation of
@@ -20,11 +20,16 @@ hand, world frame, moment about the wrist point:
 
     w_env = w_hand(q, q̇, q̈) − w_sensor − bias,
 
-where w_hand is the wrench the hand needs for its own weight and motion (Pinocchio RNEA of the
-hand body: ``"dynamic"`` compensation, or its weight only: ``"static"``), and ``bias`` is a
-sensor offset removed by :meth:`Plant.tare` (a simulated offset can be set with
-``PlantParams.sensor_bias``). The joint accelerations come from the simulator (on hardware they
-would be filtered encoder differences).
+where w_hand is the wrench the hand needs for its own weight and motion (RNEA of the hand body:
+``"dynamic"`` compensation, or its weight only: ``"static"``), and ``bias`` is a sensor offset
+removed by :meth:`Plant.tare` (a simulated offset can be set with ``PlantParams.sensor_bias``).
+The joint accelerations come from the simulator (on hardware they would be filtered encoder
+differences).
+
+The per-step work (feed-forward, compensation, the sensor wrench in world axes) runs in the
+compiled kernels of :mod:`eigenmotion.sim.plant_kernel` on the robot's tree, which match
+Pinocchio to rounding; :func:`eigenmotion.sim.control_step.control_step` also runs them inside the
+VDM's compiled step.
 """
 
 from __future__ import annotations
