@@ -212,24 +212,29 @@ def unpack(fdata, idata):
     flags, has_levers)``."""
     n, k, has_levers = idata[0], idata[1], idata[2]
     flags = idata[3:6]
-    at = 0
-    sizes = (9 * n, 3 * n, 3 * n, n, 3 * n, 9 * n, 3, 3 * k, 9 * k, 6 * k, 3 * n, 9 * k)
-    views = []
-    for size in sizes:
-        views.append(fdata[at : at + size])
-        at += size
-    rotation0 = views[0].reshape((n, 3, 3))
-    position0 = views[1].reshape((n, 3))
-    axis = views[2].reshape((n, 3))
-    mass = views[3]
-    com = views[4].reshape((n, 3))
-    inertia = views[5].reshape((n, 3, 3))
-    gravity = views[6]
-    wrist_offset = views[7].reshape((k, 3))
-    wrist_rotation = views[8].reshape((k, 3, 3))
-    raw_bias = views[9].reshape((k, 6))
-    gains = views[10].reshape((3, n))
-    lever_offset = views[11].reshape((3 * k, 3))
+    a0 = 9 * n  # the float blocks, in pack's order
+    a1 = a0 + 3 * n
+    a2 = a1 + 3 * n
+    a3 = a2 + n
+    a4 = a3 + 3 * n
+    a5 = a4 + 9 * n
+    a6 = a5 + 3
+    a7 = a6 + 3 * k
+    a8 = a7 + 9 * k
+    a9 = a8 + 6 * k
+    a10 = a9 + 3 * n
+    rotation0 = fdata[:a0].reshape((n, 3, 3))
+    position0 = fdata[a0:a1].reshape((n, 3))
+    axis = fdata[a1:a2].reshape((n, 3))
+    mass = fdata[a2:a3]
+    com = fdata[a3:a4].reshape((n, 3))
+    inertia = fdata[a4:a5].reshape((n, 3, 3))
+    gravity = fdata[a5:a6]
+    wrist_offset = fdata[a6:a7].reshape((k, 3))
+    wrist_rotation = fdata[a7:a8].reshape((k, 3, 3))
+    raw_bias = fdata[a8:a9].reshape((k, 6))
+    gains = fdata[a9:a10].reshape((3, n))
+    lever_offset = fdata[a10 : a10 + 9 * k].reshape((3 * k, 3))
     at = 8  # after the header: n, K, has_levers, flags (3), mode, noisy
     parent = idata[at : at + n]
     at += n
