@@ -23,6 +23,7 @@ elbows in with the hands twisted the arms into their upper-arm-yaw and wrist lim
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import replace
@@ -36,10 +37,11 @@ from eigenmotion.control.vdm import (
     make_data,
     make_vdm,
     set_gains,
-    vdm_step,
 )
 from eigenmotion.errors import DivergenceError, InputError
-from eigenmotion.robot.model import RobotModel, point_positions, rest_pose
+from eigenmotion.robot.model import RobotModel, rest_pose
+from eigenmotion.sim.closed_loop_kernel import fed_wrench, held_targets
+from eigenmotion.sim.control_step import control_step
 from eigenmotion.sim.grip import GripController
 from eigenmotion.sim.observation import BallObserver
 from eigenmotion.sim.plant import started_plant
@@ -140,10 +142,10 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
     grip = GripController(params.grip, true_ball.radius, dt, alpha / hand_k)
     # the middle fingers (and the elbows) stay at the ball's surface: they hold the palm's
     # orientation and the arm's posture without adding to the squeeze
-    on_surface = np.array([[False], [True], [False], [True]])[: len(hands["l"])]
+    on_surface = np.array([False, True, False, True])[: len(hands["l"])]
+    hand_rows = np.array([hands["l"], hands["r"]], dtype=np.int64)
     vdm = make_vdm(robot, names, params.reach_gains, params.vdm_options)
     data = make_data(vdm, plant.encoders()[0])
-    rd = robot.create_data()
     slow = min(params.grip.slow_rate, 1.0)
     n_max = (
         n
@@ -159,16 +161,17 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
     index, step, t = 0.0, 0, 0.0
     blend_end = sched.bounds["grasp"][0] + params.gain_blend_time
     lift, hold_time = params.grip.lift, max(params.hold_time, dt)
+    phase_of, r_of = sched.phase.tolist(), r_plan.tolist()  # Python scalars per step
     wall = time.perf_counter()
     try:
         while index < n:
             k = int(index)
-            phase = int(sched.phase[k])
+            phase = phase_of[k]
             step += 1
             t = step * dt
             if phases[phase] not in phase_start:
                 phase_start[phases[phase]] = t - dt
-            if phase == _REACH:
+            if phase == _REACH and (step - 1) % observer.every == 0:  # a camera report
                 estimate = observer.update(step - 1, plant.ball_pose()[0])
                 if estimate is not None:
                     retarget.update(t, np.r_[estimate, true_ball.radius])
@@ -181,29 +184,30 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
                 s_lift = min((t - phase_start[phases[_HOLD]]) / hold_time, 1.0)
                 offset[2] += lift * s_lift**2 * (3 - 2 * s_lift)
             wrench = plant.wrist_wrenches()
+            u_k, r_k = u[k], r_of[k]
             if phase == _REACH:
-                radius = r_plan[k] + offset[3]
+                radius = r_k + offset[3]
             else:
-                if np.isnan(grip.radius):
-                    grip.start(r_plan[k] + offset[3])
+                if math.isnan(grip.radius):
+                    grip.start(r_k + offset[3])
                 grip.weighing = phase <= _MOVE
-                radius = grip.update(t, wrench, u[k])
+                radius = grip.update(t, wrench, u_k)
             rate = grip.speed(t) if phase == _MOVE else 1.0
-            target = sched.targets[k].copy()
-            target[follow] += offset[:3]
-            shift = (radius - r_plan[k]) * u[k]
-            surface = (max(radius, grip.r_surface) - r_plan[k]) * u[k]
-            target[hands["l"]] += np.where(on_surface, surface, shift)
-            target[hands["r"]] -= np.where(on_surface, surface, shift)
-            velocity = sched.velocities[k] * rate
+            target = np.empty_like(sched.targets[k])
+            shift = radius - r_k
+            surface = max(radius, grip.r_surface) - r_k
+            held_targets(
+                sched.targets[k], follow, offset, hand_rows, on_surface, u_k, shift, surface,
+                target,
+            )  # fmt: skip
+            velocity = sched.velocities[k] if rate == 1.0 else sched.velocities[k] * rate
             fed = wrench
             if grip.contact:
                 if step % _LEVER_EVERY == 0 or levers is None:  # the palm levers, at 100 Hz
-                    levers = _palm_levers(robot, rd, plant.encoders()[0])
+                    levers = plant.palm_levers()
                 share = 0.5 * grip.payload if params.payload_compensation else 0.0
-                fed = _fed_wrench(wrench, u[k], levers, share, params.grip.tangential_feedback)
-            vdm_step(vdm, data, target, velocity, fed)
-            plant.step(data.q, data.v)
+                fed = _fed_wrench(wrench, u_k, levers, share, params.grip.tangential_feedback)
+            control_step(vdm, data, plant, target, velocity, fed)  # vdm_step, plant.step
             if k in waits and waits[k] < params.max_wait and not _settled(grip):
                 waits[k] += dt
             else:
@@ -218,8 +222,8 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
                 signals["payload_N"][i] = grip.payload
     except DivergenceError:
         failure = "diverged"
+    task_log = log.finish(names, plant.sides)  # (its derived columns are part of the run)
     wall = time.perf_counter() - wall
-    task_log = log.finish(names, plant.sides)
     task_log.signals.update({k: v[: log.i] for k, v in signals.items()})
     bounds = _bounds(phase_start, t, phases)
     metrics = kit.evaluate(task_log, params.success_criteria(), true_ball)
@@ -254,13 +258,6 @@ def _palm_gains(gains: VDMGains, stiffness: float) -> VDMGains:
     return replace(gains, point_k_p=point_k_p)
 
 
-def _palm_levers(robot: RobotModel, data, q: np.ndarray) -> np.ndarray:
-    """Palm centre − wrist point ``(2, 3)`` of the left and right hand, m."""
-    names = [f"{s}_{p}" for s in "lr" for p in ("thumb", "pinky", "wrist")]
-    pts = point_positions(robot, data, q, names).reshape(2, 3, 3)
-    return 0.5 * (pts[:, 0] + pts[:, 1]) - pts[:, 2]
-
-
 def _fed_wrench(
     wrench: np.ndarray, u: np.ndarray, levers: np.ndarray, share: float, tangential: float
 ) -> np.ndarray:
@@ -268,14 +265,8 @@ def _fed_wrench(
     ±u plus ``tangential`` × (the rest of the force + the estimated payload ``share`` N upward),
     the measured moment (about the wrist point) changed by lever × (the force added or removed,
     taken to act at the palm centre)."""
-    out = wrench.copy()
-    f = wrench[:, :3]
-    along = f @ u  # (2,)
-    force = (1.0 - tangential) * along[:, None] * u + tangential * f
-    force[:, 2] += tangential * share
-    added = force - f
-    out[:, :3] = force
-    out[:, 3:] += np.cross(levers, added)  # one call for both hands
+    out = np.empty((2, 6))
+    fed_wrench(wrench, wrench[:, :3] @ u, u, levers, share, tangential, out)
     return out
 
 

@@ -8,7 +8,7 @@ Each joint is an independent PD position servo tracking the VDM set-points,
 with per-joint gains K_s, D_s from the robot config (``[joints.servo]``; 400 N·m/rad and
 15 N·m·s/rad by default) unless :class:`ServoGains` sets one pair for every joint. The position and
 velocity feedback are MuJoCo actuators (so the ``implicitfast`` integrator treats the servo damping
-implicitly); the velocity feed-forward D_s q̇_d and the gravity feed-forward g(q) (Pinocchio,
+implicitly); the velocity feed-forward D_s q̇_d and the gravity feed-forward g(q) (the robot model,
 measured angles) are applied as joint forces. The whole command respects the joint's effort
 limit τ_max: the feed-forward is clipped so that feedback + feed-forward stays within ±τ_max
 (clipping the feedback alone, as a force range on the actuator would, breaks the cancellation of
@@ -20,11 +20,16 @@ hand, world frame, moment about the wrist point:
 
     w_env = w_hand(q, q̇, q̈) − w_sensor − bias,
 
-where w_hand is the wrench the hand needs for its own weight and motion (Pinocchio RNEA of the
-hand body: ``"dynamic"`` compensation, or its weight only: ``"static"``), and ``bias`` is a
-sensor offset removed by :meth:`Plant.tare` (a simulated offset can be set with
-``PlantParams.sensor_bias``). The joint accelerations come from the simulator (on hardware they
-would be filtered encoder differences).
+where w_hand is the wrench the hand needs for its own weight and motion (RNEA of the hand body:
+``"dynamic"`` compensation, or its weight only: ``"static"``), and ``bias`` is a sensor offset
+removed by :meth:`Plant.tare` (a simulated offset can be set with ``PlantParams.sensor_bias``).
+The joint accelerations come from the simulator (on hardware they would be filtered encoder
+differences).
+
+The per-step work (feed-forward, compensation, the sensor wrench in world axes) runs in the
+compiled kernels of :mod:`eigenmotion.sim.plant_kernel` on the robot's tree, which match
+Pinocchio to rounding; :func:`eigenmotion.sim.control_step.control_step` also runs them inside the
+VDM's compiled step.
 """
 
 from __future__ import annotations
@@ -33,21 +38,22 @@ from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
-import pinocchio as pin
 
 from eigenmotion.errors import InputError
 from eigenmotion.robot.mjspec import palm_geom_name
 from eigenmotion.robot.model import RobotModel
 from eigenmotion.robot.scene import build_scene
+from eigenmotion.robot.tree import extract_tree
+from eigenmotion.sim.plant_kernel import (
+    COMPENSATION,
+    buffer_size,
+    environment_wrenches,
+    pack,
+    palm_levers,
+    servo_command,
+    wrist_wrenches,
+)
 from eigenmotion.sim.world import TaskWorld
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """3-vector cross product (``np.cross`` is slow on single small vectors)."""
-    return np.array(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
-
 
 #: Torque-noise lever of a scalar ``PlantParams.ft_noise``: σ_τ = σ_F × 0.04 m (the ratio of the
 #: torque to force resolution of a small six-axis wrist sensor).
@@ -206,20 +212,66 @@ class Plant:
         self._raw_bias = (
             bias.reshape(len(self.sides), 6) if bias.size else np.zeros((len(self.sides), 6))
         )
-        self.bias = np.zeros((len(self.sides), 6))
-        self._at_wrist = pin.SE3.Identity()
         self._sensor_index = np.array(
             [[fa + i for i in range(3)] + [ta + i for i in range(3)] for fa, ta in self._sensors],
-            dtype=int,
+            dtype=np.int64,
         ).reshape(len(self.sides), 6)
         self._noise_sigma = self.params.noise_sigma()
         self._noisy = bool(np.any(self._noise_sigma > 0))
         self._rng = np.random.default_rng(self.params.ft_seed)
-        self._noise = np.zeros((len(self.sides), 6))
-        self._q_meas = np.zeros(robot.nv)
-        self._v_meas = np.zeros(robot.nv)
-        self._a_meas = np.zeros(robot.nv)
+        # one mutable buffer for the kernels: the measured q, q̇, q̈ (see :meth:`step`), the
+        # tared bias and the current F/T noise
+        k, nv = len(self.sides), robot.nv
+        self._buffer = np.zeros(buffer_size(nv, k))
+        self._state = self._buffer[: 3 * nv].reshape(3, nv)
+        self._q_meas, self._v_meas, self._a_meas = self._state
+        self.bias = self._buffer[3 * nv : 3 * nv + 6 * k].reshape(k, 6)
+        self._noise = self._buffer[3 * nv + 6 * k : 3 * nv + 12 * k].reshape(k, 6)
         self._ball_rest = np.array(self.world.ball.position, dtype=float)
+        self._compiled(robot)
+
+    def _compiled(self, robot: RobotModel) -> None:
+        """What the compiled per-step kernels (:mod:`eigenmotion.sim.plant_kernel`) take."""
+        pm, d, gains = robot.pin_model, self.data, self.params.servo
+        tree = extract_tree(pm, 1.0, gravity=True)
+        # MuJoCo's arrays as NumPy views (their buffers live as long as ``self.data``)
+        self._qpos, self._qacc, self._sensordata = d.qpos, d.qacc, d.sensordata
+        self._mj = (d.qpos, d.qvel, d.ctrl, d.qfrc_applied)
+        limit = np.ascontiguousarray(self.effort_limit)
+        flags = [gains.velocity_feedforward, gains.gravity_feedforward, np.any(np.isfinite(limit))]
+        self._zero_v = np.zeros(robot.nv)
+        self._palm_index = {self.palm_geoms[s]: k for k, s in enumerate(self.sides)}
+        self._contact_result = np.zeros(6)
+        frames = [pm.frames[f] for f in self._wrist_frame]
+        wrist = (
+            np.array([f.parentJoint - 1 for f in frames], dtype=np.int64),
+            np.array([f.placement.translation for f in frames]).reshape(-1, 3),
+            np.array([f.placement.rotation for f in frames]).reshape(-1, 3, 3),
+        )
+        names = [f"{s}_{p}" for s in self.sides for p in ("thumb", "pinky", "wrist")]
+        levers = (np.zeros(0, dtype=np.int64), np.zeros((0, 3)))
+        self._has_levers = all(n in robot.point_names for n in names) and bool(self.sides)
+        if self._has_levers:
+            lever = [pm.frames[f] for f in robot.frame_ids(names)]
+            levers = (
+                np.array([f.parentJoint - 1 for f in lever], dtype=np.int64),
+                np.array([f.placement.translation for f in lever]),
+            )
+        self._fixed = pack(
+            tree,
+            np.array([self._qadr, self._vadr, self._act]),
+            np.array([self.k_p, self.k_d, limit], dtype=float),
+            np.array(flags),
+            wrist,
+            (self._sensor_index, self._raw_bias),
+            levers,
+            COMPENSATION[self.params.ft_compensation],
+            self._noisy,
+        )
+        self._servo_inputs = (*self._fixed, self._buffer, self._mj)
+        lo = int(self._vadr[0]) if len(self._vadr) else 0
+        contiguous = np.array_equal(self._vadr, np.arange(lo, lo + len(self._vadr)))
+        self._qacc_robot = self._qacc[lo : lo + len(self._vadr)] if contiguous else None
 
     # -- state ---------------------------------------------------------------------------------
     @property
@@ -268,37 +320,41 @@ class Plant:
         After the call, :meth:`wrist_wrenches` refers to the state at the start of the last
         physics step (when MuJoCo evaluated its sensors).
         """
-        m, d, gains = self.model, self.data, self.params.servo
-        d.ctrl[self._act] = q_des
+        q_des = self._set_point(q_des, "q_des (rad)")
+        feedforward = v_des is not None
+        v_des = self._set_point(v_des, "v_des (rad/s)") if feedforward else self._zero_v
+        fixed, mj = self._fixed, self._mj
         for _ in range(self.params.substeps):
-            ff = np.zeros(self.robot.nv)
-            q = d.qpos[self._qadr]
-            if gains.velocity_feedforward and v_des is not None:
-                ff += self.k_d * np.asarray(v_des, dtype=float)
-            if gains.gravity_feedforward:
-                ff += pin.computeGeneralizedGravity(self.robot.pin_model, self._pin_data, q)
-            d.qfrc_applied[self._vadr] = self._clip_feedforward(ff, q, d.qvel[self._vadr], q_des)
-            self._q_meas[:] = q
-            self._v_meas[:] = d.qvel[self._vadr]
-            mujoco.mj_step(m, d)
-            self._a_meas[:] = d.qacc[self._vadr]
-            self._grip_sum += self._palm_forces()
-            self._grip_n += 1
-            if self._noisy:
-                self._noise[:] = self._rng.standard_normal(self._noise.shape) * self._noise_sigma
+            servo_command(fixed[0], fixed[1], self._buffer, mj, q_des, v_des, feedforward)
+            self.physics_step()
+
+    @property
+    def servo_inputs(self) -> tuple:
+        """``(fdata, idata, mdata, mj)``: what :func:`~eigenmotion.sim.plant_kernel.servo_command`
+        takes besides the set-points (for a caller that runs it inside its own compiled step,
+        then :meth:`physics_step`)."""
+        return self._servo_inputs
+
+    def _set_point(self, x: np.ndarray, name: str) -> np.ndarray:
+        x = np.ascontiguousarray(x, dtype=float)
+        if x.shape != self._zero_v.shape:
+            raise InputError(f"{name} must be ({len(self._zero_v)},), got {x.shape}")
+        return x
+
+    def physics_step(self) -> None:
+        """One MuJoCo step with the servo command already in place (what :meth:`step` does after
+        writing it): the measured acceleration and the next F/T noise draw follow it."""
+        mujoco.mj_step(self.model, self.data)
+        acc = self._qacc_robot
+        self._a_meas[:] = self._qacc[self._vadr] if acc is None else acc
+        self._grip_sum += self._palm_forces()
+        self._grip_n += 1
+        if self._noisy:
+            self._noise[:] = self._rng.standard_normal(self._noise.shape) * self._noise_sigma
 
     def servo_feedback(self, q: np.ndarray, v: np.ndarray, q_des: np.ndarray) -> np.ndarray:
         """The servo feedback K_s (q_d − q) − D_s q̇ ``(nv,)`` N·m (the actuators' force)."""
         return self.k_p * (np.asarray(q_des, dtype=float) - q) - self.k_d * v
-
-    def _clip_feedforward(
-        self, ff: np.ndarray, q: np.ndarray, v: np.ndarray, q_des: np.ndarray
-    ) -> np.ndarray:
-        """Feed-forward clipped so that feedback + feed-forward stays within ±τ_max."""
-        if not np.any(np.isfinite(self.effort_limit)):
-            return ff
-        fb = self.servo_feedback(q, v, q_des)
-        return np.clip(ff, -self.effort_limit - fb, self.effort_limit - fb)
 
     def joint_command(self) -> np.ndarray:
         """The whole servo command ``(nv,)`` N·m of the last physics step (actuator force +
@@ -315,57 +371,72 @@ class Plant:
             out += self._noise
         return out
 
-    def _kinematics(self, mode: str) -> None:
-        """One Pinocchio pass at the measured state: frame placements and, unless ``mode`` is
-        ``"none"``, the RNEA joint wrenches (``data.f``) of the free hands."""
-        pm, pd = self.robot.pin_model, self._pin_data
-        if mode == "dynamic":
-            pin.rnea(pm, pd, self._q_meas, self._v_meas, self._a_meas)
-        elif mode == "static":
-            zeros = np.zeros(self.robot.nv)
-            pin.rnea(pm, pd, self._q_meas, zeros, zeros)
-        pin.forwardKinematics(pm, pd, self._q_meas)  # rnea does not update data.oMi
-        pin.updateFramePlacements(pm, pd)
-
-    def _hand_wrenches(self, mode: str) -> np.ndarray:
-        out = np.zeros((len(self.sides), 6))
-        if mode == "none":
-            return out
-        pd = self._pin_data
-        for k, (j, f) in enumerate(zip(self._hand_joint, self._wrist_frame, strict=True)):
-            # The joint wrench in world axes about the wrist point: one SE3 action in C++
-            # (world-aligned frame at the wrist point) instead of NumPy on 3-vectors.
-            self._at_wrist.translation = pd.oMf[f].translation
-            out[k] = self._at_wrist.actInv(pd.oMi[j].act(pd.f[j])).vector
-        return out
-
-    def _measured(self) -> np.ndarray:
-        raw = self.raw_wrist_readings() - self.bias
-        pd = self._pin_data
-        out = np.empty((len(self._wrist_frame), 2, 3))
-        for k, f in enumerate(self._wrist_frame):  # force and torque rows, rotated at once
-            np.matmul(raw[k].reshape(2, 3), pd.oMf[f].rotation.T, out=out[k])
-        return out.reshape(raw.shape)
+    def _wrenches(self, mode: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Hand compensation ``(K, 6)`` (``mode``), bias-corrected sensor wrench ``(K, 6)``
+        (world, moments about the wrist points) and wrist rotations ``(K, 3, 3)`` at the
+        measured state: one compiled pass (:func:`~eigenmotion.sim.plant_kernel.wrist_wrenches`)."""
+        k = len(self.sides)
+        hand, measured, rot = np.empty((k, 6)), np.empty((k, 6)), np.empty((k, 3, 3))
+        fdata, idata = self._fixed
+        wrist_wrenches(
+            fdata, idata, self._buffer, self._sensordata, COMPENSATION[mode], hand, measured, rot
+        )
+        return hand, measured, rot
 
     def hand_wrenches(self, mode: str | None = None) -> np.ndarray:
         """Wrench ``(K, 6)`` the forearm must exert on each free hand for its weight (and motion),
         world frame, moment about the wrist point (the compensation term)."""
-        mode = mode or self.params.ft_compensation
-        self._kinematics(mode)
-        return self._hand_wrenches(mode)
+        return self._wrenches(mode or self.params.ft_compensation)[0]
 
     def measured_wrenches(self) -> np.ndarray:
         """Sensor wrench ``(K, 6)`` (forearm on hand) in the world frame about the wrist point,
         bias-corrected by :meth:`tare` but not compensated for the hand's weight."""
-        self._kinematics("none")
-        return self._measured()
+        return self._wrenches("none")[1]
 
-    def wrist_wrenches(self) -> np.ndarray:
+    def wrist_wrenches(self, payload: float | None = None) -> np.ndarray:
         """Wrench ``(K, 6)`` the environment exerts on each hand: force (N) and moment about the
-        wrist point (N·m), world frame, hand weight/dynamics and sensor bias removed."""
-        mode = self.params.ft_compensation
-        self._kinematics(mode)
-        return self._hand_wrenches(mode) - self._measured()
+        wrist point (N·m), world frame, hand weight/dynamics and sensor bias removed; with
+        ``payload`` N (>= 0), also a held object's weight: a downward force of ``payload`` N at
+        each palm centre (:meth:`palm_levers`, encoder angles now)."""
+        out = np.empty((len(self.sides), 6))
+        fdata, idata = self._fixed
+        environment_wrenches(
+            fdata,
+            idata,
+            self._buffer,
+            self._sensordata,
+            self._qpos,
+            self.payload_share(payload),
+            out,
+        )
+        return out
+
+    def payload_share(self, payload: float | None) -> float:
+        """``payload`` N (>= 0) as the compiled wrist wrenches take it: -1 for none."""
+        if payload is None:
+            return -1.0
+        self._levers()
+        share = float(payload)
+        if not share >= 0:
+            raise InputError(f"payload must be >= 0 N, got {payload}")
+        return share
+
+    @property
+    def sensor_data(self) -> np.ndarray:
+        """MuJoCo's sensor data (a view), as the compiled wrist wrenches read it."""
+        return self._sensordata
+
+    def _levers(self) -> None:
+        if not self._has_levers:
+            raise InputError("the robot lacks the thumb, pinky and wrist points of its hands")
+
+    def palm_levers(self) -> np.ndarray:
+        """Palm centre (thumb + pinky)/2 − wrist point ``(K, 3)`` m of each hand at the encoder
+        angles now (the lever of a force at the palm about the wrist point)."""
+        self._levers()
+        out = np.empty((len(self.sides), 3))
+        palm_levers(*self._fixed, self._buffer, self._qpos[self._qadr], out)
+        return out
 
     def tare(self, n_steps: int = 50, q_hold: np.ndarray | None = None) -> np.ndarray:
         """Estimate the sensor bias with the hands free: hold ``q_hold`` (default the current
@@ -374,15 +445,13 @@ class Plant:
         q_hold = self.encoders()[0] if q_hold is None else np.asarray(q_hold, dtype=float)
         self.bias[:] = 0.0
         acc = np.zeros_like(self.bias)
-        pm, pd = self.robot.pin_model, self._pin_data
         for _ in range(n_steps):
             self.step(q_hold, np.zeros(self.robot.nv))
-            residual = self.measured_wrenches() - self.hand_wrenches()
-            pin.framesForwardKinematics(pm, pd, self._q_meas)
-            for k, f in enumerate(self._wrist_frame):
-                rot = pd.oMf[f].rotation
-                acc[k, :3] += rot.T @ residual[k, :3]
-                acc[k, 3:] += rot.T @ residual[k, 3:]
+            hand, measured, rot = self._wrenches(self.params.ft_compensation)
+            residual = measured - hand
+            for k in range(len(self.sides)):
+                acc[k, :3] += rot[k].T @ residual[k, :3]
+                acc[k, 3:] += rot[k].T @ residual[k, 3:]
         self.bias[:] = acc / n_steps
         return self.bias.copy()
 
@@ -437,21 +506,31 @@ class Plant:
             out[k] = force[other == self.palm_geoms[side]].sum()
         return out
 
-    def palm_normal_forces(self) -> np.ndarray:
+    def palm_normal_forces(self, out: np.ndarray | None = None) -> np.ndarray:
         """Normal contact force ``(K,)`` N of the ball on each palm (MuJoCo's contact solution;
-        ground truth for the grip metric, not available to the controller)."""
-        out = np.zeros(len(self.sides))
-        d, result = self.data, np.zeros(6)
-        index = {palm: k for k, palm in enumerate(self.palm_geoms[s] for s in self.sides)}
-        ball = self.ball_geom
-        for i in range(d.ncon):
-            c = d.contact[i]
-            g1, g2 = int(c.geom1), int(c.geom2)
+        ground truth for the grip metric, not available to the controller), written into
+        ``out`` when given."""
+        out = np.zeros(len(self.sides)) if out is None else out
+        out[:] = 0.0
+        d = self.data
+        if d.ncon == 0:
+            return out
+        ball, index, result = self.ball_geom, self._palm_index, self._contact_result
+        for i, (g1, g2) in enumerate(d.contact.geom.tolist()):
             palm = g2 if g1 == ball else g1 if g2 == ball else -1
-            if palm in index:
+            k = index.get(palm)
+            if k is not None:
                 mujoco.mj_contactForce(self.model, d, i, result)
-                out[index[palm]] += result[0]
+                out[k] += result[0]
         return out
+
+    def record(self, q: np.ndarray, ball_position: np.ndarray, ball_quat: np.ndarray) -> None:
+        """Copy the joint angles ``(nv,)`` rad, the ball centre ``(3,)`` m and its orientation
+        ``(4,)`` (w, x, y, z) now into the given arrays (a log row)."""
+        q[:] = self._qpos[self._qadr]
+        a = self._ball_qadr
+        ball_position[:] = self._qpos[a : a + 3]
+        ball_quat[:] = self._qpos[a + 3 : a + 7]
 
     def ball_contact_sides(self) -> set[str]:
         """The hands whose palm touches the ball now."""
