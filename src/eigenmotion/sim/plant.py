@@ -185,6 +185,7 @@ class Plant:
         self.ball_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "ball_geom")
         self.sides = tuple(s for s in ("l", "r") if s in robot.hands)
         self._grip_sum = np.zeros(len(self.sides))
+        self._grip_step = np.zeros(len(self.sides))
         self._grip_n = 0
         self._sensors = []
         self.palm_geoms: dict[str, int] = {}
@@ -347,7 +348,7 @@ class Plant:
         mujoco.mj_step(self.model, self.data)
         acc = self._qacc_robot
         self._a_meas[:] = self._qacc[self._vadr] if acc is None else acc
-        self._grip_sum += self._palm_forces()
+        self._grip_sum += self.palm_normal_forces(self._grip_step)
         self._grip_n += 1
         if self._noisy:
             self._noise[:] = self._rng.standard_normal(self._noise.shape) * self._noise_sigma
@@ -478,32 +479,10 @@ class Plant:
         contact between a ball and two stiff palms can alternate step to step by several N around
         its mean while neither moves; the mean over a few steps is the physical squeeze."""
         if self._grip_n == 0:
-            return self._palm_forces()
+            return self.palm_normal_forces()
         out = self._grip_sum / self._grip_n
         self._grip_sum = np.zeros(len(self.sides))
         self._grip_n = 0
-        return out
-
-    def _palm_forces(self) -> np.ndarray:
-        """:meth:`palm_normal_forces`, vectorised for elliptic cones (the normal force is the
-        first constraint row of each contact)."""
-        d = self.data
-        if self.model.opt.cone != mujoco.mjtCone.mjCONE_ELLIPTIC:
-            return self.palm_normal_forces()
-        out = np.zeros(len(self.sides))
-        if d.ncon == 0 or d.nefc == 0:
-            return out
-        geom = d.contact.geom
-        adr = d.contact.efc_address
-        ball = self.ball_geom
-        other = np.where(
-            geom[:, 0] == ball, geom[:, 1], np.where(geom[:, 1] == ball, geom[:, 0], -1)
-        )
-        active = (adr >= 0) & (other >= 0)
-        force = np.zeros(len(adr))
-        force[active] = d.efc_force[adr[active]]
-        for k, side in enumerate(self.sides):
-            out[k] = force[other == self.palm_geoms[side]].sum()
         return out
 
     def palm_normal_forces(self, out: np.ndarray | None = None) -> np.ndarray:
