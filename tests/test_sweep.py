@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,7 +11,7 @@ import pytest
 from eigenmotion.cli import main
 from eigenmotion.errors import InputError
 from eigenmotion.executor import run_jobs
-from eigenmotion.sim.sweep import conditions, parse_spec, run_condition
+from eigenmotion.sim.sweep import conditions, parse_spec, read_spec, run_condition
 
 SPEC = """
 [sweep]
@@ -124,3 +125,17 @@ def test_sweep_identical_on_1_and_2_processes(tmp_path):
         results.append(doc)
     assert results[0] == results[1]
     assert results[0]["summary"]["n"] == 2
+
+
+@pytest.mark.parametrize(
+    "path", sorted((Path(__file__).parents[1] / "examples").glob("sweep_*.toml")), ids=str
+)
+def test_example_specs_stay_inside_the_goal_ranges(path):
+    """The README's sweeps: valid SPECs whose conditions lie in the ranges the goals state."""
+    runs = conditions(read_spec(path))
+    assert runs
+    for c in runs:
+        assert 0.25 <= c["ball_x"] <= 0.60 and abs(c["ball_y"]) <= 0.14
+        assert 0.10 <= c["ball_z"] <= 0.40 and 0.14 <= c["ball_mass"] <= 0.56
+        assert 0.12 <= c["ball_radius"] <= 0.18 and 0.5 <= c["palm_friction"] <= 1.0
+        assert max(abs(e) for e in c["placement_error"]) <= 0.03 and c["ft_noise"] <= 0.7
