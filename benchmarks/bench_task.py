@@ -5,6 +5,12 @@ minimum-jerk targets), the cost of one task step against its parts measured in t
 VDM RK4 step and one ``mj_step``; target: task step <= 1.5x their sum) and the projected wall time
 of a 100-condition sweep on 2 processes (target < 180 s).
 
+``mj_step`` is timed two ways: from the robot at rest with the ball falling free (no contact with
+the hands; ``*_mj_step_us``), and from the physics states the task itself visits, every 25th step
+of the same task recorded and stepped again (``*_mj_step_in_task_us``; the held ball's contacts
+make MuJoCo's step 1.5-3x dearer). ``*_step_ratio`` divides by the parts at rest,
+``*_step_ratio_in_task`` by the parts in the task's states: the loop's own overhead.
+
     .venv/bin/python benchmarks/bench_task.py [--repeat N]
 """
 
@@ -47,6 +53,35 @@ def _parts(robot, names, n: int = 2000) -> tuple[float, float]:
     return t_vdm, t_mj
 
 
+def _mj_step_in_task(robot, targets, params: TaskParams, every: int = 25) -> float:
+    """Seconds per ``mj_step`` from the physics states one run of the task visits (every
+    ``every``-th step recorded with ``mj_getState``, then each stepped once again)."""
+    states, spec = [], mujoco.mjtState.mjSTATE_INTEGRATION
+    step = Plant.physics_step
+
+    def recording(plant: Plant) -> None:
+        if plant.data.time > 0 and round(plant.data.time / plant.model.opt.timestep) % every == 0:
+            state = np.empty(mujoco.mj_stateSize(plant.model, spec))
+            mujoco.mj_getState(plant.model, plant.data, state, spec)
+            states.append((plant.model, state))
+        step(plant)
+
+    Plant.physics_step = recording
+    try:
+        run_task(robot, targets, params)
+    finally:
+        Plant.physics_step = step
+    model = states[0][0]
+    data = mujoco.MjData(model)
+    total = 0.0
+    for _, state in states:
+        mujoco.mj_setState(model, data, state, spec)
+        t0 = time.perf_counter()
+        mujoco.mj_step(model, data)
+        total += time.perf_counter() - t0
+    return total / len(states)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=2)
@@ -67,7 +102,11 @@ def main() -> None:
         print(f"{mode}_task_step_us: {1e6 * wall / steps:.0f}")
         print(f"{mode}_vdm_step_us: {1e6 * t_vdm:.0f}")
         print(f"{mode}_mj_step_us: {1e6 * t_mj:.0f}")
+        t_mj_task = _mj_step_in_task(robot, targets, TaskParams(mode=mode))
+        print(f"{mode}_mj_step_in_task_us: {1e6 * t_mj_task:.0f}")
         print(f"{mode}_step_ratio: {wall / steps / (t_vdm + t_mj):.2f} (target <= 1.5)")
+        ratio = wall / steps / (t_vdm + t_mj_task)
+        print(f"{mode}_step_ratio_in_task: {ratio:.2f} (target <= 1.5)")
         print(f"{mode}_success: {m['success']}")
         print(f"{mode}_grip_force_mean_N: {m['grip_force_mean_N']:.2f}")
         print(f"{mode}_ball_path_rms_m: {m['ball_path_rms_m']:.4f}")
