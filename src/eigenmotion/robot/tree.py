@@ -234,35 +234,42 @@ def point_kinematics(point_joint, point_offset, rot, pos, velocity, out_pos, out
 
 
 @njit(cache=True)
-def body_inertias(mass, com, inertia, rot, pos, h, ibar):
-    """World first moments ``h (n, 3)`` = m c and rotational inertias about the origin
-    ``ibar (n, 3, 3)`` = R I_c Rᵀ + m(|c|² 1 - c cᵀ)."""
-    n = mass.shape[0]
-    c = np.empty(3)
-    for i in range(n):
-        for r in range(3):
-            c[r] = (
-                pos[i, r]
-                + rot[i, r, 0] * com[i, 0]
-                + rot[i, r, 1] * com[i, 1]
-                + rot[i, r, 2] * com[i, 2]
-            )
-            h[i, r] = mass[i] * c[r]
-        cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
-        for r in range(3):
-            for col in range(3):
-                acc = 0.0
-                for a in range(3):
-                    for b in range(3):
-                        acc += rot[i, r, a] * inertia[i, a, b] * rot[i, col, b]
-                acc -= mass[i] * c[r] * c[col]
-                if r == col:
-                    acc += mass[i] * cc
-                ibar[i, r, col] = acc
+def body_inertia(i, mass, com, inertia, rot, pos, c, h, ibar):
+    """Body ``i``'s world first moment ``h (3,)`` = m c and rotational inertia about the origin
+    ``ibar (3, 3)`` = R I_c Rᵀ + m(|c|² 1 - c cᵀ); ``c (3,)`` is work space (its world centre of
+    mass on return)."""
+    for r in range(3):
+        c[r] = (
+            pos[i, r]
+            + rot[i, r, 0] * com[i, 0]
+            + rot[i, r, 1] * com[i, 1]
+            + rot[i, r, 2] * com[i, 2]
+        )
+        h[r] = mass[i] * c[r]
+    cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
+    for r in range(3):
+        for col in range(3):
+            acc = 0.0
+            for a in range(3):
+                for b in range(3):
+                    acc += rot[i, r, a] * inertia[i, a, b] * rot[i, col, b]
+            acc -= mass[i] * c[r] * c[col]
+            if r == col:
+                acc += mass[i] * cc
+            ibar[r, col] = acc
 
 
 @njit(cache=True)
-def _inertia_times(m, h, ibar, x, out):
+def body_inertias(mass, com, inertia, rot, pos, h, ibar):
+    """World first moments ``h (n, 3)`` and rotational inertias ``ibar (n, 3, 3)`` of every body
+    (:func:`body_inertia`)."""
+    c = np.empty(3)
+    for i in range(mass.shape[0]):
+        body_inertia(i, mass, com, inertia, rot, pos, c, h[i], ibar[i])
+
+
+@njit(cache=True)
+def inertia_times(m, h, ibar, x, out):
     """Spatial inertia (m, h, ibar) times motion x = (ω, v): (ibar ω + h × v, m v - h × ω)."""
     for r in range(3):
         out[r] = ibar[r, 0] * x[0] + ibar[r, 1] * x[1] + ibar[r, 2] * x[2]
@@ -291,7 +298,7 @@ def mass_matrix(parent, mass, h, ibar, armature, motion, out):
                     ic[k, r, col] += ic[i, r, col]
     f = np.empty(6)
     for j in range(n):
-        _inertia_times(mc[j], hc[j], ic[j], motion[j], f)
+        inertia_times(mc[j], hc[j], ic[j], motion[j], f)
         k = j
         while k >= 0:
             acc = 0.0
@@ -351,8 +358,8 @@ def inverse_dynamics(parent, mass, h, ibar, armature, motion, velocity, v, qdd, 
         acc[i, 3] += cx3 * v[i]
         acc[i, 4] += cx4 * v[i]
         acc[i, 5] += cx5 * v[i]
-        _inertia_times(mass[i], h[i], ibar[i], acc[i], tmp)
-        _inertia_times(mass[i], h[i], ibar[i], w, tmp2)
+        inertia_times(mass[i], h[i], ibar[i], acc[i], tmp)
+        inertia_times(mass[i], h[i], ibar[i], w, tmp2)
         # V x* (I V) = (ω × n + v × f, ω × f)
         force[i, 0] = tmp[0] + w[1] * tmp2[2] - w[2] * tmp2[1] + w[4] * tmp2[5] - w[5] * tmp2[4]
         force[i, 1] = tmp[1] + w[2] * tmp2[0] - w[0] * tmp2[2] + w[5] * tmp2[3] - w[3] * tmp2[5]

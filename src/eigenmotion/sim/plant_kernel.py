@@ -20,7 +20,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from eigenmotion.robot.tree import RevoluteTree, forward_kinematics, njit
+from eigenmotion.robot.tree import (
+    RevoluteTree,
+    body_inertia,
+    forward_kinematics,
+    inertia_times,
+    njit,
+)
 
 #: ``mode`` codes of :func:`wrist_wrenches` (PlantParams.ft_compensation).
 COMPENSATION = {"none": 0, "static": 1, "dynamic": 2}
@@ -66,30 +72,11 @@ def _body_forces(tree, gravity, v, qdd, need, force, rot, pos, motion):
         acc[i, 5] += (w[0] * s[4] - w[1] * s[3] + w[3] * s[1] - w[4] * s[0]) * v[i]
         if not need[i]:
             continue
-        # h = m c and ibar = R I_c Rᵀ + m(|c|² 1 − c cᵀ) as eigenmotion.robot.tree.body_inertias
-        for r in range(3):
-            c[r] = (
-                pos[i, r]
-                + rot[i, r, 0] * com[i, 0]
-                + rot[i, r, 1] * com[i, 1]
-                + rot[i, r, 2] * com[i, 2]
-            )
-            h[r] = mass[i] * c[r]
-        cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
-        for r in range(3):
-            for col in range(3):
-                total = 0.0
-                for a in range(3):
-                    for b in range(3):
-                        total += rot[i, r, a] * inertia[i, a, b] * rot[i, col, b]
-                total -= mass[i] * c[r] * c[col]
-                if r == col:
-                    total += mass[i] * cc
-                ibar[r, col] = total
+        body_inertia(i, mass, com, inertia, rot, pos, c, h, ibar)
         for r in range(6):
             x[r] = acc[i, r]
-        _inertia_times(mass[i], h, ibar, x, tmp)
-        _inertia_times(mass[i], h, ibar, w, tmp2)
+        inertia_times(mass[i], h, ibar, x, tmp)
+        inertia_times(mass[i], h, ibar, w, tmp2)
         force[i, 0] = tmp[0] + w[1] * tmp2[2] - w[2] * tmp2[1] + w[4] * tmp2[5] - w[5] * tmp2[4]
         force[i, 1] = tmp[1] + w[2] * tmp2[0] - w[0] * tmp2[2] + w[5] * tmp2[3] - w[3] * tmp2[5]
         force[i, 2] = tmp[2] + w[0] * tmp2[1] - w[1] * tmp2[0] + w[3] * tmp2[4] - w[4] * tmp2[3]
@@ -101,19 +88,6 @@ def _body_forces(tree, gravity, v, qdd, need, force, rot, pos, motion):
         if k >= 0 and need[i] and need[k]:
             for r in range(6):
                 force[k, r] += force[i, r]
-
-
-@njit(cache=True)
-def _inertia_times(m, h, ibar, x, out):
-    """Spatial inertia (m, h, ibar) times motion x = (ω, v): (ibar ω + h × v, m v − h × ω)."""
-    for r in range(3):
-        out[r] = ibar[r, 0] * x[0] + ibar[r, 1] * x[1] + ibar[r, 2] * x[2]
-    out[0] += h[1] * x[5] - h[2] * x[4]
-    out[1] += h[2] * x[3] - h[0] * x[5]
-    out[2] += h[0] * x[4] - h[1] * x[3]
-    out[3] = m * x[3] - (h[1] * x[2] - h[2] * x[1])
-    out[4] = m * x[4] - (h[2] * x[0] - h[0] * x[2])
-    out[5] = m * x[5] - (h[0] * x[1] - h[1] * x[0])
 
 
 @njit(cache=True)
