@@ -64,8 +64,7 @@ def test_selection_uses_only_the_training_trials():
     assert a.cv_rms_deg == b.cv_rms_deg and (a.form, a.order, a.ridge) == (b.form, b.order, b.ridge)
     np.testing.assert_array_equal(a.coefficients, b.coefficients)
     # folds are whole trials: the chosen candidate's score is an out-of-trial error
-    key = f"{a.form}/{a.order}/{a.ridge:g}/{a.start_correction}"
-    assert a.cv_rms_deg[key] == min(a.cv_rms_deg.values())
+    assert a.cv_rms_deg[a.key] == min(a.cv_rms_deg.values())
 
 
 def test_paper_form_only_and_errors():

@@ -240,7 +240,7 @@ def run_split(
         errors=tuple(errors),
         eea_paper_angle_error_deg=paper_err,
         eea_paper_elbow_position_rms_m=_rms(paper_true, truth[:, ELBOW]),
-        eea_form=f"{elbow_model.form}/{elbow_model.order}/{elbow_model.start_correction}",
+        eea_form=f"{elbow_model.target}/{elbow_model.form}/{elbow_model.order}/{elbow_model.start_correction}",
     )
     if not keep_curves:
         return result, None
