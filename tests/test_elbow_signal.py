@@ -76,3 +76,48 @@ def test_paper_form_only_and_errors():
         ElbowSignalModel.fit(trials, forms=["spline"])
     with pytest.raises(InputError, match="motions"):
         model.predict_angle(trials.positions[0, 0], NAMES, "r")
+
+
+def hanging_start_arms(seed: int, n: int) -> TrialSet:
+    """Right-arm reaches from a nearly straight hanging arm (wrist within 1 cm of straight below
+    the shoulder, where the EEA is singular) whose elbow points back, down and out (a direction
+    the arm never points along), further out for goals further out."""
+    rng = np.random.default_rng(seed)
+    shoulder = np.array([0.0, -0.2, 0.4])
+    start = shoulder + np.array([0.0, 0.0, -0.55]) + rng.normal(0, 0.005, (n, 3))
+    goal = shoulder + np.stack(
+        [rng.uniform(0.3, 0.45, n), rng.uniform(-0.25, 0.1, n), rng.uniform(-0.2, 0.1, n)], 1
+    )
+    wrist = minimum_jerk(start[:, None], goal[:, None], F)[:, :, 0]
+    sh = np.broadcast_to(shoulder, wrist.shape)
+    back = np.array([-0.5, -0.3, -1.0]) + (goal[:, None] - shoulder)[..., 1:2] * np.array(
+        [0.0, 1.0, 0.0]
+    )
+    v = wrist - sh
+    nrm = v / np.linalg.norm(v, axis=-1, keepdims=True)
+    e = back - (back * nrm).sum(-1, keepdims=True) * nrm  # elbow direction off the arm axis
+    e /= np.linalg.norm(e, axis=-1, keepdims=True)
+    d = np.linalg.norm(v, axis=-1)
+    lu, lf = 0.3, 0.28
+    a = (lu**2 - lf**2 + d**2) / (2 * d)
+    elbow = sh + a[..., None] * nrm + np.sqrt(np.maximum(lu**2 - a**2, 0))[..., None] * e
+    pos = np.stack([sh, elbow, wrist], axis=2)
+    return TrialSet(pos, NAMES, np.ones(n), dataset="hanging arms", synthetic=True)
+
+
+def test_direction_target_is_smooth_where_the_angle_is_singular():
+    """From a hanging arm the angle swings with millimetres of hand motion; the elbow's direction
+    does not, so its regression predicts the angle far better, and the start angle stays exact."""
+    train, test = hanging_start_arms(5, 40), hanging_start_arms(6, 20)
+    angle_model = ElbowSignalModel.fit(train, targets=["angle"])
+    model = ElbowSignalModel.fit(train)
+    assert model.target == "direction" and angle_model.target == "angle"
+    err = model.angle_errors(test)[0]
+    np.testing.assert_allclose(err[:, 0], 0.0, atol=1e-9)
+    rms_dir = np.sqrt(np.mean(err**2))
+    assert rms_dir < 0.5 * np.sqrt(np.mean(angle_model.angle_errors(test) ** 2))
+    assert np.degrees(rms_dir) < 1.5  # about 0.7 degrees against 6.7 for the angle target
+    both = ElbowSignalModel.fit(train, targets=["angle", "direction"])
+    assert both.target == "direction"  # chosen by cross-validation when both are offered
+    with pytest.raises(InputError, match="targets"):
+        ElbowSignalModel.fit(train, targets=["swivel"])

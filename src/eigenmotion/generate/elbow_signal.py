@@ -10,11 +10,12 @@ module models the EEA of a motion as a signal:
   IEEE TBME 2012): ``h(τ)``, the hand's goal ``h(1)`` and the phase ``τ``: the same hand
   position is reached with a different elbow on the way to different goals; ``"velocity"`` adds
   the hand's distance from the shoulder and its velocity on normalised time;
-* two targets: the angle itself, or the elbow's **direction** from the shoulder-wrist axis as a
-  3-D unit vector ``cos φ u + sin φ w`` (docs/method.md §6.1), whose angle on the arm's own
-  circle is the prediction. The angle is singular where the arm hangs straight down (the lowest
-  direction ``u`` turns with the smallest hand motion, so the angle of a resting arm swings
-  through tens of degrees while the elbow barely moves); the direction is smooth there;
+* two targets: the angle itself, or (the default) the elbow's **direction** from the
+  shoulder-wrist axis as a 3-D unit vector ``cos φ u + sin φ w`` (docs/method.md §6.1), whose
+  angle on the arm's own circle is the prediction. The angle is singular where the arm hangs
+  straight down (the lowest direction ``u`` turns with the smallest hand motion, so the angle of
+  a resting arm swings through tens of degrees while the elbow barely moves); the direction is
+  smooth there, so its regression needs no such jumps;
 * a start correction: the start posture is known (a robot knows its own elbow), and the error of
   the regression at ``τ = 0`` persists into the motion; its decay ``ψ(τ)`` is the regression of
   the training trials' errors at ``τ`` on their errors at ``τ = 0``:
@@ -55,6 +56,9 @@ from eigenmotion.types import SIDES, Trajectory, TrialSet, normalised_time
 FORMS = {"paper": (1, 2, 3), "path": (1, 2), "velocity": (1, 2)}
 #: What the regression predicts: the angle, or the elbow's direction on the arm's circle.
 TARGETS = ("angle", "direction")
+#: The targets :meth:`ElbowSignalModel.fit` chooses from by default: the direction (smooth at the
+#: hanging rest pose, where the angle is singular).
+DEFAULT_TARGETS = ("direction",)
 #: Ridge terms tried (on standardised regressors, relative to the number of samples).
 RIDGES = (0.0, 1e-4, 1e-3, 1e-2)
 N_FOLDS = 5
@@ -162,12 +166,13 @@ class ElbowSignalModel:
             trials: the training trials only.
             forms: regressor forms to choose from (default: all of :data:`FORMS`).
             paper: the paper's model already fitted on the same ``trials`` (else fitted here).
-            targets: targets to choose from (default: both of :data:`TARGETS`).
+            targets: targets to choose from (default :data:`DEFAULT_TARGETS`; any of
+                :data:`TARGETS`).
         Raises:
             InputError: no arm with the needed points, or an unknown form or target.
         """
         forms = tuple(FORMS) if forms is None else tuple(forms)
-        targets = TARGETS if targets is None else tuple(targets)
+        targets = DEFAULT_TARGETS if targets is None else tuple(targets)
         unknown = [f for f in forms if f not in FORMS]
         if unknown:
             raise InputError(f"unknown elbow form(s) {unknown}; choose from {list(FORMS)}")
@@ -394,4 +399,4 @@ def _gp_inputs(start: np.ndarray, goal: np.ndarray) -> dict[str, np.ndarray]:
     return {"goal": goal, "boundary": np.concatenate([start, goal], axis=-1)}
 
 
-__all__ = ["FORMS", "TARGETS", "ElbowSignalModel"]
+__all__ = ["DEFAULT_TARGETS", "FORMS", "TARGETS", "ElbowSignalModel"]
