@@ -29,6 +29,9 @@ INPUT_SETS = ("boundary", "goal")
 #: Output scalings, chosen by leave-one-out: the residual itself, or over the movement distance
 #: ``|g - s|`` (residuals of longer movements are larger).
 SCALINGS = ("none", "distance")
+#: Whether each parameter (one coordinate of one point, over all frames) gets its own shrinkage
+#: towards the prior (:func:`~eigenmotion.generate.gp.block_shrinkage`).
+SHRINK_PER_PARAMETER = True
 _CHUNK = 1024
 ARRAYS = ("inputs", "dual", "precision", "output_scale", "levels", "radii", "output_mean")
 
@@ -89,6 +92,7 @@ class CoupledResidualModel:
         resid = (values - _blend(s, g, f)).reshape(n, f * d)
         cols = np.arange(f * d).reshape(f, d // group_size, group_size)
         groups = [c for c in cols[1:-1].reshape(-1, group_size)]
+        blocks = list(cols.reshape(f, d).T) if SHRINK_PER_PARAMETER else None
         inputs = {k: motion_inputs(s, g, k) for k in INPUT_SETS}
         dist = np.linalg.norm(g - s, axis=-1)
         floor = 0.01 * float(np.median(dist)) + 1e-9
@@ -96,7 +100,7 @@ class CoupledResidualModel:
         for scaling in SCALINGS:
             model = CoupledResidualModel(f, d, SharedKernelGP.empty(), scaling, floor)
             w = model._scale(s, g)
-            gp = fit_shared_gp(inputs, resid / w[:, None], groups, row_weights=w)
+            gp = fit_shared_gp(inputs, resid / w[:, None], groups, row_weights=w, blocks=blocks)
             if best is None or gp.loo_error < best.gp.loo_error:
                 best = CoupledResidualModel(f, d, gp, scaling, floor)
         assert best is not None

@@ -26,7 +26,7 @@ is chosen on the training data only, by closed-form leave-one-out (LOO):
   ``v = 1 + λ - kᵀ(K + λI)⁻¹k`` (``s_m²`` the maximum-likelihood scale of output ``m``, ``a`` and
   ``b`` least squares on the LOO errors) standardises the LOO errors; the radius of a level
   is the empirical quantile of the standardised error norm of each output group (a point's x, y,
-  z), with the split-conformal finite-sample correction (and a χ tail beyond the levels the
+  z), with the split-conformal finite-sample correction (and a small-sample Student-t tail beyond the levels the
   training trials can support), so the bands are calibrated on held-out training trials, not
   assumed Gaussian.
 """
@@ -37,7 +37,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import chi
+from scipy.stats import f as f_dist
 
 from eigenmotion.errors import InputError
 
@@ -65,7 +65,7 @@ class SharedKernelGP:
         output_scale: ``(M,)`` maximum-likelihood prior variance ``s_m²`` of each output.
         length_scale, broad_length_scale, broad_weight, noise: kernel ``ℓ``, ``ℓ_b``, ``ρ``, ``λ``
             (``broad_weight = -1`` marks the pure prior: no kernel, ``dual = 0``).
-        shrinkage: ``β``.
+        shrinkage: ``β`` (with per-block shrinkage, the largest ``β_b``; 0 only for the prior).
         loo_error, prior_error: mean over trials of the norm of the LOO error (over all
             outputs) of the chosen model and of the prior (zero).
         levels, radii: calibrated band radius of each level (standardised error norm per group).
@@ -218,6 +218,7 @@ def fit_shared_gp(
     outputs: np.ndarray,
     groups: Sequence[Sequence[int]],
     row_weights: np.ndarray | None = None,
+    blocks: Sequence[Sequence[int]] | None = None,
 ) -> SharedKernelGP:
     """Fit the GP of ``outputs`` on one of ``inputs``, every choice by leave-one-out.
 
@@ -230,6 +231,9 @@ def fit_shared_gp(
         row_weights: ``(N,)`` factors turning each row's outputs into the units the LOO error is
             measured in (outputs normalised per trial are compared in the original units);
             default 1.
+        blocks: output column indices of blocks (e.g. one coordinate over all frames) that get
+            their own shrinkage ``β_b`` (:func:`block_shrinkage`) once the kernel is chosen;
+            default one ``β`` for all outputs.
     Returns:
         The model with the smallest LOO error (the prior if nothing beats it).
     Raises:
@@ -284,19 +288,22 @@ def fit_shared_gp(
     diag = np.diag(precision)
     loo_pred = mean - yc / (n - 1) * centred + yc - alpha / diag[:, None]
     loo_err = y - beta * loo_pred
-    # One-standard-error rule against the prior: the learned deviation is kept only if its
-    # per-trial LOO gain is larger than its own standard error (the choice among many
-    # candidates is itself fitted to the LOO errors).
-    gain = np.sqrt(w2) * (np.linalg.norm(y, axis=1) - np.linalg.norm(loo_err, axis=1))
-    if beta == 0.0 or gain.mean() <= gain.std(ddof=1) / np.sqrt(n):
+    if beta == 0.0 or not _beats_prior(y, loo_err, w2):
         return _prior_model(x, name, y, groups, prior_err)
+    betas = np.full(y.shape[1], beta)
+    if blocks is not None:
+        betas = block_shrinkage(y, loo_pred, w2, blocks, beta)
+        if not betas.any():
+            return _prior_model(x, name, y, groups, prior_err)
+        loo_err = y - betas * loo_pred
+        beta = float(betas.max())
     floor, slope = _variance_calibration(loo_err, scale, 1.0 / diag)
     loo_var = scale[None] * (floor + slope / diag)[:, None]
     return SharedKernelGP(
         inputs=x,
         input_set=name,
-        dual=beta * alpha,
-        output_mean=beta * mean,
+        dual=betas * alpha,
+        output_mean=betas * mean,
         precision=precision,
         output_scale=scale,
         length_scale=float(ell),
@@ -313,6 +320,41 @@ def fit_shared_gp(
         rank=int(rank),
         min_variance_factor=float(np.min(1.0 / diag)),
     )
+
+
+def _beats_prior(y: np.ndarray, loo_err: np.ndarray, w2: np.ndarray) -> bool:
+    """One-standard-error rule against the prior: the learned deviation is kept only if its
+    per-trial LOO gain (rows weighted by ``w2``) is larger than its own standard error (the
+    choice among many candidates is itself fitted to the LOO errors)."""
+    gain = np.sqrt(w2) * (np.linalg.norm(y, axis=1) - np.linalg.norm(loo_err, axis=1))
+    return bool(gain.mean() > gain.std(ddof=1) / np.sqrt(len(gain)))
+
+
+def block_shrinkage(
+    y: np.ndarray,
+    loo_pred: np.ndarray,
+    w2: np.ndarray,
+    blocks: Sequence[Sequence[int]],
+    default: float,
+) -> np.ndarray:
+    """Per-output shrinkage ``(M,)``: for each block the ``β_b`` of :data:`SHRINKAGES` with the
+    smallest mean per-trial LOO error norm of its outputs ``y[:, block]`` (LOO predictions
+    ``loo_pred``), set to 0 (the prior) unless it beats the prior by the one-standard-error rule
+    on that block alone; columns in no block keep ``default``. Where one coordinate's learned
+    deviation does not predict the held-out trials, that coordinate follows the prior."""
+    out = np.full(y.shape[1], float(default))
+    beta = SHRINKAGES[:, None]
+    for cols in blocks:
+        cols = np.asarray(cols)
+        yb, pb = y[:, cols], loo_pred[:, cols]
+        a = w2 * (yb * yb).sum(axis=1)
+        b = w2 * (yb * pb).sum(axis=1)
+        c = w2 * (pb * pb).sum(axis=1)
+        err = np.sqrt(np.maximum(a - 2 * beta * b + beta**2 * c, 0.0)).mean(axis=1)
+        best = float(SHRINKAGES[int(np.argmin(err))])
+        keep = best > 0 and _beats_prior(yb, yb - best * pb, w2)
+        out[cols] = best if keep else 0.0
+    return out
 
 
 def _variance_calibration(
@@ -367,8 +409,10 @@ def _radii(
     """Empirical quantiles at :data:`LEVELS` of the standardised error norm of each group, with
     the split-conformal finite-sample correction over the ``N`` held-out trials (level ``p`` read
     at ``p (N + 1) / N``). Levels the ``N`` trials cannot support (``p (N + 1) / N > 1``) use the
-    tail of the χ distribution of the group size, scaled to the empirical quantile at the highest
-    supported level ``N / (N + 1)``."""
+    tail of the standardised norm of a ``k``-group (``k`` its size) whose variance is estimated
+    from ``N`` trials: ``sqrt(k F_{k, N-1})`` (the multivariate Student-t, :func:`error_norm_ppf`;
+    the χ of ``k`` degrees of freedom as ``N`` grows), scaled to the empirical quantile at the
+    highest supported level ``N / (N + 1)``."""
     norms = []
     for cols in groups:
         cols = np.asarray(cols)
@@ -389,9 +433,16 @@ def _radii(
     if beyond.any():
         top = n / (n + 1)
         dof = len(groups[0])
-        scale = float(np.quantile(all_norms, top)) / float(chi.ppf(top, dof))
-        radii[beyond] = np.maximum(radii[beyond], scale * chi.ppf(levels[beyond], dof))
+        scale = float(np.quantile(all_norms, top)) / error_norm_ppf(top, dof, n)
+        radii[beyond] = np.maximum(radii[beyond], scale * error_norm_ppf(levels[beyond], dof, n))
     return radii
+
+
+def error_norm_ppf(level: float | np.ndarray, dof: int, n: int) -> np.ndarray:
+    """Quantile of the norm of a ``dof``-dimensional Gaussian error standardised by a variance
+    estimated from ``n`` trials: ``sqrt(dof F⁻¹_{dof, n-1}(level))`` (``n - 1`` degrees of freedom
+    of the estimate; tends to the χ quantile of ``dof`` degrees of freedom as ``n`` grows)."""
+    return np.sqrt(dof * f_dist.ppf(level, dof, max(n - 1, 1)))
 
 
 def band_coverage(truth: np.ndarray, mean: np.ndarray, std: np.ndarray, radius: float) -> float:
