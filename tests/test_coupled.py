@@ -120,3 +120,21 @@ def test_save_load_keeps_the_band(tmp_path):
     )
     assert loaded.band_radius(0.95) == MODEL.band_radius(0.95)
     assert loaded.coupled.scaling == MODEL.coupled.scaling
+
+
+def test_a_coordinate_the_demonstrations_do_not_predict_follows_minimum_jerk():
+    """Per-parameter shrinkage: the wrist's x deviation is replaced by noise unrelated to the
+    boundary values; that coordinate is generated as minimum jerk, the others keep their
+    learned (goal-dependent) deviation."""
+    trials = gp_reaches(3, 40)
+    pos = trials.positions.copy()
+    rng = np.random.default_rng(4)
+    tau = normalised_time(F)
+    mj = minimum_jerk(pos[:, 0], pos[:, -1], F)
+    pos[:, :, 1, 0] = mj[:, :, 1, 0] + np.sin(np.pi * tau) * rng.normal(0, 0.03, (40, 1))
+    model = EigenMotion.fit(TrialSet(pos, POINTS, np.ones(40), synthetic=True))
+    test = gp_reaches(5, 5).positions
+    out = model.generate_batch(test[:, 0], test[:, -1])
+    ref = minimum_jerk(test[:, 0], test[:, -1], F)
+    np.testing.assert_allclose(out[:, :, 1, 0], ref[:, :, 1, 0], atol=1e-12)
+    assert np.abs(out[:, :, 1, 1:] - ref[:, :, 1, 1:]).max() > 1e-3

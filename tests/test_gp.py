@@ -89,3 +89,52 @@ def test_errors():
     gp = fit_shared_gp({"x": np.arange(5.0)[:, None]}, np.arange(15.0).reshape(5, 3), [[0, 1, 2]])
     with pytest.raises(InputError, match="band level"):
         gp.radius(0.999)
+
+
+def test_block_shrinkage_sends_unpredictable_outputs_to_the_prior():
+    """Outputs 0-2 follow the inputs, outputs 3-5 are noise independent of them: with one block
+    per output set the noise block gets β = 0 (the prior, zero mean) and the other keeps its
+    learned mean; without blocks both share one β."""
+    rng = np.random.default_rng(7)
+    x, y = gp_data(rng, 60)
+    noise = rng.normal(0, 1.0, (60, 3))
+    outputs = np.concatenate([y, noise], axis=1)
+    groups = [[0, 1, 2], [3, 4, 5]]
+    gp = fit_shared_gp({"x": x}, outputs, groups, blocks=groups)
+    query = rng.uniform(-1, 1, (20, 2))
+    mean = gp.mean(query)
+    np.testing.assert_array_equal(gp.dual[:, 3:], 0.0)
+    np.testing.assert_array_equal(mean[:, 3:], 0.0)
+    assert gp.shrinkage > 0.5 and np.abs(mean[:, :3]).max() > 0.1
+    shared = fit_shared_gp({"x": x}, outputs, groups)
+    assert np.abs(shared.mean(query)[:, 3:]).max() > 0  # one β: the noise block follows too
+    # all blocks unpredictable: the prior itself
+    prior = fit_shared_gp({"x": x}, rng.normal(size=(60, 6)), groups, blocks=groups)
+    assert prior.is_prior
+
+
+def test_block_shrinkage_factor_is_the_least_squares_choice():
+    """A block whose LOO predictions are exactly half the outputs gets β = 1 if it is kept and the
+    per-block choice minimises its LOO error over the grid of factors."""
+    from eigenmotion.generate.gp import SHRINKAGES, block_shrinkage
+
+    rng = np.random.default_rng(8)
+    y = rng.normal(size=(30, 4))
+    loo = np.concatenate([y[:, :2], rng.normal(size=(30, 2))], axis=1)
+    betas = block_shrinkage(y, loo, np.ones(30), [[0, 1], [2, 3]], 0.5)
+    np.testing.assert_array_equal(betas, [1.0, 1.0, 0.0, 0.0])
+    half = block_shrinkage(y, 2 * y, np.ones(30), [[0, 1, 2, 3]], 0.0)
+    np.testing.assert_allclose(half, 0.5)
+    assert 0.5 in SHRINKAGES
+    # columns outside every block keep the default
+    np.testing.assert_array_equal(block_shrinkage(y, loo, np.ones(30), [[0]], 0.3)[1:], 0.3)
+
+
+def test_small_sample_tail_is_heavier_and_tends_to_chi():
+    from scipy.stats import chi
+
+    from eigenmotion.generate.gp import error_norm_ppf
+
+    for level in (0.9, 0.95, 0.99):
+        assert error_norm_ppf(level, 3, 8) > chi.ppf(level, 3)
+        assert error_norm_ppf(level, 3, 100000) == pytest.approx(chi.ppf(level, 3), rel=1e-3)
