@@ -138,3 +138,16 @@ def test_a_coordinate_the_demonstrations_do_not_predict_follows_minimum_jerk():
     ref = minimum_jerk(test[:, 0], test[:, -1], F)
     np.testing.assert_allclose(out[:, :, 1, 0], ref[:, :, 1, 0], atol=1e-12)
     assert np.abs(out[:, :, 1, 1:] - ref[:, :, 1, 1:]).max() > 1e-3
+
+
+def test_shrinkage_blocks_partition_the_outputs():
+    from eigenmotion.generate.coupled import _blocks
+
+    f, d = 5, 6
+    for how, n_blocks in (("parameter", 6), ("point", 2)):
+        blocks = _blocks(f, d, 3, how)
+        assert len(blocks) == n_blocks
+        np.testing.assert_array_equal(np.sort(np.concatenate(blocks)), np.arange(f * d))
+    point = _blocks(f, d, 3, "point")[1]
+    np.testing.assert_array_equal(point % d // 3, 1)  # every column of the second point
+    assert _blocks(f, d, 3, "none") is None

@@ -29,9 +29,10 @@ INPUT_SETS = ("boundary", "goal")
 #: Output scalings, chosen by leave-one-out: the residual itself, or over the movement distance
 #: ``|g - s|`` (residuals of longer movements are larger).
 SCALINGS = ("none", "distance")
-#: Whether each parameter (one coordinate of one point, over all frames) gets its own shrinkage
-#: towards the prior (:func:`~eigenmotion.generate.gp.block_shrinkage`).
-SHRINK_PER_PARAMETER = True
+#: What gets its own shrinkage towards the prior (:func:`~eigenmotion.generate.gp.block_shrinkage`):
+#: each ``"parameter"`` (one coordinate of one point over all frames), each ``"point"`` (its x, y, z
+#: over all frames) or ``"none"`` (one factor for everything).
+SHRINKAGE_BLOCKS = "parameter"
 _CHUNK = 1024
 ARRAYS = ("inputs", "dual", "precision", "output_scale", "levels", "radii", "output_mean")
 
@@ -43,6 +44,17 @@ def motion_inputs(starts: np.ndarray, goals: np.ndarray, input_set: str) -> np.n
     if input_set == "boundary":
         return np.concatenate([starts, goals], axis=-1)
     raise InputError(f"input set must be one of {INPUT_SETS}, got {input_set!r}")
+
+
+def _blocks(n_frames: int, d: int, group_size: int, how: str) -> list[np.ndarray] | None:
+    """Output columns of each shrinkage block of ``(f·D,)`` flattened residuals."""
+    cols = np.arange(n_frames * d).reshape(n_frames, d)
+    if how == "parameter":
+        return list(cols.T)
+    if how == "point":
+        per_point = cols.reshape(n_frames, d // group_size, group_size).transpose(1, 0, 2)
+        return list(per_point.reshape(d // group_size, -1))
+    return None
 
 
 def _blend(starts: np.ndarray, goals: np.ndarray, n_frames: int) -> np.ndarray:
@@ -92,7 +104,7 @@ class CoupledResidualModel:
         resid = (values - _blend(s, g, f)).reshape(n, f * d)
         cols = np.arange(f * d).reshape(f, d // group_size, group_size)
         groups = [c for c in cols[1:-1].reshape(-1, group_size)]
-        blocks = list(cols.reshape(f, d).T) if SHRINK_PER_PARAMETER else None
+        blocks = _blocks(f, d, group_size, SHRINKAGE_BLOCKS)
         inputs = {k: motion_inputs(s, g, k) for k in INPUT_SETS}
         dist = np.linalg.norm(g - s, axis=-1)
         floor = 0.01 * float(np.median(dist)) + 1e-9
