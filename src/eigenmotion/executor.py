@@ -2,7 +2,10 @@
 
 ``"process"``: ``jobs`` worker processes on this machine (1: in this process). ``"ray"``
 (the optional extra ``eigenmotion[cluster]``): joins the Ray cluster at ``address`` or starts a
-local Ray instance with ``jobs`` CPUs. ``progress(done, total, eta_s)`` is called as results come in.
+local Ray instance with ``jobs`` CPUs. Every job runs with one BLAS / OpenMP thread, in this
+process too: N workers with the libraries' default of a thread per core oversubscribe the cores
+(a 2-process sweep on 2 cores ran 2.3x slower), and the thread count changes the last bits of
+some results, which must not depend on the executor. ``progress(done, total, eta_s)`` is called as results come in.
 """
 
 from __future__ import annotations
@@ -57,16 +60,32 @@ def run_jobs(
     if executor == "ray":
         return _run_ray(func, items, jobs, address, results, done)
     if jobs == 1 or total <= 1:
-        for i, item in enumerate(items):
-            results[i] = func(item)
-            done(i + 1)
+        from threadpoolctl import threadpool_limits
+
+        with threadpool_limits(limits=1):  # the workers' setting: the same numbers
+            for i, item in enumerate(items):
+                results[i] = func(item)
+                done(i + 1)
         return results
-    with ProcessPoolExecutor(max_workers=min(jobs, total)) as pool:
+    with ProcessPoolExecutor(max_workers=min(jobs, total), initializer=_one_thread) as pool:
         futures = {pool.submit(func, item): i for i, item in enumerate(items)}
         for count, future in enumerate(as_completed(futures), 1):
             results[futures[future]] = future.result()
             done(count)
     return results
+
+
+def _one_thread() -> None:
+    """Limit BLAS / OpenMP to one thread in this process (a worker's initializer)."""
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(limits=1)
+
+
+def _single_threaded(func: Callable[[Any], Any], item: Any) -> Any:
+    """``func(item)`` with one BLAS / OpenMP thread (a Ray task)."""
+    _one_thread()
+    return func(item)
 
 
 def _run_ray(func, items, jobs, address, results, done) -> list[Any]:
@@ -82,8 +101,8 @@ def _run_ray(func, items, jobs, address, results, done) -> list[Any]:
         except (ConnectionError, ValueError, RuntimeError) as exc:
             raise InputError(f"--address {address}: cannot join the Ray cluster ({exc})") from None
     try:
-        remote = ray.remote(num_cpus=1)(func)
-        refs = [remote.remote(item) for item in items]
+        remote = ray.remote(num_cpus=1)(_single_threaded)
+        refs = [remote.remote(func, item) for item in items]
         index = {ref: i for i, ref in enumerate(refs)}
         pending, count = list(refs), 0
         while pending:
