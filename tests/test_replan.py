@@ -24,6 +24,17 @@ def test_retarget_is_continuous_and_meets_the_goal():
     assert len(rt.times) == 2
 
 
+@pytest.mark.parametrize("lead", [0.5, 1.0])
+def test_a_correction_is_complete_after_its_lead_of_the_remaining_reach(lead):
+    plan = np.array([0.4, 0.0, 0.2, 0.15])
+    rt = Retarget(ReplanParams(lead=lead, min_blend=0.1), plan, goal_time=1.2)
+    assert rt.update(0.2, plan + [0.0, 0.03, 0.0, 0.03])
+    done = 0.2 + lead * 1.0
+    np.testing.assert_allclose(rt.offset(done), [0, 0.03, 0, 0.03])
+    assert np.all(np.abs(rt.offset(done - 0.05)) < [1, 0.03, 1, 0.03])  # still blending before
+    np.testing.assert_allclose(rt.offset(1.2), [0, 0.03, 0, 0.03])
+
+
 def test_replanning_rate_is_limited():
     rt = Retarget(ReplanParams(max_rate=100.0), np.zeros(4), goal_time=1.0)
     assert rt.update(0.100, np.array([0.01, 0, 0, 0]))
