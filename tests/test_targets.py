@@ -10,7 +10,13 @@ from eigenmotion import synthetic
 from eigenmotion.prepare import robot_scaled
 from eigenmotion.robot.model import point_positions, rest_pose
 from eigenmotion.robot.scene import BallParams, placed
-from eigenmotion.sim.targets import EM_POINTS, grasp_pose, minimum_jerk_targets, task_targets
+from eigenmotion.sim.targets import (
+    EM_POINTS,
+    fit_task_models,
+    grasp_pose,
+    minimum_jerk_targets,
+    task_targets,
+)
 from eigenmotion.sim.task import object_centre
 from eigenmotion.sim.world import TaskWorld
 
@@ -84,3 +90,15 @@ def test_minimum_jerk_targets_follow_the_ball(robot) -> None:
     )
     end = _hand_centres(targets.reach.positions[-1], names)
     assert np.linalg.norm(end[0] - end[1]) / 2 == pytest.approx(BALL.radius + 0.05)
+
+
+def test_prefitted_task_models_give_the_same_targets(robot) -> None:
+    reach = robot_scaled(robot, synthetic.reaching_trials(0, n_frames=31))
+    move = robot_scaled(robot, synthetic.moving_trials(0, n_frames=31))
+    world = TaskWorld(ball=BALL, squeeze_radius=0.06)
+    models = fit_task_models(reach, move, npc=3)
+    fresh = task_targets(robot, reach, move, world=world, npc=3)
+    reused = task_targets(robot, reach, move, world=world, models=models)
+    for a, b in ((fresh.reach, reused.reach), (fresh.move, reused.move)):
+        np.testing.assert_array_equal(a.positions, b.positions)
+        assert a.duration == b.duration and a.point_names == b.point_names

@@ -6,7 +6,13 @@ from eigenmotion.sim.grip import GripParams
 from eigenmotion.sim.observation import PerceptionParams
 from eigenmotion.sim.plant import Plant, PlantParams, ServoGains
 from eigenmotion.sim.replan import ReplanParams
-from eigenmotion.sim.targets import grasp_pose, minimum_jerk_targets, task_targets
+from eigenmotion.sim.targets import (
+    TaskModels,
+    fit_task_models,
+    grasp_pose,
+    minimum_jerk_targets,
+    task_targets,
+)
 from eigenmotion.sim.task import (
     GraspRamp,
     TaskCriteria,
@@ -32,12 +38,14 @@ __all__ = [
     "ReplanParams",
     "ServoGains",
     "TaskCriteria",
+    "TaskModels",
     "TaskParams",
     "TaskResult",
     "TaskTargets",
     "TaskWorld",
     "check_request",
     "evaluate_task",
+    "fit_task_models",
     "grasp_hold_gains",
     "grasp_pose",
     "minimum_jerk_targets",

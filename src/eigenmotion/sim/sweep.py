@@ -165,16 +165,17 @@ _CACHE: dict[str, Any] = {}
 
 
 def _models(robot_spec: str):
-    """Robot, robot-scaled trials (cached per process)."""
+    """Robot, robot-scaled trials and the task's models fitted on them (cached per process)."""
     if robot_spec not in _CACHE:
         from eigenmotion import synthetic
         from eigenmotion.prepare import robot_scaled
         from eigenmotion.robot import default_robot, load_robot
+        from eigenmotion.sim.targets import fit_task_models
 
         robot = default_robot() if robot_spec == "default" else load_robot(robot_spec)
         reach = robot_scaled(robot, synthetic.reaching_trials(seed=0))
         move = robot_scaled(robot, synthetic.moving_trials(seed=0))
-        _CACHE[robot_spec] = (robot, reach, move)
+        _CACHE[robot_spec] = (robot, reach, move, fit_task_models(reach, move))
     return _CACHE[robot_spec]
 
 
@@ -190,7 +191,7 @@ def run_condition(cond: dict[str, Any]) -> dict[str, Any]:
     from eigenmotion.sim.world import TaskWorld
 
     wall = time.perf_counter()
-    robot, reach, move = _models(cond["robot"])
+    robot, reach, move, models = _models(cond["robot"])
     plan = BallParams(position=(cond["ball_x"], cond["ball_y"], cond["ball_z"]))
     true = replace(
         plan,
@@ -204,7 +205,7 @@ def run_condition(cond: dict[str, Any]) -> dict[str, Any]:
         check_request(robot, true)
         check_request(robot, plan)
         if cond["targets"] == "eigenmotion":
-            targets = task_targets(robot, reach, move, TaskWorld(ball=plan))
+            targets = task_targets(robot, reach, move, TaskWorld(ball=plan), models=models)
         else:
             targets = minimum_jerk_targets(robot, TaskWorld(ball=plan))
         targets = TaskTargets(targets.reach, targets.move, targets.grasp, plan)

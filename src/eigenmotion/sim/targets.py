@@ -11,6 +11,8 @@ squeezing radius r_o.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
@@ -65,6 +67,29 @@ def grasp_pose(
     return np.concatenate([hands, shoulders]), (*HAND_POINT_NAMES, "l_shoulder", "r_shoulder")
 
 
+class TaskModels(NamedTuple):
+    """The models :func:`task_targets` fits on robot-scaled demonstrations: the reach's
+    eigenmotion of the eight points and its elbow elevation model, the move's object-frame
+    eigenmotion and its elbow elevation model."""
+
+    reach: EigenMotion
+    reach_elbow: ElbowElevationModel
+    move: ObjectMotionModel
+    move_elbow: ElbowElevationModel
+
+
+def fit_task_models(
+    reach_trials: TrialSet, move_trials: TrialSet, npc: int = EigenMotionOptions.npc
+) -> TaskModels:
+    """Fit the :class:`TaskModels` once (``npc`` principal components)."""
+    return TaskModels(
+        EigenMotion.fit(reach_trials, points=EM_POINTS, npc=npc),
+        ElbowElevationModel.fit(reach_trials),
+        ObjectMotionModel.fit(move_trials, npc=npc),
+        ElbowElevationModel.fit(move_trials),
+    )
+
+
 def task_targets(
     robot: RobotModel,
     reach_trials: TrialSet,
@@ -73,6 +98,7 @@ def task_targets(
     clearance: float = 0.05,
     npc: int = EigenMotionOptions.npc,
     reach_model: EigenMotion | None = None,
+    models: TaskModels | None = None,
 ) -> TaskTargets:
     """Reach and move targets for the task from robot-scaled demonstrations (library defaults).
 
@@ -83,7 +109,8 @@ def task_targets(
     rebuilt at the world's squeeze radius r_o. Elbows by the elbow elevation model with the
     robot's link lengths and wrists (during the move: of the hands at the ball's surface).
     ``world`` (default :class:`TaskWorld`, completed for the robot) is the one the task will
-    simulate: its ball and r_o.
+    simulate: its ball and r_o. ``models``: the four models already fitted on these trials
+    (:func:`fit_task_models`, for many tasks on the same data); ``reach_model`` replaces its reach.
     """
     world = (world or TaskWorld()).for_robot(robot)
     ball, squeeze_radius = world.ball, world.squeeze_radius
@@ -91,14 +118,11 @@ def task_targets(
     rest = point_positions(robot, robot.create_data(), rest_q, EM_POINTS)
     pre, pre_names = grasp_pose(robot, ball.position, ball.radius + clearance, ball.radius)
     pre = np.array([pre[pre_names.index(n)] for n in EM_POINTS])
-    model = reach_model or EigenMotion.fit(reach_trials, points=EM_POINTS, npc=npc)
-    reach = model.generate(rest, pre)
+    models = models or fit_task_models(reach_trials, move_trials, npc)
+    reach = (reach_model or models.reach).generate(rest, pre)
     lengths = _lengths(robot)
-    reach = ElbowElevationModel.fit(reach_trials).add_elbows(
-        wrists_from_hands(reach, robot.wrist_offsets), lengths
-    )
-    move_model = ObjectMotionModel.fit(move_trials, npc=npc)
-    elbow_model = ElbowElevationModel.fit(move_trials)
+    reach = models.reach_elbow.add_elbows(wrists_from_hands(reach, robot.wrist_offsets), lengths)
+    move_model, elbow_model = models.move, models.move_elbow
 
     def held(radius: float) -> Trajectory:
         hold, hold_names = grasp_pose(robot, ball.position, radius, ball.radius)
