@@ -186,7 +186,7 @@ class Plant:
         self.sides = tuple(s for s in ("l", "r") if s in robot.hands)
         self._grip_sum = np.zeros(len(self.sides))
         self._grip_step = np.zeros(len(self.sides))
-        self._grip_n = 0
+        self._grip_n = 0  # physics steps summed in _grip_sum (mean_palm_normal_forces)
         self._sensors = []
         self.palm_geoms: dict[str, int] = {}
         for side in self.sides:
@@ -298,8 +298,7 @@ class Plant:
         self._q_meas[:] = q0
         self._v_meas[:] = 0.0
         self._a_meas[:] = d.qacc[self._vadr]
-        self._grip_sum = np.zeros(len(self.sides))
-        self._grip_n = 0
+        self._clear_grip_window()
 
     def encoders(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint angles ``(nv,)`` rad and velocities ``(nv,)`` rad/s now."""
@@ -454,6 +453,7 @@ class Plant:
                 acc[k, :3] += rot[k].T @ residual[k, :3]
                 acc[k, 3:] += rot[k].T @ residual[k, 3:]
         self.bias[:] = acc / n_steps
+        self._clear_grip_window()
         return self.bias.copy()
 
     def contact_force_on_hand(self, side: str, other_geom: int | None = None) -> np.ndarray:
@@ -475,15 +475,18 @@ class Plant:
 
     def mean_palm_normal_forces(self) -> np.ndarray:
         """Mean of :meth:`palm_normal_forces` over the physics steps since the last call (or
-        the reset), ``(K,)`` N: the grip a force sensor of that bandwidth reports. MuJoCo's soft
+        the reset or tare), ``(K,)`` N: the grip a force sensor of that bandwidth reports. MuJoCo's soft
         contact between a ball and two stiff palms can alternate step to step by several N around
         its mean while neither moves; the mean over a few steps is the physical squeeze."""
         if self._grip_n == 0:
             return self.palm_normal_forces()
         out = self._grip_sum / self._grip_n
-        self._grip_sum = np.zeros(len(self.sides))
-        self._grip_n = 0
+        self._clear_grip_window()
         return out
+
+    def _clear_grip_window(self) -> None:
+        self._grip_sum[:] = 0.0
+        self._grip_n = 0
 
     def palm_normal_forces(self, out: np.ndarray | None = None) -> np.ndarray:
         """Normal contact force ``(K,)`` N of the ball on each palm (MuJoCo's contact solution;

@@ -53,17 +53,24 @@ def robot_hand_offsets(robot: RobotModel) -> HandOffsets:
     return HandOffsets(left, right)
 
 
+def grasp_shoulders(robot: RobotModel, centre: np.ndarray, radius: float) -> np.ndarray:
+    """The shoulders ``(2, 3)`` m (left, right) of the :func:`grasp_posture` for a ball of
+    ``radius`` at ``centre``: the shoulder targets of the whole grasp, hold and move."""
+    posture = grasp_posture(robot, centre, radius)
+    return point_positions(robot, robot.create_data(), posture, ["l_shoulder", "r_shoulder"])
+
+
 def grasp_pose(
-    robot: RobotModel, centre: np.ndarray, radius: float, ball_radius: float | None = None
+    robot: RobotModel, centre: np.ndarray, radius: float, shoulders: np.ndarray | None = None
 ) -> tuple[np.ndarray, tuple[str, ...]]:
     """Hand points around an object at ``centre`` with hand centres ``radius`` from it, plus the
-    shoulders of the :func:`grasp_posture` for a ball of ``ball_radius`` (default ``radius``):
+    ``shoulders`` ``(2, 3)`` (default :func:`grasp_shoulders` for a ball of ``radius``):
     ``((8, 3) m, names)``."""
     hands = hands_from_object(
         np.asarray(centre, float), np.zeros(3), radius, robot_hand_offsets(robot)
     )
-    posture = grasp_posture(robot, centre, radius if ball_radius is None else ball_radius)
-    shoulders = point_positions(robot, robot.create_data(), posture, ["l_shoulder", "r_shoulder"])
+    if shoulders is None:
+        shoulders = grasp_shoulders(robot, centre, radius)
     return np.concatenate([hands, shoulders]), (*HAND_POINT_NAMES, "l_shoulder", "r_shoulder")
 
 
@@ -79,11 +86,15 @@ class TaskModels(NamedTuple):
 
 
 def fit_task_models(
-    reach_trials: TrialSet, move_trials: TrialSet, npc: int = EigenMotionOptions.npc
+    reach_trials: TrialSet,
+    move_trials: TrialSet,
+    npc: int = EigenMotionOptions.npc,
+    reach: EigenMotion | None = None,
 ) -> TaskModels:
-    """Fit the :class:`TaskModels` once (``npc`` principal components)."""
+    """Fit the :class:`TaskModels` once (``npc`` principal components; ``reach``: an eigenmotion
+    of the eight points to use instead of fitting one)."""
     return TaskModels(
-        EigenMotion.fit(reach_trials, points=EM_POINTS, npc=npc),
+        reach or EigenMotion.fit(reach_trials, points=EM_POINTS, npc=npc),
         ElbowElevationModel.fit(reach_trials),
         ObjectMotionModel.fit(move_trials, npc=npc),
         ElbowElevationModel.fit(move_trials),
@@ -116,16 +127,17 @@ def task_targets(
     ball, squeeze_radius = world.ball, world.squeeze_radius
     rest_q = rest_pose(robot)
     rest = point_positions(robot, robot.create_data(), rest_q, EM_POINTS)
-    pre, pre_names = grasp_pose(robot, ball.position, ball.radius + clearance, ball.radius)
+    shoulders = grasp_shoulders(robot, ball.position, ball.radius)
+    pre, pre_names = grasp_pose(robot, ball.position, ball.radius + clearance, shoulders)
     pre = np.array([pre[pre_names.index(n)] for n in EM_POINTS])
-    models = models or fit_task_models(reach_trials, move_trials, npc)
+    models = models or fit_task_models(reach_trials, move_trials, npc, reach_model)
     reach = (reach_model or models.reach).generate(rest, pre)
     lengths = _lengths(robot)
     reach = models.reach_elbow.add_elbows(wrists_from_hands(reach, robot.wrist_offsets), lengths)
     move_model, elbow_model = models.move, models.move_elbow
 
     def held(radius: float) -> Trajectory:
-        hold, hold_names = grasp_pose(robot, ball.position, radius, ball.radius)
+        hold, hold_names = grasp_pose(robot, ball.position, radius, shoulders)
         move = move_model.generate(
             hold, hold, hold_names, radius=radius, offsets=robot_hand_offsets(robot)
         )
@@ -190,15 +202,7 @@ def minimum_jerk_targets(
     tau = np.linspace(0.0, 1.0, n_frames)
     b = minimum_jerk_profile(tau)
 
-    lean = dict(
-        zip(
-            ("l", "r"),
-            point_positions(
-                robot, data, grasp_posture(robot, centre, ball.radius), ["l_shoulder", "r_shoulder"]
-            ),
-            strict=True,
-        )
-    )
+    lean = dict(zip(("l", "r"), grasp_shoulders(robot, centre, ball.radius), strict=True))
 
     def arm_points(side, hand_c, hand_r, eea, shoulder):
         pts = {
