@@ -14,6 +14,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, Slerp
 
 from eigenmotion.errors import InputError
@@ -27,8 +28,9 @@ from eigenmotion.generate import (
 )
 from eigenmotion.generate.baselines import minimum_jerk_profile
 from eigenmotion.generate.eigenmotion import EigenMotionOptions
-from eigenmotion.generate.elbow import elbow_elevation_angle, elbow_position
+from eigenmotion.generate.elbow import elbow_elevation_angle, elbow_position, wrap
 from eigenmotion.generate.hand import wrists_from_hands
+from eigenmotion.robot.arm_posture import ElbowSearch, feasible_elbow
 from eigenmotion.robot.model import RobotModel, hand_pose, point_positions, rest_pose
 from eigenmotion.sim.feasibility import grasp_posture
 from eigenmotion.sim.task import GraspRamp, TaskTargets
@@ -56,7 +58,10 @@ def robot_hand_offsets(robot: RobotModel) -> HandOffsets:
 def grasp_shoulders(robot: RobotModel, centre: np.ndarray, radius: float) -> np.ndarray:
     """The shoulders ``(2, 3)`` m (left, right) of the :func:`grasp_posture` for a ball of
     ``radius`` at ``centre``: the shoulder targets of the whole grasp, hold and move."""
-    posture = grasp_posture(robot, centre, radius)
+    return _shoulders(robot, grasp_posture(robot, centre, radius))
+
+
+def _shoulders(robot: RobotModel, posture: np.ndarray) -> np.ndarray:
     return point_positions(robot, robot.create_data(), posture, ["l_shoulder", "r_shoulder"])
 
 
@@ -110,6 +115,7 @@ def task_targets(
     npc: int = EigenMotionOptions.npc,
     reach_model: EigenMotion | None = None,
     models: TaskModels | None = None,
+    elbow_search: ElbowSearch | None = None,
 ) -> TaskTargets:
     """Reach and move targets for the task from robot-scaled demonstrations (library defaults).
 
@@ -122,12 +128,15 @@ def task_targets(
     ``world`` (default :class:`TaskWorld`, completed for the robot) is the one the task will
     simulate: its ball and r_o. ``models``: the four models already fitted on these trials
     (:func:`fit_task_models`, for many tasks on the same data); ``reach_model`` replaces its reach.
+    The elbow angles are then moved to where the robot's joint limits allow them
+    (:func:`feasible_elbows`, ``elbow_search``).
     """
     world = (world or TaskWorld()).for_robot(robot)
     ball, squeeze_radius = world.ball, world.squeeze_radius
     rest_q = rest_pose(robot)
     rest = point_positions(robot, robot.create_data(), rest_q, EM_POINTS)
-    shoulders = grasp_shoulders(robot, ball.position, ball.radius)
+    posture = grasp_posture(robot, ball.position, ball.radius)
+    shoulders = _shoulders(robot, posture)
     pre, pre_names = grasp_pose(robot, ball.position, ball.radius + clearance, shoulders)
     pre = np.array([pre[pre_names.index(n)] for n in EM_POINTS])
     models = models or fit_task_models(reach_trials, move_trials, npc, reach_model)
@@ -147,12 +156,84 @@ def task_targets(
     # hands really are (elbows built for hands at r_o pull the arms inwards: on a small robot,
     # e.g. G1, they twist the hands off the ball).
     move = held(squeeze_radius)
-    at_surface = held(ball.radius)
+    reach, at_surface = feasible_elbows(robot, reach, held(ball.radius), posture, elbow_search)
     elbows = [n for n in move.point_names if n.endswith("_elbow")]
     move = move.with_points(elbows, np.stack([at_surface.point(n) for n in elbows], axis=1))
     names = tuple(n for n in POINTS_OF_INTEREST if n in robot.point_names)
     reach = _start_at_rest(robot, reach.select(names))
     return TaskTargets(reach, move.select(names))
+
+
+def feasible_elbows(
+    robot: RobotModel,
+    reach: Trajectory,
+    held: Trajectory,
+    posture: np.ndarray,
+    search: ElbowSearch | None = None,
+    samples: int = 11,
+) -> tuple[Trajectory, Trajectory]:
+    """Reach and held motion with each arm's elbow elevation angle moved to postures the joint
+    limits allow (docs/method.md §6.6).
+
+    At the reach's end the angle becomes that of :func:`feasible_elbow` for the pre-grasp hand
+    in the grasp ``posture``, blended in over the reach with the minimum-jerk profile. Along the
+    held motion the correction is found at ``samples`` evenly spaced frames (each search starting
+    from the posture found at the frame before) and interpolated by a cubic spline with zero
+    slope at both ends. Where no posture meets the hand the model's angle is kept (a correction
+    of 0 at the reach's end; the neighbours' interpolation along the held motion). Elbows are
+    rebuilt on each arm's circle with the robot's link lengths.
+
+    Args:
+        reach, held: motions with the shoulders, wrists, hand triangles and elbows of both arms
+            (``held``: the hands on the object's surface).
+        posture: ``(nq,)`` grasp posture, rad (its waist is held).
+        samples: frames of the held motion searched.
+    """
+    lengths = (robot.link_lengths["upper_arm"], robot.link_lengths["forearm"])
+    blend = minimum_jerk_profile(np.linspace(0.0, 1.0, reach.n_frames))
+    frames = np.unique(np.linspace(0, held.n_frames - 1, max(samples, 2)).round().astype(int))
+    out = {"reach": [], "held": []}
+    sides = [s for s in robot.arms if s != "waist"]
+    for side in sides:
+        for motion, key in ((reach, "reach"), (held, "held")):
+            sh, el, wr = (motion.point(f"{side}_{p}") for p in ("shoulder", "elbow", "wrist"))
+            hands = np.stack([motion.point(f"{side}_{p}") for p in HAND_POINTS], axis=1)
+            angle = elbow_elevation_angle(sh, el, wr, side)
+            at = [reach.n_frames - 1] if key == "reach" else frames
+            correction, q = [], posture
+            for k in at:
+                found = feasible_elbow(robot, q, side, hands[k], el[k], search)
+                if found is None:
+                    correction.append(np.nan)
+                    continue
+                q = found.q
+                feasible = elbow_elevation_angle(sh[k], found.elbow, wr[k], side)
+                correction.append(float(wrap(feasible - angle[k])))
+            shift = _correction_profile(np.asarray(correction), at, motion.n_frames, blend, key)
+            out[key].append(elbow_position(sh, wr, angle + shift, *lengths, side))
+    names = [f"{s}_elbow" for s in sides]
+    return (
+        reach.with_points(names, np.stack(out["reach"], axis=1)),
+        held.with_points(names, np.stack(out["held"], axis=1)),
+    )
+
+
+def _correction_profile(
+    correction: np.ndarray, frames: np.ndarray, n_frames: int, blend: np.ndarray, key: str
+) -> np.ndarray:
+    """The angle correction ``(n_frames,)`` rad over a motion from its values at ``frames``:
+    the reach's end value faded in with ``blend``; the held motion's samples joined by a
+    clamped cubic spline (samples without a value left out; none: no correction)."""
+    ok = np.isfinite(correction)
+    if key == "reach":
+        return (correction[-1] if ok[-1] else 0.0) * blend
+    if ok.sum() == 0:
+        return np.zeros(n_frames)
+    if ok.sum() == 1:
+        return np.full(n_frames, correction[ok][0])
+    spline = CubicSpline(np.asarray(frames)[ok], correction[ok], bc_type="clamped")
+    idx = np.arange(n_frames)
+    return spline(np.clip(idx, frames[ok][0], frames[ok][-1]))
 
 
 def _start_at_rest(robot: RobotModel, reach: Trajectory) -> Trajectory:
