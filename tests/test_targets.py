@@ -102,3 +102,58 @@ def test_prefitted_task_models_give_the_same_targets(robot) -> None:
     for a, b in ((fresh.reach, reused.reach), (fresh.move, reused.move)):
         np.testing.assert_array_equal(a.positions, b.positions)
         assert a.duration == b.duration and a.point_names == b.point_names
+
+
+#: A ball close to the chest and beside the right shoulder: the elbow model's left elbow puts the
+#: wrist against its limits there (docs/method.md §6.6).
+NEAR_BODY = BallParams(radius=0.18, position=(0.22, -0.17, 0.37))
+
+
+@pytest.fixture(scope="module")
+def models(robot):
+    reach = robot_scaled(robot, synthetic.reaching_trials(seed=0))
+    move = robot_scaled(robot, synthetic.moving_trials(seed=0))
+    return reach, move, fit_task_models(reach, move)
+
+
+def _targets(robot, models, ball, search=None):
+    reach, move, fitted = models
+    return task_targets(
+        robot, reach, move, TaskWorld(ball=ball), models=fitted, elbow_search=search
+    )
+
+
+def test_feasible_elbows_move_an_infeasible_elbow_to_a_feasible_one(robot, models) -> None:
+    from eigenmotion.robot.arm_posture import ElbowSearch, feasible_elbow
+    from eigenmotion.sim.feasibility import grasp_posture
+
+    plain = _targets(robot, models, NEAR_BODY, ElbowSearch(enabled=False))
+    moved = _targets(robot, models, NEAR_BODY)
+    posture = grasp_posture(robot, NEAR_BODY.position, NEAR_BODY.radius)
+    hand = np.stack([moved.reach.point(f"l_{p}")[-1] for p in ("thumb", "middle", "pinky")])
+    for targets, feasible in ((moved, True), (plain, False)):
+        elbow = targets.reach.point("l_elbow")[-1]
+        found = feasible_elbow(robot, posture, "l", hand, elbow)
+        assert found is not None
+        assert bool(np.linalg.norm(found.elbow - elbow) < 0.03) is feasible
+    # only the elbows change; the reach still starts at the rest pose; links keep their length
+    others = [i for i, n in enumerate(moved.reach.point_names) if not n.endswith("_elbow")]
+    np.testing.assert_array_equal(
+        moved.reach.positions[:, others], plain.reach.positions[:, others]
+    )
+    np.testing.assert_array_equal(moved.move.positions[:, others], plain.move.positions[:, others])
+    np.testing.assert_allclose(moved.reach.positions[0], plain.reach.positions[0], atol=1e-12)
+    end = moved.reach.positions[-1]
+    names = list(moved.reach.point_names)
+    upper = np.linalg.norm(end[names.index("l_elbow")] - end[names.index("l_shoulder")])
+    assert upper == pytest.approx(robot.link_lengths["upper_arm"], abs=1e-9)
+
+
+def test_feasible_elbows_keep_a_feasible_elbow(robot, models) -> None:
+    from eigenmotion.robot.arm_posture import ElbowSearch
+
+    ball = BallParams(radius=0.15, position=(0.40, 0.0, 0.25))
+    plain = _targets(robot, models, ball, ElbowSearch(enabled=False))
+    moved = _targets(robot, models, ball)
+    for name in ("l_elbow", "r_elbow"):
+        assert np.abs(moved.reach.point(name) - plain.reach.point(name)).max() < 0.01

@@ -37,6 +37,7 @@ class ElbowSearch:
         starts: random starts besides the given posture (drawn with ``seed``); the search
             stops at the first posture that also meets the elbow within ``hand_tolerance``.
         seed: seed of the random starts.
+        enabled: ``False`` keeps the elbow model's elbows as they are (the paper's targets).
     """
 
     limit_margin: float = np.deg2rad(10.0)
@@ -44,6 +45,7 @@ class ElbowSearch:
     elbow_weight: float = 0.05
     starts: int = 6
     seed: int = 0
+    enabled: bool = True
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.limit_margin < np.pi / 2:

@@ -11,6 +11,7 @@ squeezing radius r_o.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -189,33 +190,57 @@ def feasible_elbows(
         posture: ``(nq,)`` grasp posture, rad (its waist is held).
         samples: frames of the held motion searched.
     """
+    if search is not None and not search.enabled:
+        return reach, held
     lengths = (robot.link_lengths["upper_arm"], robot.link_lengths["forearm"])
     blend = minimum_jerk_profile(np.linspace(0.0, 1.0, reach.n_frames))
     frames = np.unique(np.linspace(0, held.n_frames - 1, max(samples, 2)).round().astype(int))
     out = {"reach": [], "held": []}
     sides = [s for s in robot.arms if s != "waist"]
     for side in sides:
+        start = None
         for motion, key in ((reach, "reach"), (held, "held")):
-            sh, el, wr = (motion.point(f"{side}_{p}") for p in ("shoulder", "elbow", "wrist"))
-            hands = np.stack([motion.point(f"{side}_{p}") for p in HAND_POINTS], axis=1)
-            angle = elbow_elevation_angle(sh, el, wr, side)
+            sh, wr = motion.point(f"{side}_shoulder"), motion.point(f"{side}_wrist")
+            angle = elbow_elevation_angle(sh, motion.point(f"{side}_elbow"), wr, side)
+            if start is not None:  # the held motion starts where the reach ended
+                angle = angle + wrap(start - angle[0])
             at = [reach.n_frames - 1] if key == "reach" else frames
-            correction, q = [], posture
-            for k in at:
-                found = feasible_elbow(robot, q, side, hands[k], el[k], search)
-                if found is None:
-                    correction.append(np.nan)
-                    continue
-                q = found.q
-                feasible = elbow_elevation_angle(sh[k], found.elbow, wr[k], side)
-                correction.append(float(wrap(feasible - angle[k])))
-            shift = _correction_profile(np.asarray(correction), at, motion.n_frames, blend, key)
-            out[key].append(elbow_position(sh, wr, angle + shift, *lengths, side))
+            found = _corrections(robot, posture, side, motion, angle, at, lengths, search)
+            angle = angle + _correction_profile(found, at, motion.n_frames, blend, key)
+            start = angle[-1]
+            out[key].append(elbow_position(sh, wr, angle, *lengths, side))
     names = [f"{s}_elbow" for s in sides]
     return (
         reach.with_points(names, np.stack(out["reach"], axis=1)),
         held.with_points(names, np.stack(out["held"], axis=1)),
     )
+
+
+def _corrections(
+    robot: RobotModel,
+    posture: np.ndarray,
+    side: str,
+    motion: Trajectory,
+    angle: np.ndarray,
+    frames: Sequence[int],
+    lengths: tuple[float, float],
+    search: ElbowSearch | None,
+) -> np.ndarray:
+    """Feasible minus wanted elbow angle ``(len(frames),)`` rad at ``frames`` of ``motion`` (NaN
+    where no posture meets the hand), each search starting from the posture found before,
+    unwrapped along the frames."""
+    sh, wr = motion.point(f"{side}_shoulder"), motion.point(f"{side}_wrist")
+    hands = np.stack([motion.point(f"{side}_{p}") for p in HAND_POINTS], axis=1)
+    wanted = elbow_position(sh, wr, angle, *lengths, side)
+    out, q = np.full(len(frames), np.nan), posture
+    for i, k in enumerate(frames):
+        found = feasible_elbow(robot, q, side, hands[k], wanted[k], search)
+        if found is not None:
+            q = found.q
+            out[i] = wrap(elbow_elevation_angle(sh[k], found.elbow, wr[k], side) - angle[k])
+    ok = np.isfinite(out)
+    out[ok] = np.unwrap(out[ok])
+    return out
 
 
 def _correction_profile(
