@@ -40,7 +40,7 @@ class ElbowSearch:
         enabled: ``False`` keeps the elbow model's elbows as they are (the paper's targets).
     """
 
-    limit_margin: float = np.deg2rad(10.0)
+    limit_margin: float = np.deg2rad(15.0)
     hand_tolerance: float = 0.005
     elbow_weight: float = 0.05
     starts: int = 6
