@@ -165,6 +165,11 @@ def task_targets(
     return TaskTargets(reach, move.select(names))
 
 
+#: Largest change of the elbow-angle correction between two searched frames of the held motion,
+#: rad: a larger one is a switch to another branch of the arm's postures and is left out.
+MAX_CORRECTION_STEP = np.deg2rad(40.0)
+
+
 def feasible_elbows(
     robot: RobotModel,
     reach: Trajectory,
@@ -226,20 +231,25 @@ def _corrections(
     lengths: tuple[float, float],
     search: ElbowSearch | None,
 ) -> np.ndarray:
-    """Feasible minus wanted elbow angle ``(len(frames),)`` rad at ``frames`` of ``motion`` (NaN
-    where no posture meets the hand), each search starting from the posture found before,
-    unwrapped along the frames."""
+    """Feasible minus wanted elbow angle ``(len(frames),)`` rad at ``frames`` of ``motion``, each
+    search starting from the posture found before, unwrapped along the frames; NaN where no
+    posture meets the hand or the correction would jump by more than
+    :data:`MAX_CORRECTION_STEP` from the last one kept."""
     sh, wr = motion.point(f"{side}_shoulder"), motion.point(f"{side}_wrist")
     hands = np.stack([motion.point(f"{side}_{p}") for p in HAND_POINTS], axis=1)
     wanted = elbow_position(sh, wr, angle, *lengths, side)
-    out, q = np.full(len(frames), np.nan), posture
+    out, q, last = np.full(len(frames), np.nan), posture, None
     for i, k in enumerate(frames):
         found = feasible_elbow(robot, q, side, hands[k], wanted[k], search)
-        if found is not None:
-            q = found.q
-            out[i] = wrap(elbow_elevation_angle(sh[k], found.elbow, wr[k], side) - angle[k])
-    ok = np.isfinite(out)
-    out[ok] = np.unwrap(out[ok])
+        if found is None:
+            continue
+        change = float(wrap(elbow_elevation_angle(sh[k], found.elbow, wr[k], side) - angle[k]))
+        if last is not None:
+            if abs(wrap(change - last)) > MAX_CORRECTION_STEP:
+                continue  # another swivel branch: the elbow would swing round to follow it
+            change = last + float(wrap(change - last))
+        out[i] = last = change
+        q = found.q
     return out
 
 
