@@ -182,12 +182,11 @@ def feasible_elbows(
     limits allow (docs/method.md §6.6).
 
     At the reach's end the angle becomes that of :func:`feasible_elbow` for the pre-grasp hand
-    in the grasp ``posture``, blended in over the reach with the minimum-jerk profile. Along the
-    held motion the correction is found at ``samples`` evenly spaced frames (each search starting
-    from the posture found at the frame before) and interpolated by a cubic spline with zero
-    slope at both ends. Where no posture meets the hand the model's angle is kept (a correction
-    of 0 at the reach's end; the neighbours' interpolation along the held motion). Elbows are
-    rebuilt on each arm's circle with the robot's link lengths.
+    in the grasp ``posture``, blended in over the reach with the minimum-jerk profile. The held
+    motion's angles are shifted by one constant to start where the reach ended, then corrected at
+    ``samples`` evenly spaced frames (:func:`_corrections`) joined by a cubic spline with zero
+    slope at both ends. Where no posture meets the hand the angle is kept. Elbows are rebuilt
+    on each arm's circle with the robot's link lengths.
 
     Args:
         reach, held: motions with the shoulders, wrists, hand triangles and elbows of both arms
