@@ -14,14 +14,14 @@ motion is the prior, the minimum-jerk blend, with the prior's band. Start and go
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from eigenmotion.errors import InputError
 from eigenmotion.generate.baselines import minimum_jerk_profile
-from eigenmotion.generate.gp import SharedKernelGP, fit_shared_gp
+from eigenmotion.generate.gp import SharedKernelGP, fit_shared_gp, recalibrated
 from eigenmotion.types import normalised_time
 
 #: Input sets of the GP, chosen by leave-one-out: start and goal values, or the goal only.
@@ -33,6 +33,7 @@ SCALINGS = ("none", "distance")
 #: each ``"parameter"`` (one coordinate of one point over all frames), each ``"point"`` (its x, y, z
 #: over all frames) or ``"none"`` (one factor for everything).
 SHRINKAGE_BLOCKS = "parameter"
+SHRINKAGE_BLOCK_CHOICES = ("parameter", "point", "none")
 _CHUNK = 1024
 ARRAYS = ("inputs", "dual", "precision", "output_scale", "levels", "radii", "output_mean")
 
@@ -57,6 +58,12 @@ def _blocks(n_frames: int, d: int, group_size: int, how: str) -> list[np.ndarray
     return None
 
 
+def _groups(n_frames: int, d: int, group_size: int) -> list[np.ndarray]:
+    """Output columns of each point at each interior frame (the band's calibration groups)."""
+    cols = np.arange(n_frames * d).reshape(n_frames, d // group_size, group_size)
+    return list(cols[1:-1].reshape(-1, group_size))
+
+
 def _blend(starts: np.ndarray, goals: np.ndarray, n_frames: int) -> np.ndarray:
     m = minimum_jerk_profile(normalised_time(n_frames))[:, None]
     return (1.0 - m) * starts[:, None, :] + m * goals[:, None, :]
@@ -73,6 +80,9 @@ class CoupledResidualModel:
             distance with ``scaling="distance"``).
         scaling: one of :data:`SCALINGS`, chosen by leave-one-out.
         min_distance: floor of the distance scale, m (1 % of the median training distance).
+        kernel_weight: ``γ`` of the generated mean ``(1 - γ) m_GP + γ m_kernel``
+            (:mod:`eigenmotion.generate.mean_blend`; the eigenmotion model adds the kernel
+            regression's mean); 0: the GP's mean only.
     """
 
     n_frames: int
@@ -80,6 +90,7 @@ class CoupledResidualModel:
     gp: SharedKernelGP
     scaling: str = "none"
     min_distance: float = 0.0
+    kernel_weight: float = 0.0
 
     def _scale(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
         """``(B,)`` factor of the GP output: 1, or the movement distance."""
@@ -88,13 +99,22 @@ class CoupledResidualModel:
         return np.maximum(np.linalg.norm(goals - starts, axis=-1), self.min_distance)
 
     @staticmethod
-    def fit(values: np.ndarray, group_size: int = 3) -> CoupledResidualModel:
+    def fit(
+        values: np.ndarray,
+        group_size: int = 3,
+        trend: bool = False,
+        shrinkage_blocks: str = SHRINKAGE_BLOCKS,
+    ) -> CoupledResidualModel:
         """Fit on ``(N, f, D)`` training trajectories.
 
         Args:
             values: demonstrations on normalised time.
             group_size: parameters per point (3: x, y, z) for the band calibration; ``D`` must
                 be a multiple of it (use 1 for generic scalars).
+            trend: let leave-one-out choose a tapered linear trend in the boundary values
+                (``fit_shared_gp(trend=True)``).
+            shrinkage_blocks: one of :data:`SHRINKAGE_BLOCK_CHOICES` (see
+                :data:`SHRINKAGE_BLOCKS`).
         """
         values = np.asarray(values, dtype=float)
         n, f, d = values.shape
@@ -102,9 +122,12 @@ class CoupledResidualModel:
             raise InputError(f"{d} parameters are not a whole number of {group_size}-groups")
         s, g = values[:, 0], values[:, -1]
         resid = (values - _blend(s, g, f)).reshape(n, f * d)
-        cols = np.arange(f * d).reshape(f, d // group_size, group_size)
-        groups = [c for c in cols[1:-1].reshape(-1, group_size)]
-        blocks = _blocks(f, d, group_size, SHRINKAGE_BLOCKS)
+        groups = _groups(f, d, group_size)
+        if shrinkage_blocks not in SHRINKAGE_BLOCK_CHOICES:
+            raise InputError(
+                f"shrinkage blocks must be one of {SHRINKAGE_BLOCK_CHOICES}, got {shrinkage_blocks!r}"
+            )
+        blocks = _blocks(f, d, group_size, shrinkage_blocks)
         inputs = {k: motion_inputs(s, g, k) for k in INPUT_SETS}
         dist = np.linalg.norm(g - s, axis=-1)
         floor = 0.01 * float(np.median(dist)) + 1e-9
@@ -112,11 +135,35 @@ class CoupledResidualModel:
         for scaling in SCALINGS:
             model = CoupledResidualModel(f, d, SharedKernelGP.empty(), scaling, floor)
             w = model._scale(s, g)
-            gp = fit_shared_gp(inputs, resid / w[:, None], groups, row_weights=w, blocks=blocks)
+            gp = fit_shared_gp(
+                inputs, resid / w[:, None], groups, row_weights=w, blocks=blocks, trend=trend
+            )
             if best is None or gp.loo_error < best.gp.loo_error:
                 best = CoupledResidualModel(f, d, gp, scaling, floor)
         assert best is not None
         return best
+
+    def loo_errors(self, values: np.ndarray) -> np.ndarray:
+        """Leave-one-out errors ``(N, f, D)`` of the GP's residual on its training trajectories
+        ``values`` ``(N, f, D)`` (the trajectories it was fitted on), m."""
+        assert self.gp.loo_residuals is not None, "the model was loaded, not fitted"
+        w = self._scale(values[:, 0], values[:, -1])
+        return (self.gp.loo_residuals * w[:, None]).reshape(values.shape)
+
+    def blended(
+        self, weight: float, other_errors: np.ndarray, values: np.ndarray, group_size: int = 3
+    ) -> CoupledResidualModel:
+        """The model whose generated mean gives weight ``weight`` to another model's mean
+        (:attr:`kernel_weight`), its band re-calibrated on the blended leave-one-out errors
+        (``other_errors``: ``(N, f, D)`` the other model's on the training ``values``)."""
+        if weight == 0.0:
+            return self
+        w = self._scale(values[:, 0], values[:, -1])
+        errors = (1.0 - weight) * self.loo_errors(values) + weight * other_errors
+        n, f, d = values.shape
+        flat = errors.reshape(n, f * d) / w[:, None]
+        gp = recalibrated(self.gp, flat, _groups(f, d, group_size))
+        return replace(self, gp=gp, kernel_weight=float(weight))
 
     def mean(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
         """Mean motions ``(B, f, D)`` for flat ``(B, D)`` starts and goals (ends exact)."""
@@ -156,6 +203,7 @@ class CoupledResidualModel:
             "input_set": gp.input_set,
             "scaling": self.scaling,
             "min_distance": self.min_distance,
+            "kernel_weight": self.kernel_weight,
             **{
                 k: float(getattr(gp, k))
                 for k in (
@@ -188,9 +236,10 @@ class CoupledResidualModel:
         h = dict(header)
         f, d = int(h.pop("n_frames")), int(h.pop("n_parameters"))
         scaling, floor = str(h.pop("scaling")), float(h.pop("min_distance"))
+        weight = float(h.pop("kernel_weight", 0.0))
         names = ARRAYS
         gp = SharedKernelGP(**{k: arrays[f"{prefix}{k}"] for k in names}, **h)
-        return CoupledResidualModel(f, d, gp, scaling, floor)
+        return CoupledResidualModel(f, d, gp, scaling, floor, weight)
 
     def summary(self) -> dict[str, Any]:
         """What was chosen on the training trials (for reports)."""

@@ -83,6 +83,7 @@ from eigenmotion.generate.eigenmotion_options import (
     resolve_options,
     resolve_weighting,
 )
+from eigenmotion.generate.mean_blend import choose_blend, kernel_loo_errors
 from eigenmotion.generate.linear_generator import (
     LinearGenerator,
     build_linear_generator,
@@ -243,7 +244,18 @@ class EigenMotion:
             prior = fit_kernel_ridge(inputs, pca.scores.reshape(n, -1))
         coupled = None
         if options.conditioning == "coupled" and options.neighbours is None:
-            coupled = CoupledResidualModel.fit(values, 3 if point_names is not None else 1)
+            group = 3 if point_names is not None else 1
+            coupled = CoupledResidualModel.fit(
+                values, group, options.trend, options.shrinkage_blocks
+            )
+            if options.kernel_blend and options.representation == "residual":
+                inputs = boundary_features(values[:, 0], values[:, -1], options.condition_on)
+                kernel = fit_kernel_ridge(inputs, pca.scores.reshape(n, -1))
+                kernel_err = kernel_loo_errors(data, pca, kernel)
+                weight = choose_blend(coupled.loo_errors(values), kernel_err)
+                if weight > 0:
+                    coupled = coupled.blended(weight, kernel_err, values, group)
+                    prior = kernel
         durations_model = fit_duration_model(
             movement_distance(values[:, 0], values[:, -1]), durations
         )
@@ -436,8 +448,14 @@ class EigenMotion:
         spec: ConstraintSpec,
         via: np.ndarray | None,
     ) -> np.ndarray:
-        """The coupled GP's mean ``(B, f, D)``, corrected for any constraints beyond the ends."""
-        out = self._coupled_model().mean(s, g)
+        """The coupled GP's mean ``(B, f, D)`` (blended with the kernel regression's when its
+        ``kernel_weight`` > 0), corrected for any constraints beyond the ends."""
+        coupled = self._coupled_model()
+        out = coupled.mean(s, g)
+        if coupled.kernel_weight > 0:
+            gen = self._linear(weighting, ConstraintSpec())
+            kernel = gen(s, g, self.options.condition_on).transpose(1, 2, 0)
+            out = (1.0 - coupled.kernel_weight) * out + coupled.kernel_weight * kernel
         if spec.n_rows > 2:
             solver, bad = self._solver(weighting, spec)
             if bad:
