@@ -8,7 +8,7 @@ compared with ProMP. The baselines' per-test measures come from the ``tests.csv`
 the variants run here; every variant is fitted on each test's training trials only.
 
 Run: ``.venv/bin/python benchmarks/roag_cells.py --baselines BENCH/tests.csv [--variants
-EM,EM-trend] [--participants p01,p02] [--jobs N]`` — prints one line per cell and variant and
+EM,EM-no-blend] [--participants p01,p02] [--jobs N]`` — prints one line per cell and variant and
 ``name: value`` summary lines.
 """
 
@@ -35,13 +35,9 @@ DEFAULT_DATA = Path(__file__).resolve().parents[2] / "shared/data/mocap/roag-imp
 MEASURES = ("wrist_position_rms_m", "elbow_position_rms_m")
 #: The variants this script knows, by name.
 VARIANTS = {
-    "EM-none": EigenMotionOptions(trend=False),
-    "EM-trend": EigenMotionOptions(trend=True),
-    "EM-kernel-again": EigenMotionOptions(conditioning="kernel"),
-    "EM-blend": EigenMotionOptions(kernel_blend=True),
-    "EM-shrink-none": EigenMotionOptions(shrinkage_blocks="none"),
-    "EM-shrink-point": EigenMotionOptions(shrinkage_blocks="point"),
-    "EM-blend-trend": EigenMotionOptions(kernel_blend=True, trend=True),
+    "EM": EigenMotionOptions(),
+    "EM-no-blend": EigenMotionOptions(kernel_blend=False),
+    "EM-kernel": EigenMotionOptions(conditioning="kernel"),
 }
 EDGES = (("row", 0), ("row", 6), ("column", 0), ("column", 6))
 
@@ -81,7 +77,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path, default=DEFAULT_DATA, help="ROAG folder")
     parser.add_argument("--baselines", type=Path, required=True, help="a benchmark's tests.csv")
-    parser.add_argument("--variants", default="EM-none,EM-trend", help="comma-separated names")
+    parser.add_argument("--variants", default="EM,EM-no-blend", help="comma-separated names")
     parser.add_argument("--participants", default="p01,p02,p03,p04,p05")
     parser.add_argument("--protocols", default=None, help="comma-separated (default all)")
     parser.add_argument("--jobs", type=int, default=1, help="worker processes")
@@ -131,7 +127,7 @@ def main() -> None:
                 f"pooled.{protocol}.{n}: wrist {100 * med[MEASURES[0]]:.2f} elbow "
                 f"{100 * med[MEASURES[1]]:.2f}"
             )
-        for key in ("trend_weight", "kernel_weight"):
+        for key in ("kernel_weight",):
             v = np.array([r.info[n].get(key, np.nan) for r in results])
             print(f"{key}.{n}: nonzero {np.mean(v > 0):.2f}, mean {np.nanmean(v):.2f}")
     print(f"wall_time_s: {time.perf_counter() - t0:.1f}")

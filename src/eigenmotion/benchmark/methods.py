@@ -153,7 +153,6 @@ class EigenMotionMethod:
         idx = [SHOULDER, WRIST]
         std = model.predictive_std(task.start[None, idx], task.goal[None, idx])[0]
         info["shrinkage"] = model.coupled.gp.shrinkage
-        info["trend_weight"] = model.coupled.gp.trend_weight
         info["kernel_weight"] = model.coupled.kernel_weight
         return Prediction(
             shoulder,

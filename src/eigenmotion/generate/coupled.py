@@ -33,7 +33,6 @@ SCALINGS = ("none", "distance")
 #: each ``"parameter"`` (one coordinate of one point over all frames), each ``"point"`` (its x, y, z
 #: over all frames) or ``"none"`` (one factor for everything).
 SHRINKAGE_BLOCKS = "parameter"
-SHRINKAGE_BLOCK_CHOICES = ("parameter", "point", "none")
 _CHUNK = 1024
 ARRAYS = ("inputs", "dual", "precision", "output_scale", "levels", "radii", "output_mean")
 
@@ -80,9 +79,11 @@ class CoupledResidualModel:
             distance with ``scaling="distance"``).
         scaling: one of :data:`SCALINGS`, chosen by leave-one-out.
         min_distance: floor of the distance scale, m (1 % of the median training distance).
-        kernel_weight: ``γ`` of the generated mean ``(1 - γ) m_GP + γ m_kernel``
-            (:mod:`eigenmotion.generate.mean_blend`; the eigenmotion model adds the kernel
-            regression's mean); 0: the GP's mean only.
+        kernel_weight: ``γ``, the largest weight of the kernel regression's mean in the
+            generated mean (:mod:`eigenmotion.generate.mean_blend`; the eigenmotion model
+            holds that regression); 0: the GP's mean only.
+        trust_scale: ``h`` of the trust ``t(x) = exp(-d²/2h²)`` in the kernel regression
+            (:func:`~eigenmotion.generate.mean_blend.kernel_trust`), in the units of its inputs.
     """
 
     n_frames: int
@@ -91,6 +92,7 @@ class CoupledResidualModel:
     scaling: str = "none"
     min_distance: float = 0.0
     kernel_weight: float = 0.0
+    trust_scale: float = 1.0
 
     def _scale(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
         """``(B,)`` factor of the GP output: 1, or the movement distance."""
@@ -99,22 +101,13 @@ class CoupledResidualModel:
         return np.maximum(np.linalg.norm(goals - starts, axis=-1), self.min_distance)
 
     @staticmethod
-    def fit(
-        values: np.ndarray,
-        group_size: int = 3,
-        trend: bool = False,
-        shrinkage_blocks: str = SHRINKAGE_BLOCKS,
-    ) -> CoupledResidualModel:
+    def fit(values: np.ndarray, group_size: int = 3) -> CoupledResidualModel:
         """Fit on ``(N, f, D)`` training trajectories.
 
         Args:
             values: demonstrations on normalised time.
             group_size: parameters per point (3: x, y, z) for the band calibration; ``D`` must
                 be a multiple of it (use 1 for generic scalars).
-            trend: let leave-one-out choose a tapered linear trend in the boundary values
-                (``fit_shared_gp(trend=True)``).
-            shrinkage_blocks: one of :data:`SHRINKAGE_BLOCK_CHOICES` (see
-                :data:`SHRINKAGE_BLOCKS`).
         """
         values = np.asarray(values, dtype=float)
         n, f, d = values.shape
@@ -123,11 +116,7 @@ class CoupledResidualModel:
         s, g = values[:, 0], values[:, -1]
         resid = (values - _blend(s, g, f)).reshape(n, f * d)
         groups = _groups(f, d, group_size)
-        if shrinkage_blocks not in SHRINKAGE_BLOCK_CHOICES:
-            raise InputError(
-                f"shrinkage blocks must be one of {SHRINKAGE_BLOCK_CHOICES}, got {shrinkage_blocks!r}"
-            )
-        blocks = _blocks(f, d, group_size, shrinkage_blocks)
+        blocks = _blocks(f, d, group_size, SHRINKAGE_BLOCKS)
         inputs = {k: motion_inputs(s, g, k) for k in INPUT_SETS}
         dist = np.linalg.norm(g - s, axis=-1)
         floor = 0.01 * float(np.median(dist)) + 1e-9
@@ -135,33 +124,35 @@ class CoupledResidualModel:
         for scaling in SCALINGS:
             model = CoupledResidualModel(f, d, SharedKernelGP.empty(), scaling, floor)
             w = model._scale(s, g)
-            gp = fit_shared_gp(
-                inputs, resid / w[:, None], groups, row_weights=w, blocks=blocks, trend=trend
-            )
+            gp = fit_shared_gp(inputs, resid / w[:, None], groups, row_weights=w, blocks=blocks)
             if best is None or gp.loo_error < best.gp.loo_error:
                 best = CoupledResidualModel(f, d, gp, scaling, floor)
         assert best is not None
         return best
 
     def loo_errors(self, values: np.ndarray) -> np.ndarray:
-        """Leave-one-out errors ``(N, f, D)`` of the GP's residual on its training trajectories
-        ``values`` ``(N, f, D)`` (the trajectories it was fitted on), m."""
-        assert self.gp.loo_residuals is not None, "the model was loaded, not fitted"
+        """Leave-one-out errors ``(N, f, D)`` of the motions on the training trajectories
+        ``values`` ``(N, f, D)`` the model was fitted on (same units).
+
+        Raises:
+            InputError: a loaded model (the errors are not saved).
+        """
+        if self.gp.loo_residuals is None:
+            raise InputError("leave-one-out errors exist only for a freshly fitted model")
         w = self._scale(values[:, 0], values[:, -1])
         return (self.gp.loo_residuals * w[:, None]).reshape(values.shape)
 
     def blended(
-        self, weight: float, other_errors: np.ndarray, values: np.ndarray, group_size: int = 3
+        self, weight: float, blend_errors: np.ndarray, values: np.ndarray, group_size: int = 3
     ) -> CoupledResidualModel:
-        """The model whose generated mean gives weight ``weight`` to another model's mean
-        (:attr:`kernel_weight`), its band re-calibrated on the blended leave-one-out errors
-        (``other_errors``: ``(N, f, D)`` the other model's on the training ``values``)."""
+        """The model with :attr:`kernel_weight` ``weight`` and its band re-calibrated on
+        ``blend_errors`` ``(N, f, D)``, the leave-one-out errors of the blended mean on the
+        training ``values`` (:func:`~eigenmotion.generate.mean_blend.blend_errors`)."""
         if weight == 0.0:
             return self
-        w = self._scale(values[:, 0], values[:, -1])
-        errors = (1.0 - weight) * self.loo_errors(values) + weight * other_errors
         n, f, d = values.shape
-        flat = errors.reshape(n, f * d) / w[:, None]
+        w = self._scale(values[:, 0], values[:, -1])
+        flat = blend_errors.reshape(n, f * d) / w[:, None]
         gp = recalibrated(self.gp, flat, _groups(f, d, group_size))
         return replace(self, gp=gp, kernel_weight=float(weight))
 
@@ -204,6 +195,7 @@ class CoupledResidualModel:
             "scaling": self.scaling,
             "min_distance": self.min_distance,
             "kernel_weight": self.kernel_weight,
+            "trust_scale": self.trust_scale,
             **{
                 k: float(getattr(gp, k))
                 for k in (
@@ -237,9 +229,10 @@ class CoupledResidualModel:
         f, d = int(h.pop("n_frames")), int(h.pop("n_parameters"))
         scaling, floor = str(h.pop("scaling")), float(h.pop("min_distance"))
         weight = float(h.pop("kernel_weight", 0.0))
+        trust = float(h.pop("trust_scale", 1.0))
         names = ARRAYS
         gp = SharedKernelGP(**{k: arrays[f"{prefix}{k}"] for k in names}, **h)
-        return CoupledResidualModel(f, d, gp, scaling, floor, weight)
+        return CoupledResidualModel(f, d, gp, scaling, floor, weight, trust)
 
     def summary(self) -> dict[str, Any]:
         """What was chosen on the training trials (for reports)."""

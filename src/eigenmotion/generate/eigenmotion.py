@@ -47,7 +47,7 @@ times; the coefficients change as little as possible (weighted by ``weighting``)
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -83,7 +83,13 @@ from eigenmotion.generate.eigenmotion_options import (
     resolve_options,
     resolve_weighting,
 )
-from eigenmotion.generate.mean_blend import choose_blend, kernel_loo_errors
+from eigenmotion.generate.mean_blend import (
+    blend_errors,
+    choose_blend,
+    kernel_loo,
+    kernel_trust,
+    spacing,
+)
 from eigenmotion.generate.linear_generator import (
     LinearGenerator,
     build_linear_generator,
@@ -245,16 +251,17 @@ class EigenMotion:
         coupled = None
         if options.conditioning == "coupled" and options.neighbours is None:
             group = 3 if point_names is not None else 1
-            coupled = CoupledResidualModel.fit(
-                values, group, options.trend, options.shrinkage_blocks
-            )
-            if options.kernel_blend and options.representation == "residual":
+            coupled = CoupledResidualModel.fit(values, group)
+            if options.kernel_blend:
                 inputs = boundary_features(values[:, 0], values[:, -1], options.condition_on)
                 kernel = fit_kernel_ridge(inputs, pca.scores.reshape(n, -1))
-                kernel_err = kernel_loo_errors(data, pca, kernel)
-                weight = choose_blend(coupled.loo_errors(values), kernel_err)
+                kernel_err, trust = kernel_loo(data, pca, kernel)
+                coupled_err = coupled.loo_errors(values)
+                weight = choose_blend(coupled_err, kernel_err, trust)
                 if weight > 0:
-                    coupled = coupled.blended(weight, kernel_err, values, group)
+                    errors = blend_errors(coupled_err, kernel_err, trust, weight)
+                    coupled = coupled.blended(weight, errors, values, group)
+                    coupled = replace(coupled, trust_scale=spacing(kernel.inputs))
                     prior = kernel
         durations_model = fit_duration_model(
             movement_distance(values[:, 0], values[:, -1]), durations
@@ -448,14 +455,18 @@ class EigenMotion:
         spec: ConstraintSpec,
         via: np.ndarray | None,
     ) -> np.ndarray:
-        """The coupled GP's mean ``(B, f, D)`` (blended with the kernel regression's when its
-        ``kernel_weight`` > 0), corrected for any constraints beyond the ends."""
+        """The coupled GP's mean ``(B, f, D)`` (blended with the kernel regression's when
+        ``kernel_weight`` > 0, :mod:`~eigenmotion.generate.mean_blend`), corrected for any
+        constraints beyond the ends."""
         coupled = self._coupled_model()
         out = coupled.mean(s, g)
-        if coupled.kernel_weight > 0:
-            gen = self._linear(weighting, ConstraintSpec())
-            kernel = gen(s, g, self.options.condition_on).transpose(1, 2, 0)
-            out = (1.0 - coupled.kernel_weight) * out + coupled.kernel_weight * kernel
+        if coupled.kernel_weight > 0 and self.prior is not None:
+            x = boundary_features(s, g, self.options.condition_on)
+            trust = kernel_trust(self.prior.inputs, x, coupled.trust_scale)
+            gamma = coupled.kernel_weight * trust
+            kernel = self._linear(weighting, ConstraintSpec())(s, g, self.options.condition_on)
+            gamma = gamma[:, None, None]
+            out = (1.0 - gamma) * out + gamma * kernel.transpose(1, 2, 0)
         if spec.n_rows > 2:
             solver, bad = self._solver(weighting, spec)
             if bad:

@@ -47,17 +47,11 @@ class EigenMotionOptions:
             are nearest the requested goal.
         max_condition: largest condition number of the boundary system ``C W⁻¹ Cᵀ`` accepted
             before the guard of docs/method.md §4 takes over (1e8).
-        trend: with ``conditioning="coupled"``, let leave-one-out on the training trials add a
-            linear trend in the boundary values to the GP's kernel, tapered to minimum jerk
-            away from the training boundaries (it extrapolates just past the demonstrations,
-            where the local kernels fall back towards the mean).
-        kernel_blend: with ``conditioning="coupled"``, generate a blend of the coupled GP's mean
-            and the kernel regression's (``conditioning="kernel"``), its weight chosen by
-            leave-one-out on the training trials (:mod:`eigenmotion.generate.mean_blend`; 0
-            keeps the GP's); the band is re-calibrated for the blend.
-        shrinkage_blocks: with ``conditioning="coupled"``, what gets its own shrinkage towards
-            minimum jerk by leave-one-out: each ``"parameter"`` (one coordinate of one point),
-            each ``"point"`` or ``"none"`` (one factor for the whole motion).
+        kernel_blend: with ``conditioning="coupled"``, blend the kernel regression's mean
+            (``conditioning="kernel"``) into the coupled GP's, its weight chosen by
+            leave-one-out on the training trials (0, the GP alone, included) and tapered to
+            zero away from the training boundaries (:mod:`eigenmotion.generate.mean_blend`);
+            the band is re-calibrated for the blend.
     """
 
     npc: int = 4
@@ -67,9 +61,7 @@ class EigenMotionOptions:
     condition_on: str = "boundary"
     neighbours: int | None = None
     max_condition: float = 1e8
-    trend: bool = False
-    kernel_blend: bool = False
-    shrinkage_blocks: str = "parameter"
+    kernel_blend: bool = True
 
     def __post_init__(self) -> None:
         choices = {

@@ -35,7 +35,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
-from typing import Any
 
 import numpy as np
 from scipy.stats import f as f_dist
@@ -50,10 +49,6 @@ BROAD_SCALES = (2.0,)
 BROAD_WEIGHTS = (0.0, 0.5, 0.9)
 #: Candidate observation noise λ (the kernel has unit variance).
 NOISES = (1e-3, 1e-2, 1e-1, 1.0, 10.0)
-#: Candidate weights ``c`` of the linear trend kernel (``fit_shared_gp(trend=True)``).
-TREND_WEIGHTS = (0.0, 0.1, 1.0, 10.0)
-#: Candidate taper scales ``L`` of the trend, as multiples of the median pairwise input distance.
-TAPER_SCALES = (0.5, 1.0)
 #: Levels whose band radii are calibrated.
 LEVELS = (0.5, 0.68, 0.8, 0.9, 0.95, 0.99)
 
@@ -84,12 +79,6 @@ class SharedKernelGP:
         min_variance_factor: the smallest variance factor of a held-out training trial: the
             band is calibrated on held-out trials only down to it, so it is never narrowed
             below it (a goal between close demonstrations gets no tighter band than they did).
-        trend_weight: ``c`` of the linear trend kernel ``c (x - x̄)·(x' - x̄) / (q h²)``
-            (:func:`trend_kernel`; 0: none).
-        trend_centre: ``(q,)`` ``x̄``, the mean training input (``None`` without a trend).
-        trend_scale: ``h``, the input scale of the trend (the median pairwise input distance).
-        taper_scale: ``L`` of the trend's taper ``w(x) = exp(-d(x)²/2L²)``, ``d`` the distance
-            of ``x`` from its nearest training input (:func:`trend_taper`).
         loo_residuals: ``(N, M)`` the training outputs' leave-one-out errors under the chosen
             model (for model selection on the training trials; not saved).
     """
@@ -113,10 +102,6 @@ class SharedKernelGP:
     rank: int = 0
     output_mean: np.ndarray | None = None
     min_variance_factor: float = 0.0
-    trend_weight: float = 0.0
-    trend_centre: np.ndarray | None = None
-    trend_scale: float = 1.0
-    taper_scale: float = 1.0
     loo_residuals: np.ndarray | None = None
 
     @staticmethod
@@ -133,24 +118,13 @@ class SharedKernelGP:
         return self.shrinkage == 0.0
 
     def weights(self, x: np.ndarray) -> np.ndarray:
-        """Kernel weights ``k(x, X)`` ``(B, N)`` for queries ``(B, q)`` (with the tapered trend)."""
-        d2 = _sq_dist(x, self.inputs)
-        k = _kernel(d2, self.length_scale, self.broad_length_scale, self.broad_weight)
-        if self.trend_weight > 0 and self.trend_centre is not None:
-            w = trend_taper(d2, self.taper_scale)
-            k += (self.trend_weight * w)[:, None] * trend_kernel(
-                x, self.inputs, self.trend_centre, self.trend_scale
-            )
-        return k
-
-    def prior_variance(self, x: np.ndarray) -> np.ndarray:
-        """``k(x, x)`` ``(B,)`` of the (tapered) kernel: 1, plus the trend's ``c w² |x̃|²``."""
-        out = np.ones(x.shape[0])
-        if self.trend_weight > 0 and self.trend_centre is not None:
-            w = trend_taper(_sq_dist(x, self.inputs), self.taper_scale)
-            xc = (x - self.trend_centre) / self.trend_scale
-            out += self.trend_weight * w**2 * (xc * xc).sum(-1) / x.shape[1]
-        return out
+        """Kernel weights ``k(x, X)`` ``(B, N)`` for queries ``(B, q)``."""
+        return _kernel(
+            _sq_dist(x, self.inputs),
+            self.length_scale,
+            self.broad_length_scale,
+            self.broad_weight,
+        )
 
     def mean(self, x: np.ndarray) -> np.ndarray:
         """Posterior mean ``(B, M)`` for queries ``(B, q)``."""
@@ -166,7 +140,7 @@ class SharedKernelGP:
         if self.is_prior:
             return np.full(x.shape[0], 1.0 + self.noise)
         k = self.weights(x)
-        return self.prior_variance(x) + self.noise - np.einsum("bn,nm,bm->b", k, self.precision, k)
+        return 1.0 + self.noise - np.einsum("bn,nm,bm->b", k, self.precision, k)
 
     def std(self, x: np.ndarray) -> np.ndarray:
         """Predictive standard deviation ``(B, M)`` of a new observation at ``x``."""
@@ -197,44 +171,11 @@ def _kernel(d2: np.ndarray, ell: float, ell_b: float, rho: float) -> np.ndarray:
     return k
 
 
-def trend_kernel(a: np.ndarray, b: np.ndarray, centre: np.ndarray, scale: float) -> np.ndarray:
-    """Linear kernel ``(x - x̄)·(x' - x̄) / (q h²)`` ``(A, B)`` of inputs ``(A, q)``, ``(B, q)``:
-    a Bayesian linear regression on the inputs, which extrapolates linearly."""
-    return ((a - centre) / scale) @ ((b - centre) / scale).T / a.shape[1]
-
-
-def trend_taper(d2: np.ndarray, taper_scale: float) -> np.ndarray:
-    """Taper ``w = exp(-d²/2L²)`` ``(B,)`` of the trend, ``d`` the distance of each query from
-    its nearest training input (``d2``: ``(B, N)`` squared distances): 1 on the training
-    inputs, 0 far from them, so the prediction returns to the prior there."""
-    return np.exp(-0.5 * d2.min(axis=1) / taper_scale**2)
-
-
 def _median_distance(d2: np.ndarray) -> float:
     n = d2.shape[0]
     off = np.sqrt(d2[np.triu_indices(n, 1)])
     pos = off[off > 0]
     return float(np.median(pos)) if pos.size else 1.0
-
-
-def _nearest_distance(d2: np.ndarray) -> np.ndarray:
-    """Distance ``(N,)`` of each training input from its nearest other training input."""
-    off = d2 + np.diag(np.full(d2.shape[0], np.inf))
-    return np.sqrt(off.min(axis=1))
-
-
-def _trend_loo(
-    lin_v: np.ndarray, eigval: np.ndarray, eigvec: np.ndarray, uty: np.ndarray, noise: float
-) -> np.ndarray:
-    """The trend part ``(N, r)`` of each trial's LOO prediction: ``k_lin(x_i, X_-i) α^(-i)``
-    with ``α^(-i) = α_-i - P_-i,i α_i / P_ii`` (``P = (K + λI)⁻¹ = U diag(1/(s + λ)) Uᵀ``;
-    ``lin_v``: the trend kernel times the eigenvectors ``U``)."""
-    inv = 1.0 / (eigval + noise)
-    coef = uty * inv[:, None]
-    alpha = eigvec @ coef
-    diag = (eigvec**2) @ inv
-    lin_diag = (lin_v * eigvec) @ inv  # diag(K_lin P)
-    return lin_v @ coef - (lin_diag / diag)[:, None] * alpha
 
 
 def _loo(
@@ -281,7 +222,6 @@ def fit_shared_gp(
     groups: Sequence[Sequence[int]],
     row_weights: np.ndarray | None = None,
     blocks: Sequence[Sequence[int]] | None = None,
-    trend: bool = False,
 ) -> SharedKernelGP:
     """Fit the GP of ``outputs`` on one of ``inputs``, every choice by leave-one-out.
 
@@ -297,10 +237,6 @@ def fit_shared_gp(
         blocks: output column indices of blocks (e.g. one coordinate over all frames) that get
             their own shrinkage ``β_b`` (:func:`block_shrinkage`) once the kernel is chosen;
             default one ``β`` for all outputs.
-        trend: also try a linear trend in the inputs (:func:`trend_kernel`, weights
-            :data:`TREND_WEIGHTS`, 0 included) tapered to the prior away from the training
-            inputs (:func:`trend_taper`, scales :data:`TAPER_SCALES`): it extrapolates linearly
-            just beyond the training inputs where the local kernels fall back to the mean.
     Returns:
         The model with the smallest LOO error (the prior if nothing beats it).
     Raises:
@@ -318,52 +254,33 @@ def fit_shared_gp(
     prior_err = float(np.sqrt(w2 * (y**2).sum(axis=1)).mean())
     r = yr.shape[1]
     ranks = sorted({min(k, r) for k in RANKS} | {r})
-    trend_weights = TREND_WEIGHTS if trend else (0.0,)
-    best: tuple[Any, ...] | None = None
+    best: tuple[float, str, float, float, float, float, float, int] | None = None
     for name, x in inputs.items():
         x = np.asarray(x, dtype=float)
         if x.shape[0] != n:
             raise InputError(f"input set {name!r} has {x.shape[0]} rows for {n} outputs")
         d2 = _sq_dist(x, x)
         med = _median_distance(d2)
-        lin = trend_kernel(x, x, x.mean(axis=0), med)
-        nn = _nearest_distance(d2)
-        for c in trend_weights:
-            tapers = TAPER_SCALES if c > 0 else (TAPER_SCALES[0],)
-            for rho in BROAD_WEIGHTS:
-                for fl in LOCAL_SCALES:
-                    for fb in BROAD_SCALES if rho > 0 else (BROAD_SCALES[0],):
-                        ell, ell_b = fl * med, max(fb, fl) * med
-                        eigval, eigvec = np.linalg.eigh(_kernel(d2, ell, ell_b, rho) + c * lin)
-                        eigval = np.maximum(eigval, 0.0)
-                        lin_v = c * lin @ eigvec if c > 0 else None
-                        for centred in (False, True):
-                            yc = yr - yr_mean if centred else yr
-                            uty = eigvec.T @ yc
-                            for noise in NOISES:
-                                resid, _ = _loo(eigval, eigvec, uty, noise)
-                                if centred:  # the LOO mean leaves the trial out as well
-                                    resid = resid + yc / (n - 1)
-                                lin_loo = None
-                                if lin_v is not None:
-                                    lin_loo = _trend_loo(lin_v, eigval, eigvec, uty, noise)
-                                for ft in tapers:
-                                    res = resid
-                                    if lin_loo is not None:
-                                        w = np.exp(-0.5 * (nn / (ft * med)) ** 2)
-                                        res = resid + (1.0 - w)[:, None] * lin_loo
-                                    beta, err, rank = _shrink(yr, res, w2, ranks)
-                                    if best is None or err < best[0]:
-                                        best = (err, name, ell, ell_b, rho, noise, beta, rank,
-                                                centred, c, ft * med)
+        for rho in BROAD_WEIGHTS:
+            for fl in LOCAL_SCALES:
+                for fb in BROAD_SCALES if rho > 0 else (BROAD_SCALES[0],):
+                    ell, ell_b = fl * med, max(fb, fl) * med
+                    eigval, eigvec = np.linalg.eigh(_kernel(d2, ell, ell_b, rho))
+                    eigval = np.maximum(eigval, 0.0)
+                    for centred in (False, True):
+                        yc = yr - yr_mean if centred else yr
+                        uty = eigvec.T @ yc
+                        for noise in NOISES:
+                            resid, _ = _loo(eigval, eigvec, uty, noise)
+                            if centred:  # the LOO mean leaves the trial out as well
+                                resid = resid + yc / (n - 1)
+                            beta, err, rank = _shrink(yr, resid, w2, ranks)
+                            if best is None or err < best[0]:
+                                best = (err, name, ell, ell_b, rho, noise, beta, rank, centred)
     assert best is not None
-    err, name, ell, ell_b, rho, noise, beta, rank, centred, c, taper = best
+    err, name, ell, ell_b, rho, noise, beta, rank, centred = best
     x = np.asarray(inputs[name], dtype=float)
-    d2 = _sq_dist(x, x)
-    med = _median_distance(d2)
-    centre = x.mean(axis=0)
-    lin = c * trend_kernel(x, x, centre, med)
-    k = _kernel(d2, ell, ell_b, rho) + lin
+    k = _kernel(_sq_dist(x, x), ell, ell_b, rho)
     precision = np.linalg.inv(k + noise * np.eye(n))
     precision = 0.5 * (precision + precision.T)
     y_kept = yr[:, :rank] @ vt[:rank]  # the outputs in their first `rank` directions
@@ -373,10 +290,6 @@ def fit_shared_gp(
     alpha = precision @ yc
     diag = np.diag(precision)
     loo_pred = mean - yc / (n - 1) * centred + yc - alpha / diag[:, None]
-    if c > 0:  # the held-out trial's trend is tapered by its distance from the others
-        w = np.exp(-0.5 * (_nearest_distance(d2) / taper) ** 2)
-        lin_loo = lin @ alpha - ((lin * precision).sum(axis=1) / diag)[:, None] * alpha
-        loo_pred -= (1.0 - w)[:, None] * lin_loo
     loo_err = y - beta * loo_pred
     if beta == 0.0 or not _beats_prior(y, loo_err, w2):
         return _prior_model(x, name, y, groups, prior_err)
@@ -409,10 +322,6 @@ def fit_shared_gp(
         variance_slope=slope,
         rank=int(rank),
         min_variance_factor=float(np.min(1.0 / diag)),
-        trend_weight=float(c),
-        trend_centre=centre if c > 0 else None,
-        trend_scale=float(med),
-        taper_scale=float(taper),
         loo_residuals=loo_err,
     )
 
@@ -503,8 +412,8 @@ def recalibrated(
     gp: SharedKernelGP, errors: np.ndarray, groups: Sequence[Sequence[int]]
 ) -> SharedKernelGP:
     """``gp`` with its variance model and band radii re-fitted on other leave-one-out errors
-    ``(N, M)`` of the training outputs (e.g. of a mean that blends ``gp``'s with another model's),
-    so the band stays calibrated for the mean actually generated."""
+    ``(N, M)`` of its training outputs (e.g. of a mean that blends ``gp``'s with another
+    model's), so the band stays calibrated for the mean actually generated."""
     n = errors.shape[0]
     if gp.is_prior:
         var = np.broadcast_to(gp.output_scale * (n / max(n - 1, 1)), errors.shape)

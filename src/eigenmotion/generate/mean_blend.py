@@ -5,10 +5,17 @@ The two conditionings of an eigenmotion model predict the residual from the mini
 differently: the coupled GP (:mod:`eigenmotion.generate.coupled`) jointly over every coordinate,
 shrunk towards minimum jerk; the kernel regression (``conditioning="kernel"``) through each
 coordinate's principal components. Which one predicts a person's motions better depends on the
-demonstrations (how many, how they are spread), so the blend weight ``γ`` of the generated mean
-``(1 - γ) m_GP + γ m_kernel`` is chosen from :data:`BLEND_WEIGHTS` by the leave-one-out errors of
-both on the training trials (errors of a blend are the same blend of the errors). Nothing of a
-held-out test is used.
+demonstrations, so the generated mean is
+
+    ``m(x) = (1 - γ t(x)) m_GP(x) + γ t(x) m_kernel(x)``
+
+with ``γ`` chosen from :data:`BLEND_WEIGHTS` by the leave-one-out errors of both models on the
+training trials (the error of a blend is the same blend of the errors), and
+``t(x) = exp(-d(x)²/2h²)`` the trust in the regression, ``d`` the distance of the boundary values
+from the nearest demonstration's and ``h`` the demonstrations' spacing (1 on a training input, 0
+far from all of them): far from the demonstrations the kernel regression only returns the mean
+residual, so its weight goes to zero there and the motion is the GP's, i.e. minimum jerk.
+Nothing of a held-out test is used.
 """
 
 from __future__ import annotations
@@ -16,35 +23,65 @@ from __future__ import annotations
 import numpy as np
 
 from eigenmotion.generate.pca import ParameterPCA
-from eigenmotion.generate.regression import KernelRidge, _sq_distances
+from eigenmotion.generate.regression import KernelRidge
 
 #: Candidate weights ``γ`` of the kernel regression's mean (0: the coupled GP only).
 BLEND_WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)
 
 
-def kernel_loo_errors(data: np.ndarray, pca: ParameterPCA, prior: KernelRidge) -> np.ndarray:
-    """Leave-one-out errors ``(N, f, D)`` of the kernel-conditioned model on its training data.
+def _sq_distances(x: np.ndarray) -> np.ndarray:
+    n2 = (x * x).sum(axis=1)
+    return np.maximum(n2[:, None] + n2[None, :] - 2.0 * x @ x.T, 0.0)
+
+
+def spacing(inputs: np.ndarray) -> float:
+    """The demonstrations' spacing ``h``: the largest distance of a training input ``(N, q)``
+    from its nearest other one."""
+    d2 = _sq_distances(np.asarray(inputs, dtype=float)) + np.diag(np.full(len(inputs), np.inf))
+    return float(np.sqrt(d2.min(axis=1).max())) or 1.0
+
+
+def kernel_trust(inputs: np.ndarray, x: np.ndarray, scale: float) -> np.ndarray:
+    """``t(x) = exp(-d²/2h²)`` ``(B,)`` for queries ``(B, q)``, ``d`` the distance from the
+    nearest training input ``(N, q)`` and ``h`` = ``scale`` (:func:`spacing`): 1 on a training
+    input, 0 far from every one."""
+    x = np.asarray(x, dtype=float)
+    d2 = (x * x).sum(-1)[:, None] + (inputs * inputs).sum(-1)[None] - 2.0 * x @ inputs.T
+    return np.exp(-0.5 * np.maximum(d2.min(axis=1), 0.0) / scale**2)
+
+
+def kernel_loo(data: np.ndarray, pca: ParameterPCA, prior: KernelRidge) -> tuple[np.ndarray, np.ndarray]:
+    """Leave-one-out errors ``(N, f, D)`` of the kernel-conditioned model on its training data,
+    and each trial's :func:`kernel_trust` ``(N,)`` from the others.
 
     Args:
         data: ``(N, f, D)`` the data the PCA was fitted on (residuals from the boundary blend).
         pca: the per-parameter PCA of ``data``.
         prior: the kernel ridge regression of the PC scores ``(N, D·k)`` on the boundary values.
     Returns:
-        ``data`` minus each trial's prediction from the others: the regression's closed-form
-        leave-one-out scores (its mean left out as well) and the PCA mean without the trial.
-        The components are those of all trials, so the errors are slightly optimistic.
+        ``data`` minus each trial's prediction from the others (the PCA mean without the
+        trial plus the components times the regression's closed-form leave-one-out scores;
+        the components are those of all trials, so the errors are slightly optimistic), and
+        the trust.
     """
     n = data.shape[0]
     kernel = np.exp(_sq_distances(prior.inputs) * (-0.5 / prior.length_scale**2))
     inv = np.linalg.inv(kernel + prior.ridge * np.eye(n))
-    scores = pca.scores.reshape(n, -1)
-    yc = scores - prior.output_mean
-    dual = inv @ yc
-    loo = prior.output_mean + yc - dual / np.diag(inv)[:, None] - yc / (n - 1)
-    coeffs = loo.reshape(pca.scores.shape)  # (N, D, k)
+    yc = pca.scores.reshape(n, -1) - prior.output_mean
+    loo = prior.output_mean + yc - (inv @ yc) / np.diag(inv)[:, None]
     mean = (n * pca.mean[None] - data) / (n - 1)  # the PCA mean without each trial
-    pred = mean + np.einsum("dfk,ndk->nfd", pca.components, coeffs)
-    return data - pred
+    pred = mean + np.einsum("dfk,ndk->nfd", pca.components, loo.reshape(pca.scores.shape))
+    d2 = _sq_distances(prior.inputs) + np.diag(np.full(n, np.inf))  # the others only
+    trust = np.exp(-0.5 * d2.min(axis=1) / spacing(prior.inputs) ** 2)
+    return data - pred, trust
+
+
+def blend_errors(
+    coupled_errors: np.ndarray, kernel_errors: np.ndarray, trust: np.ndarray, weight: float
+) -> np.ndarray:
+    """Errors ``(N, ...)`` of the blended mean: ``(1 - γ t) e_GP + γ t e_kernel`` per trial."""
+    g = (weight * trust).reshape(-1, *([1] * (coupled_errors.ndim - 1)))
+    return (1.0 - g) * coupled_errors + g * kernel_errors
 
 
 def trial_error(errors: np.ndarray) -> float:
@@ -52,11 +89,21 @@ def trial_error(errors: np.ndarray) -> float:
     return float(np.linalg.norm(errors.reshape(errors.shape[0], -1), axis=1).mean())
 
 
-def choose_blend(coupled_errors: np.ndarray, kernel_errors: np.ndarray) -> float:
-    """The weight of :data:`BLEND_WEIGHTS` whose blended LOO errors are smallest (ties: the
-    smaller weight, i.e. the coupled GP)."""
-    scores = [trial_error((1 - g) * coupled_errors + g * kernel_errors) for g in BLEND_WEIGHTS]
+def choose_blend(coupled_errors: np.ndarray, kernel_errors: np.ndarray, trust: np.ndarray) -> float:
+    """The weight of :data:`BLEND_WEIGHTS` whose blended leave-one-out errors
+    (:func:`blend_errors`) have the smallest :func:`trial_error` (ties: the smaller weight)."""
+    scores = [
+        trial_error(blend_errors(coupled_errors, kernel_errors, trust, g)) for g in BLEND_WEIGHTS
+    ]
     return float(BLEND_WEIGHTS[int(np.argmin(scores))])
 
 
-__all__ = ["BLEND_WEIGHTS", "choose_blend", "kernel_loo_errors", "trial_error"]
+__all__ = [
+    "BLEND_WEIGHTS",
+    "blend_errors",
+    "choose_blend",
+    "kernel_loo",
+    "kernel_trust",
+    "spacing",
+    "trial_error",
+]

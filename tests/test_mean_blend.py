@@ -1,0 +1,118 @@
+"""Tests of the leave-one-out blend of the coupled GP's and the kernel regression's means."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from eigenmotion.errors import InputError
+from eigenmotion.generate import EigenMotion, minimum_jerk
+from eigenmotion.generate.eigenmotion_options import boundary_blend, boundary_features
+from eigenmotion.generate.mean_blend import (
+    BLEND_WEIGHTS,
+    blend_errors,
+    choose_blend,
+    kernel_loo,
+    kernel_trust,
+    spacing,
+)
+from eigenmotion.generate.pca import fit_pca
+from eigenmotion.generate.regression import KernelRidge, fit_kernel_ridge
+from tests.test_coupled import F, gp_reaches
+
+
+def test_choose_blend_picks_the_model_that_predicts_the_held_out_trials():
+    rng = np.random.default_rng(0)
+    good, bad = rng.normal(0, 0.01, (30, 5, 6)), rng.normal(0, 0.05, (30, 5, 6))
+    ones = np.ones(30)
+    assert choose_blend(bad, good, ones) == 1.0  # the kernel regression predicts better
+    assert choose_blend(good, bad, ones) == 0.0  # the GP does
+    assert choose_blend(good, -good, ones) == 0.5  # opposite errors: the blend cancels them
+    assert choose_blend(good, good, ones) == 0.0  # a tie keeps the GP
+    # a trust of 0 (every trial far from the others) makes every weight the GP alone
+    assert choose_blend(bad, good, np.zeros(30)) == 0.0
+    assert set(BLEND_WEIGHTS) >= {0.0, 1.0}
+
+
+def test_blend_errors_boundary_values_exact():
+    rng = np.random.default_rng(1)
+    e_gp, e_k, t = rng.normal(size=(7, 4, 3)), rng.normal(size=(7, 4, 3)), rng.uniform(size=7)
+    np.testing.assert_array_equal(blend_errors(e_gp, e_k, t, 0.0), e_gp)
+    np.testing.assert_array_equal(blend_errors(e_gp, e_k, np.ones(7), 1.0), e_k)
+    mid = blend_errors(e_gp, e_k, t, 0.5)
+    np.testing.assert_allclose(mid, e_gp + (0.5 * t)[:, None, None] * (e_k - e_gp), atol=1e-15)
+
+
+def test_kernel_loo_with_an_infinite_ridge_is_the_mean_of_the_other_trials():
+    """A ridge so large that the regression returns its mean: each trial is predicted by the
+    mean of the others exactly (all components kept, so the PCA reconstructs every trial)."""
+    rng = np.random.default_rng(2)
+    n, f, d = 9, 12, 2
+    data = rng.normal(size=(n, f, d))
+    data[:, [0, -1]] = 0.0
+    pca = fit_pca(data, n - 1)
+    x = rng.normal(size=(n, 3))
+    scores = pca.scores.reshape(n, -1)
+    prior = KernelRidge(x, np.zeros_like(scores), scores.mean(axis=0), 1.0, 1e12, 0.0)
+    errors, trust = kernel_loo(data, pca, prior)
+    others = (data.sum(axis=0)[None] - data) / (n - 1)
+    np.testing.assert_allclose(errors, data - others, atol=1e-8)
+    assert trust.shape == (n,) and np.all((trust > 0) & (trust < 1))
+
+
+def test_kernel_trust_is_one_on_the_training_inputs_and_zero_far_away():
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=(20, 4))
+    h = spacing(x)
+    nearest = np.sort(np.linalg.norm(x[:, None] - x[None], axis=-1), axis=1)[:, 1]
+    assert h == pytest.approx(nearest.max())
+    np.testing.assert_allclose(kernel_trust(x, x, h), 1.0)
+    assert kernel_trust(x, x[:1] + 1e3, h).max() == 0.0
+    # at the spacing from a lone training input the trust is exp(-1/2)
+    one = np.zeros((1, 4))
+    assert kernel_trust(one, one + [h, 0, 0, 0], h)[0] == pytest.approx(np.exp(-0.5))
+
+
+def _forced_blend(weight: float) -> EigenMotion:
+    """The default model of the GP reaches with the kernel regression's mean blended in at
+    ``weight`` (whatever leave-one-out chose), band re-calibrated as the fit does."""
+    model = EigenMotion.fit(gp_reaches(0, 40))
+    v = model.values
+    data = v - boundary_blend(v[:, 0], v[:, -1], v.shape[1])
+    kernel = fit_kernel_ridge(
+        boundary_features(v[:, 0], v[:, -1], "boundary"), model.pca.scores.reshape(len(v), -1)
+    )
+    k_err, trust = kernel_loo(data, model.pca, kernel)
+    errors = blend_errors(model.coupled.loo_errors(v), k_err, trust, weight)
+    coupled = replace(model.coupled.blended(weight, errors, v), trust_scale=spacing(kernel.inputs))
+    return replace(model, coupled=coupled, prior=kernel, _cache={})
+
+
+def test_a_blended_model_keeps_exact_ends_and_the_prior_far_away():
+    model = _forced_blend(1.0)
+    assert model.coupled.kernel_weight == 1.0
+    train = gp_reaches(1, 40)
+    start = train.positions[0, 0]
+    goal = train.positions[0, -1] + np.array([1.0, 0.0, 0.0])  # 1 m outside every goal
+    far = model.generate(start, goal, 1.0).positions
+    np.testing.assert_array_equal(far[[0, -1]], np.stack([start, goal]))
+    np.testing.assert_allclose(far, minimum_jerk(start, goal, F), atol=1e-3)
+    # on a training boundary the trust is 1: the motion is the kernel regression's
+    s, g = model.values[3, 0].reshape(2, 3), model.values[3, -1].reshape(2, 3)
+    kernel = EigenMotion.fit(gp_reaches(0, 40), conditioning="kernel")
+    np.testing.assert_allclose(
+        model.generate(s, g).positions, kernel.generate(s, g).positions, atol=1e-12
+    )
+    batch = model.generate_batch(np.stack([s, start]), np.stack([g, goal]))
+    np.testing.assert_allclose(batch[1], far, atol=1e-12)
+    assert np.all(model.predictive_std(s[None], g[None])[0, 1:-1] > 0)
+
+
+def test_a_blended_model_survives_save_and_load(tmp_path):
+    model = _forced_blend(0.5)
+    loaded = EigenMotion.load(model.save(tmp_path / "blend.npz"))
+    assert loaded.coupled.kernel_weight == 0.5
+    s, g = np.full((2, 3), 0.1), np.full((2, 3), 0.3)
+    np.testing.assert_array_equal(loaded.generate(s, g).positions, model.generate(s, g).positions)
+    with pytest.raises(InputError):
+        loaded.coupled.loo_errors(loaded.values)  # not saved
