@@ -25,12 +25,16 @@ def test_choose_blend_picks_the_model_that_predicts_the_held_out_trials():
     rng = np.random.default_rng(0)
     good, bad = rng.normal(0, 0.01, (30, 5, 6)), rng.normal(0, 0.05, (30, 5, 6))
     ones = np.ones(30)
-    assert choose_blend(bad, good, ones) == 1.0  # the kernel regression predicts better
-    assert choose_blend(good, bad, ones) == 0.0  # the GP does
-    assert choose_blend(good, -good, ones) == 0.5  # opposite errors: the blend cancels them
-    assert choose_blend(good, good, ones) == 0.0  # a tie keeps the GP
-    # a trust of 0 (every trial far from the others) makes every weight the GP alone
-    assert choose_blend(bad, good, np.zeros(30)) == 0.0
+    np.testing.assert_array_equal(choose_blend(bad, good, ones), 1.0)  # the regression wins
+    np.testing.assert_array_equal(choose_blend(good, bad, ones), 0.0)  # the GP does
+    np.testing.assert_array_equal(choose_blend(good, -good, ones), 0.5)  # errors cancel
+    np.testing.assert_array_equal(choose_blend(good, good, ones), 0.0)  # a tie keeps the GP
+    # a trust of 0 (every trial far from the others) leaves the GP alone
+    np.testing.assert_array_equal(choose_blend(bad, good, np.zeros(30)), 0.0)
+    # each coordinate on its own: the regression only where it predicts that coordinate
+    mixed = good.copy()
+    mixed[..., 2] = bad[..., 2]
+    np.testing.assert_array_equal(choose_blend(bad, mixed, ones), [1, 1, 0, 1, 1, 1])
     assert set(BLEND_WEIGHTS) >= {0.0, 1.0}
 
 
@@ -41,6 +45,9 @@ def test_blend_errors_boundary_values_exact():
     np.testing.assert_array_equal(blend_errors(e_gp, e_k, np.ones(7), 1.0), e_k)
     mid = blend_errors(e_gp, e_k, t, 0.5)
     np.testing.assert_allclose(mid, e_gp + (0.5 * t)[:, None, None] * (e_k - e_gp), atol=1e-15)
+    per = blend_errors(e_gp, e_k, np.ones(7), np.array([0.0, 1.0, 0.0]))
+    np.testing.assert_array_equal(per[..., [0, 2]], e_gp[..., [0, 2]])
+    np.testing.assert_array_equal(per[..., 1], e_k[..., 1])
 
 
 def test_kernel_loo_with_an_infinite_ridge_is_the_mean_of_the_other_trials():
@@ -83,14 +90,15 @@ def _forced_blend(weight: float) -> EigenMotion:
         boundary_features(v[:, 0], v[:, -1], "boundary"), model.pca.scores.reshape(len(v), -1)
     )
     k_err, trust = kernel_loo(data, model.pca, kernel)
-    errors = blend_errors(model.coupled.loo_errors(v), k_err, trust, weight)
-    coupled = replace(model.coupled.blended(weight, errors, v), trust_scale=spacing(kernel.inputs))
+    weights = np.full(v.shape[2], weight)
+    errors = blend_errors(model.coupled.loo_errors(v), k_err, trust, weights)
+    coupled = model.coupled.blended(weights, errors, v, trust_scale=spacing(kernel.inputs))
     return replace(model, coupled=coupled, prior=kernel, _cache={})
 
 
 def test_a_blended_model_keeps_exact_ends_and_the_prior_far_away():
     model = _forced_blend(1.0)
-    assert model.coupled.kernel_weight == 1.0
+    assert model.coupled.kernel_weights == (1.0,) * 6
     train = gp_reaches(1, 40)
     start = train.positions[0, 0]
     goal = train.positions[0, -1] + np.array([1.0, 0.0, 0.0])  # 1 m outside every goal
@@ -111,7 +119,7 @@ def test_a_blended_model_keeps_exact_ends_and_the_prior_far_away():
 def test_a_blended_model_survives_save_and_load(tmp_path):
     model = _forced_blend(0.5)
     loaded = EigenMotion.load(model.save(tmp_path / "blend.npz"))
-    assert loaded.coupled.kernel_weight == 0.5
+    assert loaded.coupled.kernel_weights == (0.5,) * 6
     s, g = np.full((2, 3), 0.1), np.full((2, 3), 0.3)
     np.testing.assert_array_equal(loaded.generate(s, g).positions, model.generate(s, g).positions)
     with pytest.raises(InputError):

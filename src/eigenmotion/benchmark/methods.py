@@ -153,7 +153,7 @@ class EigenMotionMethod:
         idx = [SHOULDER, WRIST]
         std = model.predictive_std(task.start[None, idx], task.goal[None, idx])[0]
         info["shrinkage"] = model.coupled.gp.shrinkage
-        info["kernel_weight"] = model.coupled.kernel_weight
+        info["kernel_weight"] = max(model.coupled.kernel_weights, default=0.0)
         return Prediction(
             shoulder,
             wrist,

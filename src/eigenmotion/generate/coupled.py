@@ -79,9 +79,9 @@ class CoupledResidualModel:
             distance with ``scaling="distance"``).
         scaling: one of :data:`SCALINGS`, chosen by leave-one-out.
         min_distance: floor of the distance scale, m (1 % of the median training distance).
-        kernel_weight: ``γ``, the largest weight of the kernel regression's mean in the
-            generated mean (:mod:`eigenmotion.generate.mean_blend`; the eigenmotion model
-            holds that regression); 0: the GP's mean only.
+        kernel_weights: ``(D,)`` ``γ_d``, the weight of the kernel regression's mean in the
+            generated mean of each parameter (:mod:`eigenmotion.generate.mean_blend`; the
+            eigenmotion model holds that regression); empty: the GP's mean only.
         trust_scale: ``h`` of the trust ``t(x) = exp(-d²/2h²)`` in the kernel regression
             (:func:`~eigenmotion.generate.mean_blend.kernel_trust`), in the units of its inputs.
     """
@@ -91,7 +91,7 @@ class CoupledResidualModel:
     gp: SharedKernelGP
     scaling: str = "none"
     min_distance: float = 0.0
-    kernel_weight: float = 0.0
+    kernel_weights: tuple[float, ...] = ()
     trust_scale: float = 1.0
 
     def _scale(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
@@ -143,18 +143,29 @@ class CoupledResidualModel:
         return (self.gp.loo_residuals * w[:, None]).reshape(values.shape)
 
     def blended(
-        self, weight: float, blend_errors: np.ndarray, values: np.ndarray, group_size: int = 3
+        self,
+        weights: np.ndarray,
+        blend_errors: np.ndarray,
+        values: np.ndarray,
+        group_size: int = 3,
+        trust_scale: float = 1.0,
     ) -> CoupledResidualModel:
-        """The model with :attr:`kernel_weight` ``weight`` and its band re-calibrated on
-        ``blend_errors`` ``(N, f, D)``, the leave-one-out errors of the blended mean on the
-        training ``values`` (:func:`~eigenmotion.generate.mean_blend.blend_errors`)."""
-        if weight == 0.0:
+        """The model with :attr:`kernel_weights` ``weights`` ``(D,)`` (and :attr:`trust_scale`)
+        and its band re-calibrated on ``blend_errors`` ``(N, f, D)``, the leave-one-out errors
+        of the blended mean on the training ``values``
+        (:func:`~eigenmotion.generate.mean_blend.blend_errors`)."""
+        if not np.any(weights):
             return self
         n, f, d = values.shape
         w = self._scale(values[:, 0], values[:, -1])
         flat = blend_errors.reshape(n, f * d) / w[:, None]
         gp = recalibrated(self.gp, flat, _groups(f, d, group_size))
-        return replace(self, gp=gp, kernel_weight=float(weight))
+        return replace(
+            self,
+            gp=gp,
+            kernel_weights=tuple(float(x) for x in weights),
+            trust_scale=float(trust_scale),
+        )
 
     def mean(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
         """Mean motions ``(B, f, D)`` for flat ``(B, D)`` starts and goals (ends exact)."""
@@ -194,7 +205,7 @@ class CoupledResidualModel:
             "input_set": gp.input_set,
             "scaling": self.scaling,
             "min_distance": self.min_distance,
-            "kernel_weight": self.kernel_weight,
+            "kernel_weights": list(self.kernel_weights),
             "trust_scale": self.trust_scale,
             **{
                 k: float(getattr(gp, k))
@@ -228,11 +239,11 @@ class CoupledResidualModel:
         h = dict(header)
         f, d = int(h.pop("n_frames")), int(h.pop("n_parameters"))
         scaling, floor = str(h.pop("scaling")), float(h.pop("min_distance"))
-        weight = float(h.pop("kernel_weight", 0.0))
+        weights = tuple(float(x) for x in h.pop("kernel_weights", ()))
         trust = float(h.pop("trust_scale", 1.0))
         names = ARRAYS
         gp = SharedKernelGP(**{k: arrays[f"{prefix}{k}"] for k in names}, **h)
-        return CoupledResidualModel(f, d, gp, scaling, floor, weight, trust)
+        return CoupledResidualModel(f, d, gp, scaling, floor, weights, trust)
 
     def summary(self) -> dict[str, Any]:
         """What was chosen on the training trials (for reports)."""

@@ -47,7 +47,7 @@ times; the coefficients change as little as possible (weighted by ``weighting``)
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -257,11 +257,11 @@ class EigenMotion:
                 kernel = fit_kernel_ridge(inputs, pca.scores.reshape(n, -1))
                 kernel_err, trust = kernel_loo(data, pca, kernel)
                 coupled_err = coupled.loo_errors(values)
-                weight = choose_blend(coupled_err, kernel_err, trust)
-                if weight > 0:
-                    errors = blend_errors(coupled_err, kernel_err, trust, weight)
-                    coupled = coupled.blended(weight, errors, values, group)
-                    coupled = replace(coupled, trust_scale=spacing(kernel.inputs))
+                weights = choose_blend(coupled_err, kernel_err, trust)
+                if weights.any():
+                    errors = blend_errors(coupled_err, kernel_err, trust, weights)
+                    h = spacing(kernel.inputs)
+                    coupled = coupled.blended(weights, errors, values, group, h)
                     prior = kernel
         durations_model = fit_duration_model(
             movement_distance(values[:, 0], values[:, -1]), durations
@@ -456,16 +456,15 @@ class EigenMotion:
         via: np.ndarray | None,
     ) -> np.ndarray:
         """The coupled GP's mean ``(B, f, D)`` (blended with the kernel regression's when
-        ``kernel_weight`` > 0, :mod:`~eigenmotion.generate.mean_blend`), corrected for any
+        ``kernel_weights``, :mod:`~eigenmotion.generate.mean_blend`), corrected for any
         constraints beyond the ends."""
         coupled = self._coupled_model()
         out = coupled.mean(s, g)
-        if coupled.kernel_weight > 0 and self.prior is not None:
+        if coupled.kernel_weights and self.prior is not None:
             x = boundary_features(s, g, self.options.condition_on)
             trust = kernel_trust(self.prior.inputs, x, coupled.trust_scale)
-            gamma = coupled.kernel_weight * trust
+            gamma = trust[:, None, None] * np.asarray(coupled.kernel_weights)
             kernel = self._linear(weighting, ConstraintSpec())(s, g, self.options.condition_on)
-            gamma = gamma[:, None, None]
             out = (1.0 - gamma) * out + gamma * kernel.transpose(1, 2, 0)
         if spec.n_rows > 2:
             solver, bad = self._solver(weighting, spec)

@@ -7,10 +7,11 @@ shrunk towards minimum jerk; the kernel regression (``conditioning="kernel"``) t
 coordinate's principal components. Which one predicts a person's motions better depends on the
 demonstrations, so the generated mean is
 
-    ``m(x) = (1 - γ t(x)) m_GP(x) + γ t(x) m_kernel(x)``
+    ``m_d(x) = (1 - γ_d t(x)) m_GP,d(x) + γ_d t(x) m_kernel,d(x)``
 
-with ``γ`` chosen from :data:`BLEND_WEIGHTS` by the leave-one-out errors of both models on the
-training trials (the error of a blend is the same blend of the errors), and
+for each parameter ``d`` (a coordinate of a point), with ``γ_d`` chosen from :data:`BLEND_WEIGHTS`
+by the leave-one-out errors of both models on the training trials (the error of a blend is the
+same blend of the errors), and
 ``t(x) = exp(-d(x)²/2h²)`` the trust in the regression, ``d`` the distance of the boundary values
 from the nearest demonstration's and ``h`` the demonstrations' spacing (1 on a training input, 0
 far from all of them): far from the demonstrations the kernel regression only returns the mean
@@ -77,10 +78,14 @@ def kernel_loo(data: np.ndarray, pca: ParameterPCA, prior: KernelRidge) -> tuple
 
 
 def blend_errors(
-    coupled_errors: np.ndarray, kernel_errors: np.ndarray, trust: np.ndarray, weight: float
+    coupled_errors: np.ndarray,
+    kernel_errors: np.ndarray,
+    trust: np.ndarray,
+    weights: float | np.ndarray,
 ) -> np.ndarray:
-    """Errors ``(N, ...)`` of the blended mean: ``(1 - γ t) e_GP + γ t e_kernel`` per trial."""
-    g = (weight * trust).reshape(-1, *([1] * (coupled_errors.ndim - 1)))
+    """Errors ``(N, f, D)`` of the blended mean: ``(1 - γ_d t) e_GP + γ_d t e_kernel`` per trial
+    and parameter ``d`` (``weights``: ``γ``, one or ``(D,)``)."""
+    g = trust[:, None, None] * np.asarray(weights, dtype=float)
     return (1.0 - g) * coupled_errors + g * kernel_errors
 
 
@@ -89,13 +94,20 @@ def trial_error(errors: np.ndarray) -> float:
     return float(np.linalg.norm(errors.reshape(errors.shape[0], -1), axis=1).mean())
 
 
-def choose_blend(coupled_errors: np.ndarray, kernel_errors: np.ndarray, trust: np.ndarray) -> float:
-    """The weight of :data:`BLEND_WEIGHTS` whose blended leave-one-out errors
-    (:func:`blend_errors`) have the smallest :func:`trial_error` (ties: the smaller weight)."""
-    scores = [
-        trial_error(blend_errors(coupled_errors, kernel_errors, trust, g)) for g in BLEND_WEIGHTS
-    ]
-    return float(BLEND_WEIGHTS[int(np.argmin(scores))])
+def choose_blend(
+    coupled_errors: np.ndarray, kernel_errors: np.ndarray, trust: np.ndarray
+) -> np.ndarray:
+    """Per parameter ``d`` the weight ``γ_d`` of :data:`BLEND_WEIGHTS` whose blended leave-one-out
+    errors (:func:`blend_errors`, ``(N, f, D)``) of that parameter have the smallest
+    :func:`trial_error` (ties: the smaller weight); ``(D,)``. Each coordinate is judged on its
+    own, as the GP's shrinkage is: where the regression does not predict a coordinate, it keeps
+    the GP's (or minimum jerk's) motion."""
+    out = np.zeros(coupled_errors.shape[-1])
+    for d in range(out.size):
+        e_gp, e_k = coupled_errors[..., d : d + 1], kernel_errors[..., d : d + 1]
+        scores = [trial_error(blend_errors(e_gp, e_k, trust, g)) for g in BLEND_WEIGHTS]
+        out[d] = BLEND_WEIGHTS[int(np.argmin(scores))]
+    return out
 
 
 __all__ = [
