@@ -99,9 +99,7 @@ def main() -> None:
     for (arm, protocol), keys in sorted(cells.items()):
         best = {}
         for m in MEASURES:
-            best[m] = min(
-                (cell_medians(base[b], keys)[m], b) for b in BASELINES if b in base
-            )
+            best[m] = min((cell_medians(base[b], keys)[m], b) for b in BASELINES if b in base)
         for n in names:
             med = cell_medians(tables[n], keys)
             wins = all(med[m] < best[m][0] for m in MEASURES)

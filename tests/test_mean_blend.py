@@ -1,11 +1,12 @@
 """Tests of the leave-one-out blend of the coupled GP's and the kernel regression's means."""
 
+import json
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from eigenmotion.errors import InputError
+from eigenmotion.errors import DataFormatError, InputError
 from eigenmotion.generate import EigenMotion, minimum_jerk
 from eigenmotion.generate.eigenmotion_options import boundary_blend, boundary_features
 from eigenmotion.generate.mean_blend import (
@@ -18,7 +19,7 @@ from eigenmotion.generate.mean_blend import (
 )
 from eigenmotion.generate.pca import fit_pca
 from eigenmotion.generate.regression import KernelRidge, fit_kernel_ridge
-from tests.test_coupled import F, gp_reaches
+from test_coupled import F, gp_reaches
 
 
 def test_choose_blend_picks_the_model_that_predicts_the_held_out_trials():
@@ -124,3 +125,16 @@ def test_a_blended_model_survives_save_and_load(tmp_path):
     np.testing.assert_array_equal(loaded.generate(s, g).positions, model.generate(s, g).positions)
     with pytest.raises(InputError):
         loaded.coupled.loo_errors(loaded.values)  # not saved
+
+
+@pytest.mark.parametrize("weights", [[2.0] * 6, [0.5] * 5, "half"])
+def test_a_corrupt_blend_weight_is_a_data_format_error(tmp_path, weights):
+    path = _forced_blend(0.5).save(tmp_path / "blend.npz")
+    with np.load(path, allow_pickle=False) as z:
+        arrays = dict(z)
+    header = json.loads(str(arrays["header"]))
+    header["coupled"]["kernel_weights"] = weights
+    arrays["header"] = np.array(json.dumps(header))
+    np.savez(path, **arrays)
+    with pytest.raises(DataFormatError, match="kernel_weights"):
+        EigenMotion.load(path)

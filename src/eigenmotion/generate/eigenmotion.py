@@ -83,13 +83,6 @@ from eigenmotion.generate.eigenmotion_options import (
     resolve_options,
     resolve_weighting,
 )
-from eigenmotion.generate.mean_blend import (
-    blend_errors,
-    choose_blend,
-    kernel_loo,
-    kernel_trust,
-    spacing,
-)
 from eigenmotion.generate.linear_generator import (
     LinearGenerator,
     build_linear_generator,
@@ -98,6 +91,7 @@ from eigenmotion.generate.linear_generator import (
     prior_motion,
     warn_conditioning,
 )
+from eigenmotion.generate.mean_blend import fit_blend, kernel_trust
 from eigenmotion.generate.neighbours import (
     generate_neighbours,
     neighbour_indices,
@@ -254,15 +248,7 @@ class EigenMotion:
             coupled = CoupledResidualModel.fit(values, group)
             if options.kernel_blend:
                 inputs = boundary_features(values[:, 0], values[:, -1], options.condition_on)
-                kernel = fit_kernel_ridge(inputs, pca.scores.reshape(n, -1))
-                kernel_err, trust = kernel_loo(data, pca, kernel)
-                coupled_err = coupled.loo_errors(values)
-                weights = choose_blend(coupled_err, kernel_err, trust)
-                if weights.any():
-                    errors = blend_errors(coupled_err, kernel_err, trust, weights)
-                    h = spacing(kernel.inputs)
-                    coupled = coupled.blended(weights, errors, values, group, h)
-                    prior = kernel
+                coupled, prior = fit_blend(coupled, values, data, pca, inputs, group)
         durations_model = fit_duration_model(
             movement_distance(values[:, 0], values[:, -1]), durations
         )

@@ -21,10 +21,15 @@ Nothing of a held-out test is used.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from eigenmotion.generate.pca import ParameterPCA
-from eigenmotion.generate.regression import KernelRidge
+from eigenmotion.generate.regression import KernelRidge, fit_kernel_ridge
+
+if TYPE_CHECKING:
+    from eigenmotion.generate.coupled import CoupledResidualModel
 
 #: Candidate weights ``γ`` of the kernel regression's mean (0: the coupled GP only).
 BLEND_WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -51,7 +56,9 @@ def kernel_trust(inputs: np.ndarray, x: np.ndarray, scale: float) -> np.ndarray:
     return np.exp(-0.5 * np.maximum(d2.min(axis=1), 0.0) / scale**2)
 
 
-def kernel_loo(data: np.ndarray, pca: ParameterPCA, prior: KernelRidge) -> tuple[np.ndarray, np.ndarray]:
+def kernel_loo(
+    data: np.ndarray, pca: ParameterPCA, prior: KernelRidge
+) -> tuple[np.ndarray, np.ndarray]:
     """Leave-one-out errors ``(N, f, D)`` of the kernel-conditioned model on its training data,
     and each trial's :func:`kernel_trust` ``(N,)`` from the others.
 
@@ -110,10 +117,40 @@ def choose_blend(
     return out
 
 
+def fit_blend(
+    coupled: CoupledResidualModel,
+    values: np.ndarray,
+    data: np.ndarray,
+    pca: ParameterPCA,
+    inputs: np.ndarray,
+    group_size: int = 3,
+) -> tuple[CoupledResidualModel, KernelRidge | None]:
+    """The coupled model with the kernel regression's mean blended in where leave-one-out says
+    it predicts better, and that regression (``None`` if no parameter uses it).
+
+    Args:
+        coupled: the coupled GP fitted on ``values``.
+        values: ``(N, f, D)`` training trajectories; ``data`` their residuals from the boundary
+            blend, ``pca`` its per-parameter PCA.
+        inputs: ``(N, q)`` the regression's inputs (boundary values) of each trial.
+        group_size: parameters per point (the band's calibration groups).
+    """
+    kernel = fit_kernel_ridge(inputs, pca.scores.reshape(len(values), -1))
+    kernel_err, trust = kernel_loo(data, pca, kernel)
+    coupled_err = coupled.loo_errors(values)
+    weights = choose_blend(coupled_err, kernel_err, trust)
+    if not weights.any():
+        return coupled, None
+    errors = blend_errors(coupled_err, kernel_err, trust, weights)
+    blended = coupled.blended(weights, errors, values, group_size, spacing(kernel.inputs))
+    return blended, kernel
+
+
 __all__ = [
     "BLEND_WEIGHTS",
     "blend_errors",
     "choose_blend",
+    "fit_blend",
     "kernel_loo",
     "kernel_trust",
     "spacing",

@@ -254,6 +254,13 @@ def _check_coupled(
         _real(p, header.get(key), f"coupled.{key}", -1.0, math.inf)
     for key in ("variance_slope", "min_variance_factor"):
         _real(p, header.get(key), f"coupled.{key}", 0.0, 1e12)
+    weights = header.get("kernel_weights", [])
+    if not isinstance(weights, list) or len(weights) not in (0, d):
+        raise DataFormatError(p, f"header coupled.kernel_weights must be a list of {d} numbers")
+    for i, wt in enumerate(weights):
+        _real(p, wt, f"coupled.kernel_weights[{i}]", 0.0, 1.0)
+    if "trust_scale" in header:
+        _real(p, header["trust_scale"], "coupled.trust_scale", 0.0, 1e12, True)
     rank = header.get("rank")
     if isinstance(rank, bool) or not isinstance(rank, int) or not 0 <= rank <= f * d:
         raise DataFormatError(p, f"header coupled.rank {str(rank)[:20]!r} is invalid")
