@@ -36,7 +36,8 @@ MEASURES = ("wrist_position_rms_m", "elbow_position_rms_m")
 #: The variants this script knows, by name.
 VARIANTS = {
     "EM": EigenMotionOptions(),
-    "EM-no-blend": EigenMotionOptions(kernel_blend=False),
+    "EM-no-blend": EigenMotionOptions(blend="none"),
+    "EM-linear": EigenMotionOptions(blend="kernel+linear"),
     "EM-kernel": EigenMotionOptions(conditioning="kernel"),
 }
 EDGES = (("row", 0), ("row", 6), ("column", 0), ("column", 6))

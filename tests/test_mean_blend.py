@@ -9,6 +9,7 @@ import pytest
 from eigenmotion.errors import DataFormatError, InputError
 from eigenmotion.generate import EigenMotion, minimum_jerk
 from eigenmotion.generate.eigenmotion_options import boundary_blend, boundary_features
+from eigenmotion.generate.linear_residual import fit_linear_residual
 from eigenmotion.generate.mean_blend import (
     BLEND_WEIGHTS,
     blend_errors,
@@ -16,6 +17,7 @@ from eigenmotion.generate.mean_blend import (
     kernel_loo,
     kernel_trust,
     spacing,
+    weight_grid,
 )
 from eigenmotion.generate.pca import fit_pca
 from eigenmotion.generate.regression import KernelRidge, fit_kernel_ridge
@@ -26,29 +28,33 @@ def test_choose_blend_picks_the_model_that_predicts_the_held_out_trials():
     rng = np.random.default_rng(0)
     good, bad = rng.normal(0, 0.01, (30, 5, 6)), rng.normal(0, 0.05, (30, 5, 6))
     ones = np.ones(30)
-    np.testing.assert_array_equal(choose_blend(bad, good, ones), 1.0)  # the regression wins
-    np.testing.assert_array_equal(choose_blend(good, bad, ones), 0.0)  # the GP does
-    np.testing.assert_array_equal(choose_blend(good, -good, ones), 0.5)  # errors cancel
-    np.testing.assert_array_equal(choose_blend(good, good, ones), 0.0)  # a tie keeps the GP
+    np.testing.assert_array_equal(choose_blend(bad, [good], ones), 1.0)  # the regression wins
+    np.testing.assert_array_equal(choose_blend(good, [bad], ones), 0.0)  # the GP does
+    np.testing.assert_array_equal(choose_blend(good, [-good], ones), 0.5)  # errors cancel
+    np.testing.assert_array_equal(choose_blend(good, [good], ones), 0.0)  # a tie keeps the GP
     # a trust of 0 (every trial far from the others) leaves the GP alone
-    np.testing.assert_array_equal(choose_blend(bad, good, np.zeros(30)), 0.0)
+    np.testing.assert_array_equal(choose_blend(bad, [good], np.zeros(30)), 0.0)
     # each coordinate on its own: the regression only where it predicts that coordinate
     mixed = good.copy()
     mixed[..., 2] = bad[..., 2]
-    np.testing.assert_array_equal(choose_blend(bad, mixed, ones), [1, 1, 0, 1, 1, 1])
+    np.testing.assert_array_equal(choose_blend(bad, [mixed], ones), [[1, 1, 0, 1, 1, 1]])
+    # two candidates: each coordinate takes the one that predicts it
+    both = choose_blend(bad, [mixed, bad], ones)
+    np.testing.assert_array_equal(both, [[1, 1, 0, 1, 1, 1], [0] * 6])
+    assert weight_grid(2)[0] == (0.0, 0.0) and all(sum(w) <= 1 for w in weight_grid(2))
     assert set(BLEND_WEIGHTS) >= {0.0, 1.0}
 
 
 def test_blend_errors_boundary_values_exact():
     rng = np.random.default_rng(1)
     e_gp, e_k, t = rng.normal(size=(7, 4, 3)), rng.normal(size=(7, 4, 3)), rng.uniform(size=7)
-    np.testing.assert_array_equal(blend_errors(e_gp, e_k, t, 0.0), e_gp)
-    np.testing.assert_array_equal(blend_errors(e_gp, e_k, np.ones(7), 1.0), e_k)
-    mid = blend_errors(e_gp, e_k, t, 0.5)
+    np.testing.assert_array_equal(blend_errors(e_gp, [e_k], t, np.zeros(1)), e_gp)
+    np.testing.assert_allclose(blend_errors(e_gp, [e_k], np.ones(7), np.ones(1)), e_k, atol=1e-15)
+    mid = blend_errors(e_gp, [e_k], t, np.full(1, 0.5))
     np.testing.assert_allclose(mid, e_gp + (0.5 * t)[:, None, None] * (e_k - e_gp), atol=1e-15)
-    per = blend_errors(e_gp, e_k, np.ones(7), np.array([0.0, 1.0, 0.0]))
+    per = blend_errors(e_gp, [e_k], np.ones(7), np.array([[0.0, 1.0, 0.0]]))
     np.testing.assert_array_equal(per[..., [0, 2]], e_gp[..., [0, 2]])
-    np.testing.assert_array_equal(per[..., 1], e_k[..., 1])
+    np.testing.assert_allclose(per[..., 1], e_k[..., 1], atol=1e-15)
 
 
 def test_kernel_loo_with_an_infinite_ridge_is_the_mean_of_the_other_trials():
@@ -92,7 +98,7 @@ def _forced_blend(weight: float) -> EigenMotion:
     )
     k_err, trust = kernel_loo(data, model.pca, kernel)
     weights = np.full(v.shape[2], weight)
-    errors = blend_errors(model.coupled.loo_errors(v), k_err, trust, weights)
+    errors = blend_errors(model.coupled.loo_errors(v), [k_err], trust, weights)
     coupled = model.coupled.blended(weights, errors, v, trust_scale=spacing(kernel.inputs))
     return replace(model, coupled=coupled, prior=kernel, _cache={})
 
@@ -138,3 +144,46 @@ def test_a_corrupt_blend_weight_is_a_data_format_error(tmp_path, weights):
     np.savez(path, **arrays)
     with pytest.raises(DataFormatError, match="kernel_weights"):
         EigenMotion.load(path)
+
+
+def test_the_linear_regression_is_least_squares_and_its_loo_exact():
+    """Without a ridge the fit is ordinary least squares; its closed-form leave-one-out errors
+    equal refitting without each trial; an exactly linear relation is predicted exactly."""
+    rng = np.random.default_rng(5)
+    x = rng.normal(size=(12, 3))
+    y = np.c_[x @ [1.0, -2.0, 0.5] + 3.0, rng.normal(size=12)]
+    model, loo = fit_linear_residual(x, y, ridges=(0.0,))
+    ref = np.linalg.lstsq(np.c_[np.ones(12), x], y, rcond=None)[0]
+    np.testing.assert_allclose(model.predict(x), np.c_[np.ones(12), x] @ ref, atol=1e-10)
+    for i in range(12):
+        keep = np.arange(12) != i
+        sub, _ = fit_linear_residual(x[keep], y[keep], ridges=(0.0,))
+        np.testing.assert_allclose(loo[i], y[i] - sub.predict(x[i : i + 1])[0], atol=1e-9)
+    np.testing.assert_allclose(loo[:, 0], 0.0, atol=1e-9)
+    far = x[:1] + 10.0
+    np.testing.assert_allclose(model.predict(far)[0, 0], far[0] @ [1.0, -2.0, 0.5] + 3.0)
+
+
+def test_a_model_with_the_linear_regression_saves_and_meets_its_ends(tmp_path):
+    model = EigenMotion.fit(gp_reaches(0, 40), blend="kernel+linear")
+    v = model.values
+    weights = np.full(v.shape[2], 0.5)
+    lin, lin_err = fit_linear_residual(
+        boundary_features(v[:, 0], v[:, -1], "boundary"),
+        (v - boundary_blend(v[:, 0], v[:, -1], v.shape[1])).reshape(len(v), -1),
+    )
+    errors = blend_errors(
+        model.coupled.loo_errors(v), [lin_err.reshape(v.shape)], np.ones(len(v)), weights[None]
+    )
+    coupled = model.coupled.blended(np.zeros(6), errors, v, 3, 0.1, lin, weights)
+    forced = replace(model, coupled=coupled, prior=None, _cache={})
+    s, g = np.full((2, 3), 0.1), np.full((2, 3), 0.3)
+    out = forced.generate(s, g).positions
+    np.testing.assert_array_equal(out[[0, -1]], np.stack([s, g]))
+    far_g = g + [1.0, 0.0, 0.0]
+    np.testing.assert_allclose(
+        forced.generate(s, far_g).positions, minimum_jerk(s, far_g, F), atol=1e-3
+    )
+    loaded = EigenMotion.load(forced.save(tmp_path / "linear.npz"))
+    assert loaded.coupled.linear_weights == (0.5,) * 6
+    np.testing.assert_array_equal(loaded.generate(s, g).positions, out)

@@ -22,6 +22,7 @@ import numpy as np
 from eigenmotion.errors import InputError
 from eigenmotion.generate.baselines import minimum_jerk_profile
 from eigenmotion.generate.gp import SharedKernelGP, fit_shared_gp, recalibrated
+from eigenmotion.generate.linear_residual import LinearResidual
 from eigenmotion.types import normalised_time
 
 #: Input sets of the GP, chosen by leave-one-out: start and goal values, or the goal only.
@@ -34,6 +35,7 @@ SCALINGS = ("none", "distance")
 #: over all frames) or ``"none"`` (one factor for everything).
 SHRINKAGE_BLOCKS = "parameter"
 _CHUNK = 1024
+LINEAR_ARRAYS = ("centre", "scale", "coef")
 ARRAYS = ("inputs", "dual", "precision", "output_scale", "levels", "radii", "output_mean")
 
 
@@ -84,6 +86,9 @@ class CoupledResidualModel:
             eigenmotion model holds that regression); empty: the GP's mean only.
         trust_scale: ``h`` of the trust ``t(x) = exp(-d²/2h²)`` in the kernel regression
             (:func:`~eigenmotion.generate.mean_blend.kernel_trust`), in the units of its inputs.
+        linear: the linear regression of the residual on the boundary values
+            (:mod:`~eigenmotion.generate.linear_residual`) blended in, or ``None``.
+        linear_weights: ``(D,)`` its weight per parameter (empty without it).
     """
 
     n_frames: int
@@ -93,6 +98,8 @@ class CoupledResidualModel:
     min_distance: float = 0.0
     kernel_weights: tuple[float, ...] = ()
     trust_scale: float = 1.0
+    linear: LinearResidual | None = None
+    linear_weights: tuple[float, ...] = ()
 
     def _scale(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
         """``(B,)`` factor of the GP output: 1, or the movement distance."""
@@ -149,13 +156,13 @@ class CoupledResidualModel:
         values: np.ndarray,
         group_size: int = 3,
         trust_scale: float = 1.0,
+        linear: LinearResidual | None = None,
+        linear_weights: np.ndarray | None = None,
     ) -> CoupledResidualModel:
-        """The model with :attr:`kernel_weights` ``weights`` ``(D,)`` (and :attr:`trust_scale`)
-        and its band re-calibrated on ``blend_errors`` ``(N, f, D)``, the leave-one-out errors
-        of the blended mean on the training ``values``
+        """The model with :attr:`kernel_weights` ``weights`` ``(D,)``, :attr:`trust_scale`,
+        :attr:`linear` and :attr:`linear_weights`, its band re-calibrated on ``blend_errors``
+        ``(N, f, D)``, the leave-one-out errors of the blended mean on the training ``values``
         (:func:`~eigenmotion.generate.mean_blend.blend_errors`)."""
-        if not np.any(weights):
-            return self
         n, f, d = values.shape
         w = self._scale(values[:, 0], values[:, -1])
         flat = blend_errors.reshape(n, f * d) / w[:, None]
@@ -163,9 +170,21 @@ class CoupledResidualModel:
         return replace(
             self,
             gp=gp,
-            kernel_weights=tuple(float(x) for x in weights),
+            kernel_weights=tuple(float(x) for x in weights) if np.any(weights) else (),
             trust_scale=float(trust_scale),
+            linear=linear if linear_weights is not None and np.any(linear_weights) else None,
+            linear_weights=()
+            if linear_weights is None or not np.any(linear_weights)
+            else tuple(float(x) for x in linear_weights),
         )
+
+    def linear_residual(self, x: np.ndarray) -> np.ndarray:
+        """The linear regression's residual ``(B, f, D)`` for its inputs ``(B, q)`` (the
+        boundary values it was fitted on; zeros without one)."""
+        b = x.shape[0]
+        if self.linear is None:
+            return np.zeros((b, self.n_frames, self.n_parameters))
+        return self.linear.predict(x).reshape(b, self.n_frames, self.n_parameters)
 
     def mean(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
         """Mean motions ``(B, f, D)`` for flat ``(B, D)`` starts and goals (ends exact)."""
@@ -207,6 +226,8 @@ class CoupledResidualModel:
             "min_distance": self.min_distance,
             "kernel_weights": list(self.kernel_weights),
             "trust_scale": self.trust_scale,
+            "linear_weights": list(self.linear_weights),
+            "linear_ridge": None if self.linear is None else self.linear.ridge,
             **{
                 k: float(getattr(gp, k))
                 for k in (
@@ -229,7 +250,11 @@ class CoupledResidualModel:
         """The model's arrays, keys prefixed with ``prefix``."""
         gp = self.gp
         names = ARRAYS
-        return {f"{prefix}{k}": np.asarray(getattr(gp, k)) for k in names}
+        out = {f"{prefix}{k}": np.asarray(getattr(gp, k)) for k in names}
+        if self.linear is not None:
+            for k in LINEAR_ARRAYS:
+                out[f"{prefix}linear_{k}"] = np.asarray(getattr(self.linear, k))
+        return out
 
     @staticmethod
     def from_saved(
@@ -241,9 +266,17 @@ class CoupledResidualModel:
         scaling, floor = str(h.pop("scaling")), float(h.pop("min_distance"))
         weights = tuple(float(x) for x in h.pop("kernel_weights", ()))
         trust = float(h.pop("trust_scale", 1.0))
+        lin_weights = tuple(float(x) for x in h.pop("linear_weights", ()))
+        ridge = h.pop("linear_ridge", None)
+        linear = None
+        if lin_weights:
+            lin = {k: arrays[f"{prefix}linear_{k}"] for k in LINEAR_ARRAYS}
+            linear = LinearResidual(**lin, ridge=float(ridge))
         names = ARRAYS
         gp = SharedKernelGP(**{k: arrays[f"{prefix}{k}"] for k in names}, **h)
-        return CoupledResidualModel(f, d, gp, scaling, floor, weights, trust)
+        return CoupledResidualModel(
+            f, d, gp, scaling, floor, weights, trust, linear, lin_weights if linear else ()
+        )
 
     def summary(self) -> dict[str, Any]:
         """What was chosen on the training trials (for reports)."""

@@ -246,9 +246,10 @@ class EigenMotion:
         if options.conditioning == "coupled" and options.neighbours is None:
             group = 3 if point_names is not None else 1
             coupled = CoupledResidualModel.fit(values, group)
-            if options.kernel_blend:
+            if options.blend != "none":
                 inputs = boundary_features(values[:, 0], values[:, -1], options.condition_on)
-                coupled, prior = fit_blend(coupled, values, data, pca, inputs, group)
+                linear = options.blend == "kernel+linear"
+                coupled, prior = fit_blend(coupled, values, data, pca, inputs, group, linear)
         durations_model = fit_duration_model(
             movement_distance(values[:, 0], values[:, -1]), durations
         )
@@ -446,12 +447,19 @@ class EigenMotion:
         constraints beyond the ends."""
         coupled = self._coupled_model()
         out = coupled.mean(s, g)
-        if coupled.kernel_weights and self.prior is not None:
-            x = boundary_features(s, g, self.options.condition_on)
-            trust = kernel_trust(self.prior.inputs, x, coupled.trust_scale)
-            gamma = trust[:, None, None] * np.asarray(coupled.kernel_weights)
-            kernel = self._linear(weighting, ConstraintSpec())(s, g, self.options.condition_on)
-            out = (1.0 - gamma) * out + gamma * kernel.transpose(1, 2, 0)
+        if coupled.kernel_weights or coupled.linear_weights:
+            on, v = self.options.condition_on, self.values
+            x = boundary_features(s, g, on)
+            trust = kernel_trust(boundary_features(v[:, 0], v[:, -1], on), x, coupled.trust_scale)
+            gp_mean = out.copy()
+            if coupled.kernel_weights and self.prior is not None:
+                kernel = self._linear(weighting, ConstraintSpec())(s, g, on).transpose(1, 2, 0)
+                out += (
+                    trust[:, None, None] * np.asarray(coupled.kernel_weights) * (kernel - gp_mean)
+                )
+            if coupled.linear_weights:
+                lin = boundary_blend(s, g, self.n_frames) + coupled.linear_residual(x)
+                out += trust[:, None, None] * np.asarray(coupled.linear_weights) * (lin - gp_mean)
         if spec.n_rows > 2:
             solver, bad = self._solver(weighting, spec)
             if bad:

@@ -22,6 +22,7 @@ REPRESENTATIONS = ("residual", "absolute")
 WEIGHTINGS = ("uniform", "eigenvalue")
 CONDITIONINGS = ("coupled", "kernel", "none")
 CONDITION_INPUTS = ("boundary", "goal")
+BLENDS = ("kernel", "kernel+linear", "none")
 AXES = "xyz"
 
 
@@ -47,11 +48,13 @@ class EigenMotionOptions:
             are nearest the requested goal.
         max_condition: largest condition number of the boundary system ``C W⁻¹ Cᵀ`` accepted
             before the guard of docs/method.md §4 takes over (1e8).
-        kernel_blend: with ``conditioning="coupled"``, blend the kernel regression's mean
-            (``conditioning="kernel"``) into the coupled GP's, its weight chosen by
-            leave-one-out on the training trials (0, the GP alone, included) and tapered to
-            zero away from the training boundaries (:mod:`eigenmotion.generate.mean_blend`);
-            the band is re-calibrated for the blend.
+        blend: with ``conditioning="coupled"``, the other means that may be blended into the
+            coupled GP's, each coordinate's weights chosen by leave-one-out on the training
+            trials (0, the GP alone, included) and tapered to zero away from the training
+            boundaries (:mod:`eigenmotion.generate.mean_blend`; the band is re-calibrated for
+            the blend): ``"kernel"`` (the kernel regression of ``conditioning="kernel"``),
+            ``"kernel+linear"`` (and a ridge regression linear in the boundary values,
+            :mod:`eigenmotion.generate.linear_residual`) or ``"none"``.
     """
 
     npc: int = 4
@@ -61,7 +64,7 @@ class EigenMotionOptions:
     condition_on: str = "boundary"
     neighbours: int | None = None
     max_condition: float = 1e8
-    kernel_blend: bool = True
+    blend: str = "kernel"
 
     def __post_init__(self) -> None:
         choices = {
@@ -69,6 +72,7 @@ class EigenMotionOptions:
             "weighting": WEIGHTINGS,
             "conditioning": CONDITIONINGS,
             "condition_on": CONDITION_INPUTS,
+            "blend": BLENDS,
         }
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:

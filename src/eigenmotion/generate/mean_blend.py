@@ -21,10 +21,13 @@ Nothing of a held-out test is used.
 
 from __future__ import annotations
 
+import itertools
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from eigenmotion.generate.linear_residual import fit_linear_residual
 from eigenmotion.generate.pca import ParameterPCA
 from eigenmotion.generate.regression import KernelRidge, fit_kernel_ridge
 
@@ -86,14 +89,19 @@ def kernel_loo(
 
 def blend_errors(
     coupled_errors: np.ndarray,
-    kernel_errors: np.ndarray,
+    others: Sequence[np.ndarray],
     trust: np.ndarray,
-    weights: float | np.ndarray,
+    weights: np.ndarray,
 ) -> np.ndarray:
-    """Errors ``(N, f, D)`` of the blended mean: ``(1 - γ_d t) e_GP + γ_d t e_kernel`` per trial
-    and parameter ``d`` (``weights``: ``γ``, one or ``(D,)``)."""
-    g = trust[:, None, None] * np.asarray(weights, dtype=float)
-    return (1.0 - g) * coupled_errors + g * kernel_errors
+    """Errors ``(N, f, D)`` of the blended mean ``(1 - t Σ_k γ_kd) e_GP + t Σ_k γ_kd e_k`` per
+    trial and parameter ``d`` (``others``: the other models' errors ``e_k``; ``weights``:
+    ``γ`` ``(K, D)`` or ``(K,)``)."""
+    w = np.asarray(weights, dtype=float).reshape(len(others), -1)
+    g = trust[:, None, None, None] * w[None, :, None, :]  # (N, K, 1, D)
+    out = (1.0 - g.sum(axis=1)) * coupled_errors
+    for k, e in enumerate(others):
+        out += g[:, k] * e
+    return out
 
 
 def trial_error(errors: np.ndarray) -> float:
@@ -101,19 +109,28 @@ def trial_error(errors: np.ndarray) -> float:
     return float(np.linalg.norm(errors.reshape(errors.shape[0], -1), axis=1).mean())
 
 
+def weight_grid(k: int) -> list[tuple[float, ...]]:
+    """Every ``k``-tuple of :data:`BLEND_WEIGHTS` summing to at most 1, smallest sums first
+    (so ties keep more of the GP)."""
+    grid = [w for w in itertools.product(BLEND_WEIGHTS, repeat=k) if sum(w) <= 1.0 + 1e-12]
+    return sorted(grid, key=lambda w: (sum(w), w))
+
+
 def choose_blend(
-    coupled_errors: np.ndarray, kernel_errors: np.ndarray, trust: np.ndarray
+    coupled_errors: np.ndarray, others: Sequence[np.ndarray], trust: np.ndarray
 ) -> np.ndarray:
-    """Per parameter ``d`` the weight ``γ_d`` of :data:`BLEND_WEIGHTS` whose blended leave-one-out
-    errors (:func:`blend_errors`, ``(N, f, D)``) of that parameter have the smallest
-    :func:`trial_error` (ties: the smaller weight); ``(D,)``. Each coordinate is judged on its
-    own, as the GP's shrinkage is: where the regression does not predict a coordinate, it keeps
-    the GP's (or minimum jerk's) motion."""
-    out = np.zeros(coupled_errors.shape[-1])
-    for d in range(out.size):
-        e_gp, e_k = coupled_errors[..., d : d + 1], kernel_errors[..., d : d + 1]
-        scores = [trial_error(blend_errors(e_gp, e_k, trust, g)) for g in BLEND_WEIGHTS]
-        out[d] = BLEND_WEIGHTS[int(np.argmin(scores))]
+    """Per parameter ``d`` the weights ``γ_·d`` of :func:`weight_grid` whose blended
+    leave-one-out errors (:func:`blend_errors`) of that parameter have the smallest
+    :func:`trial_error`; ``(K, D)``. Each coordinate is judged on its own, as the GP's shrinkage
+    is: where no other model predicts a coordinate better, it keeps the GP's (or minimum jerk's)
+    motion."""
+    grid = np.asarray(weight_grid(len(others)))
+    out = np.zeros((len(others), coupled_errors.shape[-1]))
+    for d in range(out.shape[1]):
+        e_gp = coupled_errors[..., d : d + 1]
+        e_o = [e[..., d : d + 1] for e in others]
+        scores = [trial_error(blend_errors(e_gp, e_o, trust, w)) for w in grid]
+        out[:, d] = grid[int(np.argmin(scores))]
     return out
 
 
@@ -124,26 +141,37 @@ def fit_blend(
     pca: ParameterPCA,
     inputs: np.ndarray,
     group_size: int = 3,
+    linear: bool = False,
 ) -> tuple[CoupledResidualModel, KernelRidge | None]:
-    """The coupled model with the kernel regression's mean blended in where leave-one-out says
-    it predicts better, and that regression (``None`` if no parameter uses it).
+    """The coupled model with the kernel regression's mean (and with ``linear`` the linear
+    regression's, :mod:`~eigenmotion.generate.linear_residual`) blended in where leave-one-out
+    says it predicts better, and the kernel regression (``None`` if no parameter uses it).
 
     Args:
         coupled: the coupled GP fitted on ``values``.
         values: ``(N, f, D)`` training trajectories; ``data`` their residuals from the boundary
             blend, ``pca`` its per-parameter PCA.
-        inputs: ``(N, q)`` the regression's inputs (boundary values) of each trial.
+        inputs: ``(N, q)`` the regressions' inputs (boundary values) of each trial.
         group_size: parameters per point (the band's calibration groups).
+        linear: also offer the linear regression.
     """
-    kernel = fit_kernel_ridge(inputs, pca.scores.reshape(len(values), -1))
+    n = len(values)
+    kernel = fit_kernel_ridge(inputs, pca.scores.reshape(n, -1))
     kernel_err, trust = kernel_loo(data, pca, kernel)
+    others = [kernel_err]
+    lin = None
+    if linear:
+        lin, lin_err = fit_linear_residual(inputs, data.reshape(n, -1))
+        others.append(lin_err.reshape(data.shape))
     coupled_err = coupled.loo_errors(values)
-    weights = choose_blend(coupled_err, kernel_err, trust)
+    weights = choose_blend(coupled_err, others, trust)
     if not weights.any():
         return coupled, None
-    errors = blend_errors(coupled_err, kernel_err, trust, weights)
-    blended = coupled.blended(weights, errors, values, group_size, spacing(kernel.inputs))
-    return blended, kernel
+    errors = blend_errors(coupled_err, others, trust, weights)
+    h = spacing(kernel.inputs)
+    lin_w = weights[1] if lin is not None else None
+    blended = coupled.blended(weights[0], errors, values, group_size, h, lin, lin_w)
+    return blended, (kernel if weights[0].any() else None)
 
 
 __all__ = [
@@ -155,4 +183,5 @@ __all__ = [
     "kernel_trust",
     "spacing",
     "trial_error",
+    "weight_grid",
 ]

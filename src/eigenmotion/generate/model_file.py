@@ -254,11 +254,28 @@ def _check_coupled(
         _real(p, header.get(key), f"coupled.{key}", -1.0, math.inf)
     for key in ("variance_slope", "min_variance_factor"):
         _real(p, header.get(key), f"coupled.{key}", 0.0, 1e12)
-    weights = header.get("kernel_weights", [])
-    if not isinstance(weights, list) or len(weights) not in (0, d):
-        raise DataFormatError(p, f"header coupled.kernel_weights must be a list of {d} numbers")
-    for i, wt in enumerate(weights):
-        _real(p, wt, f"coupled.kernel_weights[{i}]", 0.0, 1.0)
+    for key in ("kernel_weights", "linear_weights"):
+        weights = header.get(key, [])
+        if not isinstance(weights, list) or len(weights) not in (0, d):
+            raise DataFormatError(p, f"header coupled.{key} must be a list of {d} numbers")
+        for i, wt in enumerate(weights):
+            _real(p, wt, f"coupled.{key}[{i}]", 0.0, 1.0)
+    linear = {}
+    if header.get("linear_weights"):
+        _real(p, header.get("linear_ridge"), "coupled.linear_ridge", 0.0, 1e12)
+        centre = arrays.get("coupled_linear_centre")
+        q_lin = centre.shape[0] if centre is not None and centre.ndim == 1 else 0
+        if q_lin not in (d, 2 * d):
+            raise DataFormatError(p, f"array 'coupled_linear_centre' must be ({d},) or ({2 * d},)")
+        linear = {
+            "coupled_linear_centre": _array(p, arrays, "coupled_linear_centre", (q_lin,), big),
+            "coupled_linear_scale": _array(p, arrays, "coupled_linear_scale", (q_lin,), big),
+            "coupled_linear_coef": _array(
+                p, arrays, "coupled_linear_coef", (q_lin + 1, f * d), 1e12
+            ),
+        }
+        if (linear["coupled_linear_scale"] <= 0).any():
+            raise DataFormatError(p, "array 'coupled_linear_scale' must be > 0")
     if "trust_scale" in header:
         _real(p, header["trust_scale"], "coupled.trust_scale", 0.0, 1e12, True)
     rank = header.get("rank")
@@ -279,6 +296,7 @@ def _check_coupled(
     }
     if (out["coupled_output_scale"] < 0).any() or (out["coupled_radii"] < 0).any():
         raise DataFormatError(p, "coupled output scales and band radii must be >= 0")
+    out.update(linear)
     return out
 
 
