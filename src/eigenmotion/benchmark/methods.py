@@ -392,7 +392,9 @@ METHODS: dict[str, tuple[Callable[[], Method], str]] = {
         lambda: EigenMotionMethod("EM", EigenMotionOptions()),
         "eigenmotion, library default: the residual from a minimum-jerk blend of all "
         "coordinates from one GP over start and goal (shared kernel), shrunk towards minimum "
-        "jerk by leave-one-out on the training trials, with a calibrated band",
+        "jerk by leave-one-out on the training trials, each coordinate blended with the kernel "
+        "regression's mean where leave-one-out on the training trials says it predicts "
+        "better, with a calibrated band",
     ),
     "EM-kernel": (
         lambda: EigenMotionMethod("EM-kernel", EigenMotionOptions(conditioning="kernel")),

@@ -91,7 +91,7 @@ from eigenmotion.generate.linear_generator import (
     prior_motion,
     warn_conditioning,
 )
-from eigenmotion.generate.mean_blend import fit_blend, kernel_trust
+from eigenmotion.generate.mean_blend import blend_into, fit_blend
 from eigenmotion.generate.neighbours import (
     generate_neighbours,
     neighbour_indices,
@@ -442,24 +442,15 @@ class EigenMotion:
         spec: ConstraintSpec,
         via: np.ndarray | None,
     ) -> np.ndarray:
-        """The coupled GP's mean ``(B, f, D)`` (blended with the kernel regression's when
-        ``kernel_weights``, :mod:`~eigenmotion.generate.mean_blend`), corrected for any
-        constraints beyond the ends."""
+        """The coupled GP's mean ``(B, f, D)`` (blended with the other means of
+        :mod:`~eigenmotion.generate.mean_blend`), corrected for any constraints beyond the
+        ends."""
         coupled = self._coupled_model()
         out = coupled.mean(s, g)
         if coupled.kernel_weights or coupled.linear_weights:
-            on, v = self.options.condition_on, self.values
-            x = boundary_features(s, g, on)
-            trust = kernel_trust(boundary_features(v[:, 0], v[:, -1], on), x, coupled.trust_scale)
-            gp_mean = out.copy()
-            if coupled.kernel_weights and self.prior is not None:
-                kernel = self._linear(weighting, ConstraintSpec())(s, g, on).transpose(1, 2, 0)
-                out += (
-                    trust[:, None, None] * np.asarray(coupled.kernel_weights) * (kernel - gp_mean)
-                )
-            if coupled.linear_weights:
-                lin = boundary_blend(s, g, self.n_frames) + coupled.linear_residual(x)
-                out += trust[:, None, None] * np.asarray(coupled.linear_weights) * (lin - gp_mean)
+            kernel = self._linear(weighting, ConstraintSpec()) if self.prior is not None else None
+            v, on = self.values, self.options.condition_on
+            blend_into(out, s, g, coupled, kernel, boundary_features(v[:, 0], v[:, -1], on), on)
         if spec.n_rows > 2:
             solver, bad = self._solver(weighting, spec)
             if bad:

@@ -22,11 +22,12 @@ Nothing of a held-out test is used.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from eigenmotion.generate.eigenmotion_options import boundary_blend, boundary_features
 from eigenmotion.generate.linear_residual import fit_linear_residual
 from eigenmotion.generate.pca import ParameterPCA
 from eigenmotion.generate.regression import KernelRidge, fit_kernel_ridge
@@ -174,9 +175,60 @@ def fit_blend(
     return blended, (kernel if weights[0].any() else None)
 
 
+#: Motions blended per chunk (bounds the temporaries of a large batch).
+CHUNK = 512
+
+
+def blend_into(
+    out: np.ndarray,
+    starts: np.ndarray,
+    goals: np.ndarray,
+    coupled: CoupledResidualModel,
+    kernel: Callable[[np.ndarray, np.ndarray, str], np.ndarray] | None,
+    train_inputs: np.ndarray,
+    condition_on: str,
+) -> np.ndarray:
+    """Blend the other means into the GP's motions ``out`` ``(B, f, D)`` in place and return it.
+
+    Args:
+        out: the coupled GP's mean motions for flat ``(B, D)`` ``starts`` and ``goals``.
+        coupled: the model with the weights (:attr:`~.coupled.CoupledResidualModel.kernel_weights`,
+            ``linear_weights``, ``trust_scale``) and the linear regression.
+        kernel: the kernel-conditioned generator ``(s, g, condition_on) -> (D, B, f)`` (the
+            eigenmotion model's linear generator), or ``None`` without kernel weights.
+        train_inputs: ``(N, q)`` the training trials' regression inputs (for the trust).
+        condition_on: the regression inputs (``"boundary"`` or ``"goal"``).
+    """
+    wk = np.asarray(coupled.kernel_weights) if coupled.kernel_weights and kernel else None
+    wl = np.asarray(coupled.linear_weights) if coupled.linear_weights else None
+    ck = np.flatnonzero(wk) if wk is not None else np.zeros(0, dtype=int)
+    cl = np.flatnonzero(wl) if wl is not None else np.zeros(0, dtype=int)
+    trust = kernel_trust(
+        train_inputs, boundary_features(starts, goals, condition_on), coupled.trust_scale
+    )
+    for lo in range(0, out.shape[0], CHUNK):
+        sl = slice(lo, lo + CHUNK)
+        s, g = starts[sl], goals[sl]
+        t = trust[sl, None, None]
+        gp = out[sl]  # the GP's mean, read before any write below
+        k = lin = None
+        if ck.size and kernel is not None and wk is not None:
+            k = (t * wk[ck]) * (kernel(s, g, condition_on)[ck].transpose(1, 2, 0) - gp[:, :, ck])
+        if cl.size and wl is not None:
+            x = boundary_features(s, g, condition_on)
+            lin = boundary_blend(s, g, out.shape[1]) + coupled.linear_residual(x)
+            lin = (t * wl[cl]) * (lin[:, :, cl] - gp[:, :, cl])
+        if k is not None:
+            out[sl, :, ck] += k
+        if lin is not None:
+            out[sl, :, cl] += lin
+    return out
+
+
 __all__ = [
     "BLEND_WEIGHTS",
     "blend_errors",
+    "blend_into",
     "choose_blend",
     "fit_blend",
     "kernel_loo",
