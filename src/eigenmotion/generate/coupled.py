@@ -20,10 +20,9 @@ from typing import Any
 import numpy as np
 
 from eigenmotion.errors import InputError
-from eigenmotion.generate.baselines import minimum_jerk_profile
+from eigenmotion.generate.eigenmotion_options import blend_profile
 from eigenmotion.generate.gp import SharedKernelGP, fit_shared_gp, recalibrated
 from eigenmotion.generate.linear_residual import LinearResidual
-from eigenmotion.types import normalised_time
 
 #: Input sets of the GP, chosen by leave-one-out: start and goal values, or the goal only.
 INPUT_SETS = ("boundary", "goal")
@@ -66,7 +65,7 @@ def _groups(n_frames: int, d: int, group_size: int) -> list[np.ndarray]:
 
 
 def _blend(starts: np.ndarray, goals: np.ndarray, n_frames: int) -> np.ndarray:
-    m = minimum_jerk_profile(normalised_time(n_frames))[:, None]
+    m = blend_profile(n_frames)[:, None]
     return (1.0 - m) * starts[:, None, :] + m * goals[:, None, :]
 
 

@@ -91,12 +91,8 @@ from eigenmotion.generate.linear_generator import (
     prior_motion,
     warn_conditioning,
 )
-from eigenmotion.generate.mean_blend import blend_into, fit_blend
-from eigenmotion.generate.neighbours import (
-    generate_neighbours,
-    neighbour_indices,
-    neighbour_model,
-)
+from eigenmotion.generate.mean_blend import BlendPlan, blend_into, fit_blend
+from eigenmotion.generate.neighbours import generate_neighbours, neighbour_indices, neighbour_model
 from eigenmotion.generate.pca import ParameterPCA, explained_variance_table, fit_pca
 from eigenmotion.generate.regression import KernelRidge, fit_kernel_ridge
 from eigenmotion.types import Trajectory, TrialSet
@@ -448,9 +444,7 @@ class EigenMotion:
         coupled = self._coupled_model()
         out = coupled.mean(s, g)
         if coupled.kernel_weights or coupled.linear_weights:
-            kernel = self._linear(weighting, ConstraintSpec()) if self.prior is not None else None
-            v, on = self.values, self.options.condition_on
-            blend_into(out, s, g, coupled, kernel, boundary_features(v[:, 0], v[:, -1], on), on)
+            blend_into(out, s, g, coupled, self._blend_plan(weighting), self.options.condition_on)
         if spec.n_rows > 2:
             solver, bad = self._solver(weighting, spec)
             if bad:
@@ -459,6 +453,17 @@ class EigenMotion:
         out[:, 0] = s
         out[:, -1] = g
         return out
+
+    def _blend_plan(self, weighting: str) -> BlendPlan:
+        """The cached :class:`~eigenmotion.generate.mean_blend.BlendPlan` of ``weighting``."""
+        plan = self._cache.get(("blend", weighting))
+        if plan is None:
+            kernel = self._linear(weighting, ConstraintSpec()) if self.prior is not None else None
+            v = self.values
+            inputs = boundary_features(v[:, 0], v[:, -1], self.options.condition_on)
+            plan = BlendPlan.make(self._coupled_model(), kernel, inputs)
+            self._cache[("blend", weighting)] = plan
+        return plan
 
     def _require_points(self) -> tuple[str, ...]:
         if self.point_names is None:

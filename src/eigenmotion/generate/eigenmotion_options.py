@@ -7,6 +7,7 @@ representation subtracts; the rest coerce and check user input.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
@@ -115,8 +116,17 @@ def boundary_blend(starts: np.ndarray, goals: np.ndarray, n_frames: int) -> np.n
 
     Written ``(1 - m(τ)) s + m(τ) g`` so it equals ``s`` and ``g`` exactly at the ends.
     """
-    m = minimum_jerk_profile(normalised_time(n_frames))[:, None]
+    m = blend_profile(n_frames)[:, None]
     return (1.0 - m) * starts[:, None, :] + m * goals[:, None, :]
+
+
+@functools.lru_cache(maxsize=64)
+def blend_profile(n_frames: int) -> np.ndarray:
+    """The minimum-jerk profile ``m(τ)`` ``(f,)`` on ``n_frames`` normalised times (cached,
+    read-only)."""
+    m = minimum_jerk_profile(normalised_time(n_frames))
+    m.setflags(write=False)
+    return m
 
 
 def resolve_options(

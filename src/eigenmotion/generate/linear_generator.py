@@ -41,16 +41,20 @@ class LinearGenerator:
     prior: KernelRidge | None
     bad: list[str]
 
-    def __call__(self, s: np.ndarray, g: np.ndarray, condition_on: str) -> np.ndarray:
-        """Motions ``(D, B, f)`` for flat ``(B, D)`` starts and goals."""
+    def __call__(
+        self, s: np.ndarray, g: np.ndarray, condition_on: str, weights: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Motions ``(D, B, f)`` for flat ``(B, D)`` starts and goals (``weights``: the prior's
+        kernel weights ``(B, N)`` of their boundary values, if already computed)."""
         d, j, _ = self.basis.shape
         coef = np.empty((d, s.shape[0], j))
         coef[:, :, 0] = 1.0
         coef[:, :, 1] = s.T
         coef[:, :, 2] = g.T
         if self.prior is not None:
-            x = boundary_features(s, g, condition_on)
-            w = self.prior.weights(x)  # (B, N)
+            w = weights
+            if w is None:
+                w = self.prior.weights(boundary_features(s, g, condition_on))  # (B, N)
             coef[:, :, 3:] = (w @ self.prior.dual).reshape(s.shape[0], d, j - 3).transpose(1, 0, 2)
         return np.matmul(coef, self.basis)
 

@@ -22,7 +22,8 @@ Nothing of a held-out test is used.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -34,6 +35,7 @@ from eigenmotion.generate.regression import KernelRidge, fit_kernel_ridge
 
 if TYPE_CHECKING:
     from eigenmotion.generate.coupled import CoupledResidualModel
+    from eigenmotion.generate.linear_generator import LinearGenerator
 
 #: Candidate weights ``γ`` of the kernel regression's mean (0: the coupled GP only).
 BLEND_WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -179,45 +181,89 @@ def fit_blend(
 CHUNK = 512
 
 
+@dataclass(frozen=True, eq=False)
+class BlendPlan:
+    """What :func:`blend_into` needs of one model, precomputed (cached by the model).
+
+    Attributes:
+        kernel_cols, kernel_weights: the parameters with a kernel weight and their ``γ_d``.
+        kernel: the kernel-conditioned generator restricted to ``kernel_cols`` (or ``None``).
+        prior: the kernel regression (its exponents give the trust), or ``None``.
+        linear_cols, linear_weights: the same for the linear regression.
+        trust_scale: ``h``; train_inputs: ``(N, q)`` the training trials' regression inputs.
+    """
+
+    kernel_cols: np.ndarray
+    kernel_weights: np.ndarray
+    kernel: LinearGenerator | None
+    prior: KernelRidge | None
+    linear_cols: np.ndarray
+    linear_weights: np.ndarray
+    trust_scale: float
+    train_inputs: np.ndarray
+
+    @staticmethod
+    def make(
+        coupled: CoupledResidualModel,
+        kernel: LinearGenerator | None,
+        train_inputs: np.ndarray,
+    ) -> BlendPlan:
+        """The plan of ``coupled``'s weights with the model's kernel generator ``kernel``."""
+        wk = np.asarray(coupled.kernel_weights if kernel is not None else (), dtype=float)
+        wl = np.asarray(coupled.linear_weights, dtype=float)
+        ck, cl = np.flatnonzero(wk), np.flatnonzero(wl)
+        sub = None
+        prior = kernel.prior if kernel is not None else None
+        if ck.size and kernel is not None and prior is not None:
+            n, d = prior.dual.shape[0], kernel.basis.shape[0]
+            dual = prior.dual.reshape(n, d, -1)[:, ck].reshape(n, -1)
+            mean = prior.output_mean.reshape(d, -1)[ck].reshape(-1)
+            restricted = replace(prior, dual=dual, output_mean=mean)
+            sub = replace(kernel, basis=kernel.basis[ck], prior=restricted, bad=[])
+        return BlendPlan(ck, wk[ck], sub, prior, cl, wl[cl], coupled.trust_scale, train_inputs)
+
+    def trust(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """:func:`kernel_trust` ``(B,)`` of inputs ``(B, q)``, and the regression's kernel
+        weights ``(B, N)`` (``None`` without it)."""
+        if self.prior is None:
+            return kernel_trust(self.train_inputs, x, self.trust_scale), None
+        e = self.prior.exponents(x)  # -d²/2ℓ²: the trust exp(-d²/2h²) from the nearest
+        trust = np.exp(e.max(axis=1) * (self.prior.length_scale / self.trust_scale) ** 2)
+        return trust, np.exp(e, out=e)
+
+
 def blend_into(
     out: np.ndarray,
     starts: np.ndarray,
     goals: np.ndarray,
     coupled: CoupledResidualModel,
-    kernel: Callable[[np.ndarray, np.ndarray, str], np.ndarray] | None,
-    train_inputs: np.ndarray,
+    plan: BlendPlan,
     condition_on: str,
 ) -> np.ndarray:
     """Blend the other means into the GP's motions ``out`` ``(B, f, D)`` in place and return it.
 
     Args:
         out: the coupled GP's mean motions for flat ``(B, D)`` ``starts`` and ``goals``.
-        coupled: the model with the weights (:attr:`~.coupled.CoupledResidualModel.kernel_weights`,
-            ``linear_weights``, ``trust_scale``) and the linear regression.
-        kernel: the kernel-conditioned generator ``(s, g, condition_on) -> (D, B, f)`` (the
-            eigenmotion model's linear generator), or ``None`` without kernel weights.
-        train_inputs: ``(N, q)`` the training trials' regression inputs (for the trust).
+        coupled: the model with the linear regression.
+        plan: the weights and generators (:class:`BlendPlan`).
         condition_on: the regression inputs (``"boundary"`` or ``"goal"``).
     """
-    wk = np.asarray(coupled.kernel_weights) if coupled.kernel_weights and kernel else None
-    wl = np.asarray(coupled.linear_weights) if coupled.linear_weights else None
-    ck = np.flatnonzero(wk) if wk is not None else np.zeros(0, dtype=int)
-    cl = np.flatnonzero(wl) if wl is not None else np.zeros(0, dtype=int)
-    trust = kernel_trust(
-        train_inputs, boundary_features(starts, goals, condition_on), coupled.trust_scale
-    )
+    x = boundary_features(starts, goals, condition_on)
+    trust, w = plan.trust(x)
+    ck, cl = plan.kernel_cols, plan.linear_cols
     for lo in range(0, out.shape[0], CHUNK):
         sl = slice(lo, lo + CHUNK)
         s, g = starts[sl], goals[sl]
         t = trust[sl, None, None]
         gp = out[sl]  # the GP's mean, read before any write below
         k = lin = None
-        if ck.size and kernel is not None and wk is not None:
-            k = (t * wk[ck]) * (kernel(s, g, condition_on)[ck].transpose(1, 2, 0) - gp[:, :, ck])
-        if cl.size and wl is not None:
-            x = boundary_features(s, g, condition_on)
-            lin = boundary_blend(s, g, out.shape[1]) + coupled.linear_residual(x)
-            lin = (t * wl[cl]) * (lin[:, :, cl] - gp[:, :, cl])
+        if plan.kernel is not None:
+            ks = plan.kernel(s[:, ck], g[:, ck], condition_on, None if w is None else w[sl])
+            k = (t * plan.kernel_weights) * (ks.transpose(1, 2, 0) - gp[:, :, ck])
+        if cl.size:
+            lin = boundary_blend(s[:, cl], g[:, cl], out.shape[1])
+            lin += coupled.linear_residual(x[sl])[:, :, cl]
+            lin = (t * plan.linear_weights) * (lin - gp[:, :, cl])
         if k is not None:
             out[sl, :, ck] += k
         if lin is not None:
@@ -227,6 +273,7 @@ def blend_into(
 
 __all__ = [
     "BLEND_WEIGHTS",
+    "BlendPlan",
     "blend_errors",
     "blend_into",
     "choose_blend",

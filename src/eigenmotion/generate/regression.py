@@ -47,12 +47,16 @@ class KernelRidge:
         object.__setattr__(self, "_lin", np.ascontiguousarray(-2.0 * gamma * self.inputs.T))
         object.__setattr__(self, "_const", gamma * (self.inputs**2).sum(axis=1))
 
-    def weights(self, x: np.ndarray) -> np.ndarray:
-        """Kernel weights ``k(x, X)`` for queries ``(..., q)``; ``(..., N)``."""
+    def exponents(self, x: np.ndarray) -> np.ndarray:
+        """``-|x - X_n|² / 2ℓ²`` ``(..., N)`` for queries ``(..., q)`` (the log kernel weights)."""
         e = x @ self._lin
         e += self._const
         e += self._gamma * (x * x).sum(axis=-1, keepdims=True)
-        np.minimum(e, 0.0, out=e)
+        return np.minimum(e, 0.0, out=e)
+
+    def weights(self, x: np.ndarray) -> np.ndarray:
+        """Kernel weights ``k(x, X)`` for queries ``(..., q)``; ``(..., N)``."""
+        e = self.exponents(x)
         return np.exp(e, out=e)
 
     def predict(self, x: np.ndarray) -> np.ndarray:
