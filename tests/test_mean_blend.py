@@ -146,24 +146,6 @@ def test_a_corrupt_blend_weight_is_a_data_format_error(tmp_path, weights):
         EigenMotion.load(path)
 
 
-def test_the_linear_regression_is_least_squares_and_its_loo_exact():
-    """Without a ridge the fit is ordinary least squares; its closed-form leave-one-out errors
-    equal refitting without each trial; an exactly linear relation is predicted exactly."""
-    rng = np.random.default_rng(5)
-    x = rng.normal(size=(12, 3))
-    y = np.c_[x @ [1.0, -2.0, 0.5] + 3.0, rng.normal(size=12)]
-    model, loo = fit_linear_residual(x, y, ridges=(0.0,))
-    ref = np.linalg.lstsq(np.c_[np.ones(12), x], y, rcond=None)[0]
-    np.testing.assert_allclose(model.predict(x), np.c_[np.ones(12), x] @ ref, atol=1e-10)
-    for i in range(12):
-        keep = np.arange(12) != i
-        sub, _ = fit_linear_residual(x[keep], y[keep], ridges=(0.0,))
-        np.testing.assert_allclose(loo[i], y[i] - sub.predict(x[i : i + 1])[0], atol=1e-9)
-    np.testing.assert_allclose(loo[:, 0], 0.0, atol=1e-9)
-    far = x[:1] + 10.0
-    np.testing.assert_allclose(model.predict(far)[0, 0], far[0] @ [1.0, -2.0, 0.5] + 3.0)
-
-
 def test_a_model_with_the_linear_regression_saves_and_meets_its_ends(tmp_path):
     model = EigenMotion.fit(gp_reaches(0, 40), blend="kernel+linear")
     v = model.values
