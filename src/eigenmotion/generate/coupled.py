@@ -14,15 +14,15 @@ motion is the prior, the minimum-jerk blend, with the prior's band. Start and go
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from eigenmotion.errors import InputError
-from eigenmotion.generate.baselines import minimum_jerk_profile
-from eigenmotion.generate.gp import SharedKernelGP, fit_shared_gp
-from eigenmotion.types import normalised_time
+from eigenmotion.generate.eigenmotion_options import blend_profile
+from eigenmotion.generate.gp import SharedKernelGP, fit_shared_gp, recalibrated
+from eigenmotion.generate.linear_residual import LinearResidual
 
 #: Input sets of the GP, chosen by leave-one-out: start and goal values, or the goal only.
 INPUT_SETS = ("boundary", "goal")
@@ -34,6 +34,7 @@ SCALINGS = ("none", "distance")
 #: over all frames) or ``"none"`` (one factor for everything).
 SHRINKAGE_BLOCKS = "parameter"
 _CHUNK = 1024
+LINEAR_ARRAYS = ("centre", "scale", "coef")
 ARRAYS = ("inputs", "dual", "precision", "output_scale", "levels", "radii", "output_mean")
 
 
@@ -57,8 +58,14 @@ def _blocks(n_frames: int, d: int, group_size: int, how: str) -> list[np.ndarray
     return None
 
 
+def _groups(n_frames: int, d: int, group_size: int) -> list[np.ndarray]:
+    """Output columns of each point at each interior frame (the band's calibration groups)."""
+    cols = np.arange(n_frames * d).reshape(n_frames, d // group_size, group_size)
+    return list(cols[1:-1].reshape(-1, group_size))
+
+
 def _blend(starts: np.ndarray, goals: np.ndarray, n_frames: int) -> np.ndarray:
-    m = minimum_jerk_profile(normalised_time(n_frames))[:, None]
+    m = blend_profile(n_frames)[:, None]
     return (1.0 - m) * starts[:, None, :] + m * goals[:, None, :]
 
 
@@ -73,6 +80,14 @@ class CoupledResidualModel:
             distance with ``scaling="distance"``).
         scaling: one of :data:`SCALINGS`, chosen by leave-one-out.
         min_distance: floor of the distance scale, m (1 % of the median training distance).
+        kernel_weights: ``(D,)`` ``γ_d``, the weight of the kernel regression's mean in the
+            generated mean of each parameter (:mod:`eigenmotion.generate.mean_blend`; the
+            eigenmotion model holds that regression); empty: the GP's mean only.
+        trust_scale: ``h`` of the trust ``t(x) = exp(-d²/2h²)`` in the kernel regression
+            (:func:`~eigenmotion.generate.mean_blend.kernel_trust`), in the units of its inputs.
+        linear: the linear regression of the residual on the boundary values
+            (:mod:`~eigenmotion.generate.linear_residual`) blended in, or ``None``.
+        linear_weights: ``(D,)`` its weight per parameter (empty without it).
     """
 
     n_frames: int
@@ -80,6 +95,10 @@ class CoupledResidualModel:
     gp: SharedKernelGP
     scaling: str = "none"
     min_distance: float = 0.0
+    kernel_weights: tuple[float, ...] = ()
+    trust_scale: float = 1.0
+    linear: LinearResidual | None = None
+    linear_weights: tuple[float, ...] = ()
 
     def _scale(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
         """``(B,)`` factor of the GP output: 1, or the movement distance."""
@@ -102,8 +121,7 @@ class CoupledResidualModel:
             raise InputError(f"{d} parameters are not a whole number of {group_size}-groups")
         s, g = values[:, 0], values[:, -1]
         resid = (values - _blend(s, g, f)).reshape(n, f * d)
-        cols = np.arange(f * d).reshape(f, d // group_size, group_size)
-        groups = [c for c in cols[1:-1].reshape(-1, group_size)]
+        groups = _groups(f, d, group_size)
         blocks = _blocks(f, d, group_size, SHRINKAGE_BLOCKS)
         inputs = {k: motion_inputs(s, g, k) for k in INPUT_SETS}
         dist = np.linalg.norm(g - s, axis=-1)
@@ -117,6 +135,55 @@ class CoupledResidualModel:
                 best = CoupledResidualModel(f, d, gp, scaling, floor)
         assert best is not None
         return best
+
+    def loo_errors(self, values: np.ndarray) -> np.ndarray:
+        """Leave-one-out errors ``(N, f, D)`` of the motions on the training trajectories
+        ``values`` ``(N, f, D)`` the model was fitted on (same units).
+
+        Raises:
+            InputError: a loaded model (the errors are not saved).
+        """
+        if self.gp.loo_residuals is None:
+            raise InputError("leave-one-out errors exist only for a freshly fitted model")
+        w = self._scale(values[:, 0], values[:, -1])
+        return (self.gp.loo_residuals * w[:, None]).reshape(values.shape)
+
+    def blended(
+        self,
+        weights: np.ndarray,
+        blend_errors: np.ndarray,
+        values: np.ndarray,
+        group_size: int = 3,
+        trust_scale: float = 1.0,
+        linear: LinearResidual | None = None,
+        linear_weights: np.ndarray | None = None,
+    ) -> CoupledResidualModel:
+        """The model with :attr:`kernel_weights` ``weights`` ``(D,)``, :attr:`trust_scale`,
+        :attr:`linear` and :attr:`linear_weights`, its band re-calibrated on ``blend_errors``
+        ``(N, f, D)``, the leave-one-out errors of the blended mean on the training ``values``
+        (:func:`~eigenmotion.generate.mean_blend.blend_errors`)."""
+        n, f, d = values.shape
+        w = self._scale(values[:, 0], values[:, -1])
+        flat = blend_errors.reshape(n, f * d) / w[:, None]
+        gp = recalibrated(self.gp, flat, _groups(f, d, group_size))
+        return replace(
+            self,
+            gp=gp,
+            kernel_weights=tuple(float(x) for x in weights) if np.any(weights) else (),
+            trust_scale=float(trust_scale),
+            linear=linear if linear_weights is not None and np.any(linear_weights) else None,
+            linear_weights=()
+            if linear_weights is None or not np.any(linear_weights)
+            else tuple(float(x) for x in linear_weights),
+        )
+
+    def linear_residual(self, x: np.ndarray) -> np.ndarray:
+        """The linear regression's residual ``(B, f, D)`` for its inputs ``(B, q)`` (the
+        boundary values it was fitted on; zeros without one)."""
+        b = x.shape[0]
+        if self.linear is None:
+            return np.zeros((b, self.n_frames, self.n_parameters))
+        return self.linear.predict(x).reshape(b, self.n_frames, self.n_parameters)
 
     def mean(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
         """Mean motions ``(B, f, D)`` for flat ``(B, D)`` starts and goals (ends exact)."""
@@ -156,6 +223,10 @@ class CoupledResidualModel:
             "input_set": gp.input_set,
             "scaling": self.scaling,
             "min_distance": self.min_distance,
+            "kernel_weights": list(self.kernel_weights),
+            "trust_scale": self.trust_scale,
+            "linear_weights": list(self.linear_weights),
+            "linear_ridge": None if self.linear is None else self.linear.ridge,
             **{
                 k: float(getattr(gp, k))
                 for k in (
@@ -178,7 +249,11 @@ class CoupledResidualModel:
         """The model's arrays, keys prefixed with ``prefix``."""
         gp = self.gp
         names = ARRAYS
-        return {f"{prefix}{k}": np.asarray(getattr(gp, k)) for k in names}
+        out = {f"{prefix}{k}": np.asarray(getattr(gp, k)) for k in names}
+        if self.linear is not None:
+            for k in LINEAR_ARRAYS:
+                out[f"{prefix}linear_{k}"] = np.asarray(getattr(self.linear, k))
+        return out
 
     @staticmethod
     def from_saved(
@@ -188,9 +263,19 @@ class CoupledResidualModel:
         h = dict(header)
         f, d = int(h.pop("n_frames")), int(h.pop("n_parameters"))
         scaling, floor = str(h.pop("scaling")), float(h.pop("min_distance"))
+        weights = tuple(float(x) for x in h.pop("kernel_weights", ()))
+        trust = float(h.pop("trust_scale", 1.0))
+        lin_weights = tuple(float(x) for x in h.pop("linear_weights", ()))
+        ridge = h.pop("linear_ridge", None)
+        linear = None
+        if lin_weights:
+            lin = {k: arrays[f"{prefix}linear_{k}"] for k in LINEAR_ARRAYS}
+            linear = LinearResidual(**lin, ridge=float(ridge))
         names = ARRAYS
         gp = SharedKernelGP(**{k: arrays[f"{prefix}{k}"] for k in names}, **h)
-        return CoupledResidualModel(f, d, gp, scaling, floor)
+        return CoupledResidualModel(
+            f, d, gp, scaling, floor, weights, trust, linear, lin_weights if linear else ()
+        )
 
     def summary(self) -> dict[str, Any]:
         """What was chosen on the training trials (for reports)."""

@@ -91,11 +91,8 @@ from eigenmotion.generate.linear_generator import (
     prior_motion,
     warn_conditioning,
 )
-from eigenmotion.generate.neighbours import (
-    generate_neighbours,
-    neighbour_indices,
-    neighbour_model,
-)
+from eigenmotion.generate.mean_blend import BlendPlan, blend_into, fit_blend
+from eigenmotion.generate.neighbours import generate_neighbours, neighbour_indices, neighbour_model
 from eigenmotion.generate.pca import ParameterPCA, explained_variance_table, fit_pca
 from eigenmotion.generate.regression import KernelRidge, fit_kernel_ridge
 from eigenmotion.types import Trajectory, TrialSet
@@ -243,7 +240,12 @@ class EigenMotion:
             prior = fit_kernel_ridge(inputs, pca.scores.reshape(n, -1))
         coupled = None
         if options.conditioning == "coupled" and options.neighbours is None:
-            coupled = CoupledResidualModel.fit(values, 3 if point_names is not None else 1)
+            group = 3 if point_names is not None else 1
+            coupled = CoupledResidualModel.fit(values, group)
+            if options.blend != "none":
+                inputs = boundary_features(values[:, 0], values[:, -1], options.condition_on)
+                linear = options.blend == "kernel+linear"
+                coupled, prior = fit_blend(coupled, values, data, pca, inputs, group, linear)
         durations_model = fit_duration_model(
             movement_distance(values[:, 0], values[:, -1]), durations
         )
@@ -436,8 +438,13 @@ class EigenMotion:
         spec: ConstraintSpec,
         via: np.ndarray | None,
     ) -> np.ndarray:
-        """The coupled GP's mean ``(B, f, D)``, corrected for any constraints beyond the ends."""
-        out = self._coupled_model().mean(s, g)
+        """The coupled GP's mean ``(B, f, D)`` (blended with the other means of
+        :mod:`~eigenmotion.generate.mean_blend`), corrected for any constraints beyond the
+        ends."""
+        coupled = self._coupled_model()
+        out = coupled.mean(s, g)
+        if coupled.kernel_weights or coupled.linear_weights:
+            blend_into(out, s, g, coupled, self._blend_plan(weighting), self.options.condition_on)
         if spec.n_rows > 2:
             solver, bad = self._solver(weighting, spec)
             if bad:
@@ -446,6 +453,17 @@ class EigenMotion:
         out[:, 0] = s
         out[:, -1] = g
         return out
+
+    def _blend_plan(self, weighting: str) -> BlendPlan:
+        """The cached :class:`~eigenmotion.generate.mean_blend.BlendPlan` of ``weighting``."""
+        plan = self._cache.get(("blend", weighting))
+        if plan is None:
+            kernel = self._linear(weighting, ConstraintSpec()) if self.prior is not None else None
+            v = self.values
+            inputs = boundary_features(v[:, 0], v[:, -1], self.options.condition_on)
+            plan = BlendPlan.make(self._coupled_model(), kernel, inputs)
+            self._cache[("blend", weighting)] = plan
+        return plan
 
     def _require_points(self) -> tuple[str, ...]:
         if self.point_names is None:

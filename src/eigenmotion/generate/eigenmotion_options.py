@@ -7,6 +7,7 @@ representation subtracts; the rest coerce and check user input.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
@@ -22,6 +23,7 @@ REPRESENTATIONS = ("residual", "absolute")
 WEIGHTINGS = ("uniform", "eigenvalue")
 CONDITIONINGS = ("coupled", "kernel", "none")
 CONDITION_INPUTS = ("boundary", "goal")
+BLENDS = ("kernel", "kernel+linear", "none")
 AXES = "xyz"
 
 
@@ -47,6 +49,13 @@ class EigenMotionOptions:
             are nearest the requested goal.
         max_condition: largest condition number of the boundary system ``C W⁻¹ Cᵀ`` accepted
             before the guard of docs/method.md §4 takes over (1e8).
+        blend: with ``conditioning="coupled"``, the other means that may be blended into the
+            coupled GP's, each coordinate's weights chosen by leave-one-out on the training
+            trials (0, the GP alone, included) and tapered to zero away from the training
+            boundaries (:mod:`eigenmotion.generate.mean_blend`; the band is re-calibrated for
+            the blend): ``"kernel"`` (the kernel regression of ``conditioning="kernel"``),
+            ``"kernel+linear"`` (and a ridge regression linear in the boundary values,
+            :mod:`eigenmotion.generate.linear_residual`) or ``"none"``.
     """
 
     npc: int = 4
@@ -56,6 +65,7 @@ class EigenMotionOptions:
     condition_on: str = "boundary"
     neighbours: int | None = None
     max_condition: float = 1e8
+    blend: str = "kernel"
 
     def __post_init__(self) -> None:
         choices = {
@@ -63,6 +73,7 @@ class EigenMotionOptions:
             "weighting": WEIGHTINGS,
             "conditioning": CONDITIONINGS,
             "condition_on": CONDITION_INPUTS,
+            "blend": BLENDS,
         }
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
@@ -105,8 +116,17 @@ def boundary_blend(starts: np.ndarray, goals: np.ndarray, n_frames: int) -> np.n
 
     Written ``(1 - m(τ)) s + m(τ) g`` so it equals ``s`` and ``g`` exactly at the ends.
     """
-    m = minimum_jerk_profile(normalised_time(n_frames))[:, None]
+    m = blend_profile(n_frames)[:, None]
     return (1.0 - m) * starts[:, None, :] + m * goals[:, None, :]
+
+
+@functools.lru_cache(maxsize=64)
+def blend_profile(n_frames: int) -> np.ndarray:
+    """The minimum-jerk profile ``m(τ)`` ``(f,)`` on ``n_frames`` normalised times (cached,
+    read-only)."""
+    m = minimum_jerk_profile(normalised_time(n_frames))
+    m.setflags(write=False)
+    return m
 
 
 def resolve_options(

@@ -34,7 +34,7 @@ is chosen on the training data only, by closed-form leave-one-out (LOO):
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.stats import f as f_dist
@@ -79,6 +79,8 @@ class SharedKernelGP:
         min_variance_factor: the smallest variance factor of a held-out training trial: the
             band is calibrated on held-out trials only down to it, so it is never narrowed
             below it (a goal between close demonstrations gets no tighter band than they did).
+        loo_residuals: ``(N, M)`` the training outputs' leave-one-out errors under the chosen
+            model (for model selection on the training trials; not saved).
     """
 
     inputs: np.ndarray
@@ -100,6 +102,7 @@ class SharedKernelGP:
     rank: int = 0
     output_mean: np.ndarray | None = None
     min_variance_factor: float = 0.0
+    loo_residuals: np.ndarray | None = None
 
     @staticmethod
     def empty() -> SharedKernelGP:
@@ -319,6 +322,7 @@ def fit_shared_gp(
         variance_slope=slope,
         rank=int(rank),
         min_variance_factor=float(np.min(1.0 / diag)),
+        loo_residuals=loo_err,
     )
 
 
@@ -400,6 +404,29 @@ def _prior_model(
         variance_floor=1.0,
         variance_slope=0.0,
         output_mean=np.zeros(y.shape[1]),
+        loo_residuals=y,
+    )
+
+
+def recalibrated(
+    gp: SharedKernelGP, errors: np.ndarray, groups: Sequence[Sequence[int]]
+) -> SharedKernelGP:
+    """``gp`` with its variance model and band radii re-fitted on other leave-one-out errors
+    ``(N, M)`` of its training outputs (e.g. of a mean that blends ``gp``'s with another
+    model's), so the band stays calibrated for the mean actually generated."""
+    n = errors.shape[0]
+    if gp.is_prior:
+        var = np.broadcast_to(gp.output_scale * (n / max(n - 1, 1)), errors.shape)
+        return replace(gp, radii=_radii(errors, var, groups), loo_residuals=errors)
+    factor = 1.0 / np.diag(gp.precision)
+    floor, slope = _variance_calibration(errors, gp.output_scale, factor)
+    var = gp.output_scale[None] * (floor + slope * factor)[:, None]
+    return replace(
+        gp,
+        variance_floor=floor,
+        variance_slope=slope,
+        radii=_radii(errors, var, groups),
+        loo_residuals=errors,
     )
 
 

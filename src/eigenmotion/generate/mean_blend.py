@@ -1,0 +1,286 @@
+"""Which mean to generate: the coupled GP's, the per-coordinate kernel regression's, or a blend,
+chosen by leave-one-out on the training trials (docs/method.md §4).
+
+The two conditionings of an eigenmotion model predict the residual from the minimum-jerk blend
+differently: the coupled GP (:mod:`eigenmotion.generate.coupled`) jointly over every coordinate,
+shrunk towards minimum jerk; the kernel regression (``conditioning="kernel"``) through each
+coordinate's principal components. Which one predicts a person's motions better depends on the
+demonstrations, so the generated mean is
+
+    ``m_d(x) = (1 - γ_d t(x)) m_GP,d(x) + γ_d t(x) m_kernel,d(x)``
+
+for each parameter ``d`` (a coordinate of a point), with ``γ_d`` chosen from :data:`BLEND_WEIGHTS`
+by the leave-one-out errors of both models on the training trials (the error of a blend is the
+same blend of the errors), and
+``t(x) = exp(-d(x)²/2h²)`` the trust in the regression, ``d`` the distance of the boundary values
+from the nearest demonstration's and ``h`` the demonstrations' spacing (1 on a training input, 0
+far from all of them): far from the demonstrations the kernel regression only returns the mean
+residual, so its weight goes to zero there and the motion is the GP's, i.e. minimum jerk.
+Nothing of a held-out test is used.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from eigenmotion.generate.eigenmotion_options import boundary_blend, boundary_features
+from eigenmotion.generate.linear_residual import fit_linear_residual
+from eigenmotion.generate.pca import ParameterPCA
+from eigenmotion.generate.regression import KernelRidge, fit_kernel_ridge
+
+if TYPE_CHECKING:
+    from eigenmotion.generate.coupled import CoupledResidualModel
+    from eigenmotion.generate.linear_generator import LinearGenerator
+
+#: Candidate weights ``γ`` of the kernel regression's mean (0: the coupled GP only).
+BLEND_WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)
+
+
+def _sq_distances(x: np.ndarray) -> np.ndarray:
+    n2 = (x * x).sum(axis=1)
+    return np.maximum(n2[:, None] + n2[None, :] - 2.0 * x @ x.T, 0.0)
+
+
+def spacing(inputs: np.ndarray) -> float:
+    """The demonstrations' spacing ``h``: the largest distance of a training input ``(N, q)``
+    from its nearest other one."""
+    d2 = _sq_distances(np.asarray(inputs, dtype=float)) + np.diag(np.full(len(inputs), np.inf))
+    return float(np.sqrt(d2.min(axis=1).max())) or 1.0
+
+
+def kernel_trust(inputs: np.ndarray, x: np.ndarray, scale: float) -> np.ndarray:
+    """``t(x) = exp(-d²/2h²)`` ``(B,)`` for queries ``(B, q)``, ``d`` the distance from the
+    nearest training input ``(N, q)`` and ``h`` = ``scale`` (:func:`spacing`): 1 on a training
+    input, 0 far from every one."""
+    x = np.asarray(x, dtype=float)
+    d2 = (x * x).sum(-1)[:, None] + (inputs * inputs).sum(-1)[None] - 2.0 * x @ inputs.T
+    return np.exp(-0.5 * np.maximum(d2.min(axis=1), 0.0) / scale**2)
+
+
+def kernel_loo(
+    data: np.ndarray, pca: ParameterPCA, prior: KernelRidge
+) -> tuple[np.ndarray, np.ndarray]:
+    """Leave-one-out errors ``(N, f, D)`` of the kernel-conditioned model on its training data,
+    and each trial's :func:`kernel_trust` ``(N,)`` from the others.
+
+    Args:
+        data: ``(N, f, D)`` the data the PCA was fitted on (residuals from the boundary blend).
+        pca: the per-parameter PCA of ``data``.
+        prior: the kernel ridge regression of the PC scores ``(N, D·k)`` on the boundary values.
+    Returns:
+        ``data`` minus each trial's prediction from the others (the PCA mean without the
+        trial plus the components times the regression's closed-form leave-one-out scores;
+        the components are those of all trials, so the errors are slightly optimistic), and
+        the trust.
+    """
+    n = data.shape[0]
+    kernel = np.exp(_sq_distances(prior.inputs) * (-0.5 / prior.length_scale**2))
+    inv = np.linalg.inv(kernel + prior.ridge * np.eye(n))
+    yc = pca.scores.reshape(n, -1) - prior.output_mean
+    loo = prior.output_mean + yc - (inv @ yc) / np.diag(inv)[:, None]
+    mean = (n * pca.mean[None] - data) / (n - 1)  # the PCA mean without each trial
+    pred = mean + np.einsum("dfk,ndk->nfd", pca.components, loo.reshape(pca.scores.shape))
+    d2 = _sq_distances(prior.inputs) + np.diag(np.full(n, np.inf))  # the others only
+    trust = np.exp(-0.5 * d2.min(axis=1) / spacing(prior.inputs) ** 2)
+    return data - pred, trust
+
+
+def blend_errors(
+    coupled_errors: np.ndarray,
+    others: Sequence[np.ndarray],
+    trust: np.ndarray,
+    weights: np.ndarray,
+) -> np.ndarray:
+    """Errors ``(N, f, D)`` of the blended mean ``(1 - t Σ_k γ_kd) e_GP + t Σ_k γ_kd e_k`` per
+    trial and parameter ``d`` (``others``: the other models' errors ``e_k``; ``weights``:
+    ``γ`` ``(K, D)`` or ``(K,)``)."""
+    w = np.asarray(weights, dtype=float).reshape(len(others), -1)
+    g = trust[:, None, None, None] * w[None, :, None, :]  # (N, K, 1, D)
+    out = (1.0 - g.sum(axis=1)) * coupled_errors
+    for k, e in enumerate(others):
+        out += g[:, k] * e
+    return out
+
+
+def trial_error(errors: np.ndarray) -> float:
+    """Mean over trials of the norm of each trial's errors ``(N, ...)`` (as the GP's LOO error)."""
+    return float(np.linalg.norm(errors.reshape(errors.shape[0], -1), axis=1).mean())
+
+
+def weight_grid(k: int) -> list[tuple[float, ...]]:
+    """Every ``k``-tuple of :data:`BLEND_WEIGHTS` summing to at most 1, smallest sums first
+    (so ties keep more of the GP)."""
+    grid = [w for w in itertools.product(BLEND_WEIGHTS, repeat=k) if sum(w) <= 1.0 + 1e-12]
+    return sorted(grid, key=lambda w: (sum(w), w))
+
+
+def choose_blend(
+    coupled_errors: np.ndarray, others: Sequence[np.ndarray], trust: np.ndarray
+) -> np.ndarray:
+    """Per parameter ``d`` the weights ``γ_·d`` of :func:`weight_grid` whose blended
+    leave-one-out errors (:func:`blend_errors`) of that parameter have the smallest
+    :func:`trial_error`; ``(K, D)``. Each coordinate is judged on its own, as the GP's shrinkage
+    is: where no other model predicts a coordinate better, it keeps the GP's (or minimum jerk's)
+    motion."""
+    grid = np.asarray(weight_grid(len(others)))
+    out = np.zeros((len(others), coupled_errors.shape[-1]))
+    for d in range(out.shape[1]):
+        e_gp = coupled_errors[..., d : d + 1]
+        e_o = [e[..., d : d + 1] for e in others]
+        scores = [trial_error(blend_errors(e_gp, e_o, trust, w)) for w in grid]
+        out[:, d] = grid[int(np.argmin(scores))]
+    return out
+
+
+def fit_blend(
+    coupled: CoupledResidualModel,
+    values: np.ndarray,
+    data: np.ndarray,
+    pca: ParameterPCA,
+    inputs: np.ndarray,
+    group_size: int = 3,
+    linear: bool = False,
+) -> tuple[CoupledResidualModel, KernelRidge | None]:
+    """The coupled model with the kernel regression's mean (and with ``linear`` the linear
+    regression's, :mod:`~eigenmotion.generate.linear_residual`) blended in where leave-one-out
+    says it predicts better, and the kernel regression (``None`` if no parameter uses it).
+
+    Args:
+        coupled: the coupled GP fitted on ``values``.
+        values: ``(N, f, D)`` training trajectories; ``data`` their residuals from the boundary
+            blend, ``pca`` its per-parameter PCA.
+        inputs: ``(N, q)`` the regressions' inputs (boundary values) of each trial.
+        group_size: parameters per point (the band's calibration groups).
+        linear: also offer the linear regression.
+    """
+    n = len(values)
+    kernel = fit_kernel_ridge(inputs, pca.scores.reshape(n, -1))
+    kernel_err, trust = kernel_loo(data, pca, kernel)
+    others = [kernel_err]
+    lin = None
+    if linear:
+        lin, lin_err = fit_linear_residual(inputs, data.reshape(n, -1))
+        others.append(lin_err.reshape(data.shape))
+    coupled_err = coupled.loo_errors(values)
+    weights = choose_blend(coupled_err, others, trust)
+    if not weights.any():
+        return coupled, None
+    errors = blend_errors(coupled_err, others, trust, weights)
+    h = spacing(kernel.inputs)
+    lin_w = weights[1] if lin is not None else None
+    blended = coupled.blended(weights[0], errors, values, group_size, h, lin, lin_w)
+    return blended, (kernel if weights[0].any() else None)
+
+
+#: Motions blended per chunk (bounds the temporaries of a large batch).
+CHUNK = 512
+
+
+@dataclass(frozen=True, eq=False)
+class BlendPlan:
+    """What :func:`blend_into` needs of one model, precomputed (cached by the model).
+
+    Attributes:
+        kernel_cols, kernel_weights: the parameters with a kernel weight and their ``γ_d``.
+        kernel: the kernel-conditioned generator restricted to ``kernel_cols`` (or ``None``).
+        prior: the kernel regression (its exponents give the trust), or ``None``.
+        linear_cols, linear_weights: the same for the linear regression.
+        trust_scale: ``h``; train_inputs: ``(N, q)`` the training trials' regression inputs.
+    """
+
+    kernel_cols: np.ndarray
+    kernel_weights: np.ndarray
+    kernel: LinearGenerator | None
+    prior: KernelRidge | None
+    linear_cols: np.ndarray
+    linear_weights: np.ndarray
+    trust_scale: float
+    train_inputs: np.ndarray
+
+    @staticmethod
+    def make(
+        coupled: CoupledResidualModel,
+        kernel: LinearGenerator | None,
+        train_inputs: np.ndarray,
+    ) -> BlendPlan:
+        """The plan of ``coupled``'s weights with the model's kernel generator ``kernel``."""
+        wk = np.asarray(coupled.kernel_weights if kernel is not None else (), dtype=float)
+        wl = np.asarray(coupled.linear_weights, dtype=float)
+        ck, cl = np.flatnonzero(wk), np.flatnonzero(wl)
+        sub = None
+        prior = kernel.prior if kernel is not None else None
+        if ck.size and kernel is not None and prior is not None:
+            n, d = prior.dual.shape[0], kernel.basis.shape[0]
+            dual = prior.dual.reshape(n, d, -1)[:, ck].reshape(n, -1)
+            mean = prior.output_mean.reshape(d, -1)[ck].reshape(-1)
+            restricted = replace(prior, dual=dual, output_mean=mean)
+            sub = replace(kernel, basis=kernel.basis[ck], prior=restricted, bad=[])
+        return BlendPlan(ck, wk[ck], sub, prior, cl, wl[cl], coupled.trust_scale, train_inputs)
+
+    def trust(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """:func:`kernel_trust` ``(B,)`` of inputs ``(B, q)``, and the regression's kernel
+        weights ``(B, N)`` (``None`` without it)."""
+        if self.prior is None:
+            return kernel_trust(self.train_inputs, x, self.trust_scale), None
+        e = self.prior.exponents(x)  # -d²/2ℓ²: the trust exp(-d²/2h²) from the nearest
+        trust = np.exp(e.max(axis=1) * (self.prior.length_scale / self.trust_scale) ** 2)
+        return trust, np.exp(e, out=e)
+
+
+def blend_into(
+    out: np.ndarray,
+    starts: np.ndarray,
+    goals: np.ndarray,
+    coupled: CoupledResidualModel,
+    plan: BlendPlan,
+    condition_on: str,
+) -> np.ndarray:
+    """Blend the other means into the GP's motions ``out`` ``(B, f, D)`` in place and return it.
+
+    Args:
+        out: the coupled GP's mean motions for flat ``(B, D)`` ``starts`` and ``goals``.
+        coupled: the model with the linear regression.
+        plan: the weights and generators (:class:`BlendPlan`).
+        condition_on: the regression inputs (``"boundary"`` or ``"goal"``).
+    """
+    x = boundary_features(starts, goals, condition_on)
+    trust, w = plan.trust(x)
+    ck, cl = plan.kernel_cols, plan.linear_cols
+    for lo in range(0, out.shape[0], CHUNK):
+        sl = slice(lo, lo + CHUNK)
+        s, g = starts[sl], goals[sl]
+        t = trust[sl, None, None]
+        gp = out[sl]  # the GP's mean, read before any write below
+        k = lin = None
+        if plan.kernel is not None:
+            ks = plan.kernel(s[:, ck], g[:, ck], condition_on, None if w is None else w[sl])
+            k = (t * plan.kernel_weights) * (ks.transpose(1, 2, 0) - gp[:, :, ck])
+        if cl.size:
+            lin = boundary_blend(s[:, cl], g[:, cl], out.shape[1])
+            lin += coupled.linear_residual(x[sl])[:, :, cl]
+            lin = (t * plan.linear_weights) * (lin - gp[:, :, cl])
+        if k is not None:
+            out[sl, :, ck] += k
+        if lin is not None:
+            out[sl, :, cl] += lin
+    return out
+
+
+__all__ = [
+    "BLEND_WEIGHTS",
+    "BlendPlan",
+    "blend_errors",
+    "blend_into",
+    "choose_blend",
+    "fit_blend",
+    "kernel_loo",
+    "kernel_trust",
+    "spacing",
+    "trial_error",
+    "weight_grid",
+]

@@ -1,0 +1,171 @@
+"""Tests of the leave-one-out blend of the coupled GP's and the kernel regression's means."""
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from eigenmotion.errors import DataFormatError, InputError
+from eigenmotion.generate import EigenMotion, minimum_jerk
+from eigenmotion.generate.eigenmotion_options import boundary_blend, boundary_features
+from eigenmotion.generate.linear_residual import fit_linear_residual
+from eigenmotion.generate.mean_blend import (
+    BLEND_WEIGHTS,
+    blend_errors,
+    choose_blend,
+    kernel_loo,
+    kernel_trust,
+    spacing,
+    weight_grid,
+)
+from eigenmotion.generate.pca import fit_pca
+from eigenmotion.generate.regression import KernelRidge, fit_kernel_ridge
+from test_coupled import F, gp_reaches
+
+
+def test_choose_blend_picks_the_model_that_predicts_the_held_out_trials():
+    rng = np.random.default_rng(0)
+    good, bad = rng.normal(0, 0.01, (30, 5, 6)), rng.normal(0, 0.05, (30, 5, 6))
+    ones = np.ones(30)
+    np.testing.assert_array_equal(choose_blend(bad, [good], ones), 1.0)  # the regression wins
+    np.testing.assert_array_equal(choose_blend(good, [bad], ones), 0.0)  # the GP does
+    np.testing.assert_array_equal(choose_blend(good, [-good], ones), 0.5)  # errors cancel
+    np.testing.assert_array_equal(choose_blend(good, [good], ones), 0.0)  # a tie keeps the GP
+    # a trust of 0 (every trial far from the others) leaves the GP alone
+    np.testing.assert_array_equal(choose_blend(bad, [good], np.zeros(30)), 0.0)
+    # each coordinate on its own: the regression only where it predicts that coordinate
+    mixed = good.copy()
+    mixed[..., 2] = bad[..., 2]
+    np.testing.assert_array_equal(choose_blend(bad, [mixed], ones), [[1, 1, 0, 1, 1, 1]])
+    # two candidates: each coordinate takes the one that predicts it
+    both = choose_blend(bad, [mixed, bad], ones)
+    np.testing.assert_array_equal(both, [[1, 1, 0, 1, 1, 1], [0] * 6])
+    assert weight_grid(2)[0] == (0.0, 0.0) and all(sum(w) <= 1 for w in weight_grid(2))
+    assert set(BLEND_WEIGHTS) >= {0.0, 1.0}
+
+
+def test_blend_errors_boundary_values_exact():
+    rng = np.random.default_rng(1)
+    e_gp, e_k, t = rng.normal(size=(7, 4, 3)), rng.normal(size=(7, 4, 3)), rng.uniform(size=7)
+    np.testing.assert_array_equal(blend_errors(e_gp, [e_k], t, np.zeros(1)), e_gp)
+    np.testing.assert_allclose(blend_errors(e_gp, [e_k], np.ones(7), np.ones(1)), e_k, atol=1e-15)
+    mid = blend_errors(e_gp, [e_k], t, np.full(1, 0.5))
+    np.testing.assert_allclose(mid, e_gp + (0.5 * t)[:, None, None] * (e_k - e_gp), atol=1e-15)
+    per = blend_errors(e_gp, [e_k], np.ones(7), np.array([[0.0, 1.0, 0.0]]))
+    np.testing.assert_array_equal(per[..., [0, 2]], e_gp[..., [0, 2]])
+    np.testing.assert_allclose(per[..., 1], e_k[..., 1], atol=1e-15)
+
+
+def test_kernel_loo_with_an_infinite_ridge_is_the_mean_of_the_other_trials():
+    """A ridge so large that the regression returns its mean: each trial is predicted by the
+    mean of the others exactly (all components kept, so the PCA reconstructs every trial)."""
+    rng = np.random.default_rng(2)
+    n, f, d = 9, 12, 2
+    data = rng.normal(size=(n, f, d))
+    data[:, [0, -1]] = 0.0
+    pca = fit_pca(data, n - 1)
+    x = rng.normal(size=(n, 3))
+    scores = pca.scores.reshape(n, -1)
+    prior = KernelRidge(x, np.zeros_like(scores), scores.mean(axis=0), 1.0, 1e12, 0.0)
+    errors, trust = kernel_loo(data, pca, prior)
+    others = (data.sum(axis=0)[None] - data) / (n - 1)
+    np.testing.assert_allclose(errors, data - others, atol=1e-8)
+    assert trust.shape == (n,) and np.all((trust > 0) & (trust < 1))
+
+
+def test_kernel_trust_is_one_on_the_training_inputs_and_zero_far_away():
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=(20, 4))
+    h = spacing(x)
+    nearest = np.sort(np.linalg.norm(x[:, None] - x[None], axis=-1), axis=1)[:, 1]
+    assert h == pytest.approx(nearest.max())
+    np.testing.assert_allclose(kernel_trust(x, x, h), 1.0)
+    assert kernel_trust(x, x[:1] + 1e3, h).max() == 0.0
+    # at the spacing from a lone training input the trust is exp(-1/2)
+    one = np.zeros((1, 4))
+    assert kernel_trust(one, one + [h, 0, 0, 0], h)[0] == pytest.approx(np.exp(-0.5))
+
+
+def _forced_blend(weight: float) -> EigenMotion:
+    """The default model of the GP reaches with the kernel regression's mean blended in at
+    ``weight`` (whatever leave-one-out chose), band re-calibrated as the fit does."""
+    model = EigenMotion.fit(gp_reaches(0, 40))
+    v = model.values
+    data = v - boundary_blend(v[:, 0], v[:, -1], v.shape[1])
+    kernel = fit_kernel_ridge(
+        boundary_features(v[:, 0], v[:, -1], "boundary"), model.pca.scores.reshape(len(v), -1)
+    )
+    k_err, trust = kernel_loo(data, model.pca, kernel)
+    weights = np.full(v.shape[2], weight)
+    errors = blend_errors(model.coupled.loo_errors(v), [k_err], trust, weights)
+    coupled = model.coupled.blended(weights, errors, v, trust_scale=spacing(kernel.inputs))
+    return replace(model, coupled=coupled, prior=kernel, _cache={})
+
+
+def test_a_blended_model_keeps_exact_ends_and_the_prior_far_away():
+    model = _forced_blend(1.0)
+    assert model.coupled.kernel_weights == (1.0,) * 6
+    train = gp_reaches(1, 40)
+    start = train.positions[0, 0]
+    goal = train.positions[0, -1] + np.array([1.0, 0.0, 0.0])  # 1 m outside every goal
+    far = model.generate(start, goal, 1.0).positions
+    np.testing.assert_array_equal(far[[0, -1]], np.stack([start, goal]))
+    np.testing.assert_allclose(far, minimum_jerk(start, goal, F), atol=1e-3)
+    # on a training boundary the trust is 1: the motion is the kernel regression's
+    s, g = model.values[3, 0].reshape(2, 3), model.values[3, -1].reshape(2, 3)
+    kernel = EigenMotion.fit(gp_reaches(0, 40), conditioning="kernel")
+    np.testing.assert_allclose(
+        model.generate(s, g).positions, kernel.generate(s, g).positions, atol=1e-12
+    )
+    batch = model.generate_batch(np.stack([s, start]), np.stack([g, goal]))
+    np.testing.assert_allclose(batch[1], far, atol=1e-12)
+    assert np.all(model.predictive_std(s[None], g[None])[0, 1:-1] > 0)
+
+
+def test_a_blended_model_survives_save_and_load(tmp_path):
+    model = _forced_blend(0.5)
+    loaded = EigenMotion.load(model.save(tmp_path / "blend.npz"))
+    assert loaded.coupled.kernel_weights == (0.5,) * 6
+    s, g = np.full((2, 3), 0.1), np.full((2, 3), 0.3)
+    np.testing.assert_array_equal(loaded.generate(s, g).positions, model.generate(s, g).positions)
+    with pytest.raises(InputError):
+        loaded.coupled.loo_errors(loaded.values)  # not saved
+
+
+@pytest.mark.parametrize("weights", [[2.0] * 6, [0.5] * 5, "half"])
+def test_a_corrupt_blend_weight_is_a_data_format_error(tmp_path, weights):
+    path = _forced_blend(0.5).save(tmp_path / "blend.npz")
+    with np.load(path, allow_pickle=False) as z:
+        arrays = dict(z)
+    header = json.loads(str(arrays["header"]))
+    header["coupled"]["kernel_weights"] = weights
+    arrays["header"] = np.array(json.dumps(header))
+    np.savez(path, **arrays)
+    with pytest.raises(DataFormatError, match="kernel_weights"):
+        EigenMotion.load(path)
+
+
+def test_a_model_with_the_linear_regression_saves_and_meets_its_ends(tmp_path):
+    model = EigenMotion.fit(gp_reaches(0, 40), blend="kernel+linear")
+    v = model.values
+    weights = np.full(v.shape[2], 0.5)
+    lin, lin_err = fit_linear_residual(
+        boundary_features(v[:, 0], v[:, -1], "boundary"),
+        (v - boundary_blend(v[:, 0], v[:, -1], v.shape[1])).reshape(len(v), -1),
+    )
+    errors = blend_errors(
+        model.coupled.loo_errors(v), [lin_err.reshape(v.shape)], np.ones(len(v)), weights[None]
+    )
+    coupled = model.coupled.blended(np.zeros(6), errors, v, 3, 0.1, lin, weights)
+    forced = replace(model, coupled=coupled, prior=None, _cache={})
+    s, g = np.full((2, 3), 0.1), np.full((2, 3), 0.3)
+    out = forced.generate(s, g).positions
+    np.testing.assert_array_equal(out[[0, -1]], np.stack([s, g]))
+    far_g = g + [1.0, 0.0, 0.0]
+    np.testing.assert_allclose(
+        forced.generate(s, far_g).positions, minimum_jerk(s, far_g, F), atol=1e-3
+    )
+    loaded = EigenMotion.load(forced.save(tmp_path / "linear.npz"))
+    assert loaded.coupled.linear_weights == (0.5,) * 6
+    np.testing.assert_array_equal(loaded.generate(s, g).positions, out)
