@@ -144,3 +144,32 @@ def test_plant_simulates_the_world_ball(robot):
     plant.reset(rest_pose(robot))
     np.testing.assert_allclose(plant.ball_pose()[0], world.ball.position, atol=1e-9)
     assert mujoco.mj_name2id(plant.model, mujoco.mjtObj.mjOBJ_BODY, "stand") >= 0
+
+
+@pytest.mark.parametrize("cone", ["elliptic", "pyramidal"])
+def test_palm_normal_forces_are_those_of_mj_contact_force(robot, cone):
+    """The compiled palm forces (MuJoCo's contact arrays) equal the first component of
+    ``mj_contactForce`` summed over each palm's contacts with the ball, step by step."""
+    import mujoco
+
+    ball, _ = placed(robot)
+    centre = np.array(ball.position)
+    q_pre, _ = palms_on_ball(robot, centre, ball.radius + 0.01)
+    q_in, _ = palms_on_ball(robot, centre, ball.radius - 0.03, q_pre)
+    plant = Plant(robot, PlantParams(friction_cone=cone))
+    plant.reset(q_pre)
+    m, d = plant.model, plant.data
+    result, touching = np.zeros(6), 0
+    for k in range(400):
+        s = min(k / 200, 1.0)
+        plant.step(q_pre + (q_in - q_pre) * s * s * (3 - 2 * s))
+        expected = np.zeros(2)
+        for i in range(d.ncon):
+            geoms = {int(d.contact[i].geom1), int(d.contact[i].geom2)}
+            for j, side in enumerate(plant.sides):
+                if geoms == {plant.palm_geoms[side], plant.ball_geom}:
+                    mujoco.mj_contactForce(m, d, i, result)
+                    expected[j] += result[0]
+        np.testing.assert_array_equal(plant.palm_normal_forces(), expected)
+        touching += bool(np.all(expected > 0))
+    assert touching > 100  # both palms pressed the ball for most of the run

@@ -44,6 +44,7 @@ from eigenmotion.robot.mjspec import palm_geom_name
 from eigenmotion.robot.model import RobotModel
 from eigenmotion.robot.scene import build_scene
 from eigenmotion.robot.tree import extract_tree
+from eigenmotion.sim.contact_kernel import after_physics_step, contact_index, palm_forces
 from eigenmotion.sim.plant_kernel import (
     COMPENSATION,
     buffer_size,
@@ -184,9 +185,9 @@ class Plant:
         self.ball_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "ball")
         self.ball_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "ball_geom")
         self.sides = tuple(s for s in ("l", "r") if s in robot.hands)
-        self._grip_sum = np.zeros(len(self.sides))
-        self._grip_step = np.zeros(len(self.sides))
-        self._grip_n = 0  # physics steps summed in _grip_sum (mean_palm_normal_forces)
+        # the palm forces summed since the grip window opened (K), the last step's (K) and the
+        # number of physics steps summed (mean_palm_normal_forces)
+        self._grip = np.zeros(2 * len(self.sides) + 1)
         self._sensors = []
         self.palm_geoms: dict[str, int] = {}
         for side in self.sides:
@@ -241,8 +242,10 @@ class Plant:
         limit = np.ascontiguousarray(self.effort_limit)
         flags = [gains.velocity_feedforward, gains.gravity_feedforward, np.any(np.isfinite(limit))]
         self._zero_v = np.zeros(robot.nv)
-        self._palm_index = {self.palm_geoms[s]: k for k, s in enumerate(self.sides)}
-        self._contact_result = np.zeros(6)
+        palms = [self.palm_geoms[s] for s in self.sides]
+        self._contact_index = contact_index(self.model.ngeom, self.ball_geom, palms, self._vadr)
+        self._pyramidal = self.model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL
+        self._no_dims = np.zeros(0, dtype=np.int32)
         frames = [pm.frames[f] for f in self._wrist_frame]
         wrist = (
             np.array([f.parentJoint - 1 for f in frames], dtype=np.int64),
@@ -270,9 +273,6 @@ class Plant:
             self._noisy,
         )
         self._servo_inputs = (*self._fixed, self._buffer, self._mj)
-        lo = int(self._vadr[0]) if len(self._vadr) else 0
-        contiguous = np.array_equal(self._vadr, np.arange(lo, lo + len(self._vadr)))
-        self._qacc_robot = self._qacc[lo : lo + len(self._vadr)] if contiguous else None
 
     # -- state ---------------------------------------------------------------------------------
     @property
@@ -344,11 +344,14 @@ class Plant:
     def physics_step(self) -> None:
         """One MuJoCo step with the servo command already in place (what :meth:`step` does after
         writing it): the measured acceleration and the next F/T noise draw follow it."""
-        mujoco.mj_step(self.model, self.data)
-        acc = self._qacc_robot
-        self._a_meas[:] = self._qacc[self._vadr] if acc is None else acc
-        self._grip_sum += self.palm_normal_forces(self._grip_step)
-        self._grip_n += 1
+        d = self.data
+        mujoco.mj_step(self.model, d)
+        contact = d.contact
+        dims = contact.dim if self._pyramidal else self._no_dims
+        after_physics_step(
+            self._contact_index, self._qacc, self._a_meas, contact.geom, contact.efc_address,
+            dims, d.efc_force, self._pyramidal, self._grip,
+        )  # fmt: skip
         if self._noisy:
             self._noise[:] = self._rng.standard_normal(self._noise.shape) * self._noise_sigma
 
@@ -478,32 +481,29 @@ class Plant:
         the reset or tare), ``(K,)`` N: the grip a force sensor of that bandwidth reports. MuJoCo's soft
         contact between a ball and two stiff palms can alternate step to step by several N around
         its mean while neither moves; the mean over a few steps is the physical squeeze."""
-        if self._grip_n == 0:
+        k, n = len(self.sides), self._grip[-1]
+        if n == 0:
             return self.palm_normal_forces()
-        out = self._grip_sum / self._grip_n
+        out = self._grip[:k] / n
         self._clear_grip_window()
         return out
 
     def _clear_grip_window(self) -> None:
-        self._grip_sum[:] = 0.0
-        self._grip_n = 0
+        self._grip[:] = 0.0
 
     def palm_normal_forces(self, out: np.ndarray | None = None) -> np.ndarray:
-        """Normal contact force ``(K,)`` N of the ball on each palm (MuJoCo's contact solution;
-        ground truth for the grip metric, not available to the controller), written into
-        ``out`` when given."""
+        """Normal contact force ``(K,)`` N of the ball on each palm (MuJoCo's contact solution,
+        the first component of ``mj_contactForce``: :func:`~eigenmotion.sim.contact_kernel.
+        palm_forces`; ground truth for the grip metric, not available to the controller),
+        written into ``out`` when given."""
         out = np.zeros(len(self.sides)) if out is None else out
-        out[:] = 0.0
         d = self.data
-        if d.ncon == 0:
-            return out
-        ball, index, result = self.ball_geom, self._palm_index, self._contact_result
-        for i, (g1, g2) in enumerate(d.contact.geom.tolist()):
-            palm = g2 if g1 == ball else g1 if g2 == ball else -1
-            k = index.get(palm)
-            if k is not None:
-                mujoco.mj_contactForce(self.model, d, i, result)
-                out[k] += result[0]
+        contact = d.contact
+        dims = contact.dim if self._pyramidal else self._no_dims
+        palm_forces(
+            self._contact_index, contact.geom, contact.efc_address, dims, d.efc_force,
+            self._pyramidal, out,
+        )  # fmt: skip
         return out
 
     def record(self, q: np.ndarray, ball_position: np.ndarray, ball_quat: np.ndarray) -> None:

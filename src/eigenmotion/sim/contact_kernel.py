@@ -1,0 +1,72 @@
+"""Compiled per-physics-step bookkeeping of the plant (:mod:`eigenmotion.sim.plant`): the normal
+contact force of the ball on each palm from MuJoCo's contact arrays, summed for the grip metric,
+and the measured joint accelerations.
+
+The normal force of contact ``i`` is the first component of ``mujoco.mj_contactForce``: with
+elliptic cones (or a frictionless contact) the first constraint force of the contact,
+``efc_force[efc_address[i]]``; with pyramidal cones the sum of its ``2 (dim − 1)`` pyramid edge
+forces (MuJoCo's ``mju_decodePyramid``, in its order); 0 for a contact without constraint rows
+(``efc_address < 0``). Reading the arrays saves a Python loop and one ``mj_contactForce`` call
+per contact and physics step.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from eigenmotion.robot.tree import njit
+
+
+def contact_index(n_geoms: int, ball: int, palms: list[int], vadr: np.ndarray) -> np.ndarray:
+    """The fixed ints :func:`after_physics_step` takes: ``[ball geom, K, nv, palm side of each
+    geom (n_geoms,) (-1: not a palm), the robot's dof addresses (nv,)]``."""
+    side = np.full(n_geoms, -1, dtype=np.int64)
+    for k, geom in enumerate(palms):
+        side[geom] = k
+    head = [ball, len(palms), len(vadr)]
+    return np.concatenate([np.array(head, dtype=np.int64), side, np.asarray(vadr, np.int64)])
+
+
+@njit(cache=True)
+def palm_forces(index, geom, efc_address, dim, efc_force, pyramidal, out):
+    """Normal force ``out (K,)`` N of the ball on each palm: the sum over the contacts
+    ``geom (ncon, 2)`` between the ball and a palm (``index``: :func:`contact_index`) of their
+    normal constraint force (``efc_address (ncon,)`` into ``efc_force (nefc,)``, N; ``dim
+    (ncon,)`` the contact dimensions, read only when ``pyramidal``)."""
+    ball = index[0]
+    for k in range(out.shape[0]):
+        out[k] = 0.0
+    for i in range(geom.shape[0]):
+        g1, g2 = geom[i, 0], geom[i, 1]
+        palm = g2 if g1 == ball else g1 if g2 == ball else -1
+        if palm < 0:
+            continue
+        k = index[3 + palm]
+        if k < 0:
+            continue
+        adr = efc_address[i]
+        normal = 0.0
+        if adr >= 0:
+            if pyramidal and dim[i] > 1:
+                for j in range(2 * (dim[i] - 1)):
+                    normal += efc_force[adr + j]
+            else:
+                normal = efc_force[adr]
+        out[k] += normal
+
+
+@njit(cache=True)
+def after_physics_step(index, qacc, accel, geom, efc_address, dim, efc_force, pyramidal, grip):
+    """After one ``mj_step``: the robot's accelerations ``accel (nv,)`` rad/s² from ``qacc``
+    (at the dof addresses of ``index``), this step's palm normal forces into ``grip[K:2K]`` and
+    added to their sums ``grip[:K]`` N, and ``grip[2K]``, the number of steps summed, + 1
+    (contact arguments as :func:`palm_forces`)."""
+    k, nv = index[1], index[2]
+    vadr = index[index.shape[0] - nv :]
+    for i in range(nv):
+        accel[i] = qacc[vadr[i]]
+    step = grip[k : 2 * k]
+    palm_forces(index, geom, efc_address, dim, efc_force, pyramidal, step)
+    for j in range(k):
+        grip[j] += step[j]
+    grip[2 * k] += 1.0
