@@ -34,7 +34,6 @@ of side s is n_s = σ_s F_s · u (σ_l = 1, σ_r = −1) and the tangential forc
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -42,6 +41,8 @@ import numpy as np
 
 from eigenmotion.control.vdm import VDMGains
 from eigenmotion.errors import InputError
+from eigenmotion.sim import grip_kernel as gk
+from eigenmotion.sim.grip_kernel import grip_settings, grip_update, hand_force, initial_state
 from eigenmotion.types import SIDES
 
 GRAVITY = 9.81
@@ -172,23 +173,18 @@ class GripEvents:
 def hand_forces(wrench: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Normal ``(2,)`` and tangential ``(2,)`` forces (N) of the left and right hand from their
     environment wrenches ``(2, 6)`` (world) and the unit right-to-left vector ``u`` ``(3,)``."""
-    out = _hand_forces(wrench.tolist(), u.tolist())
-    return np.array(out[:2]), np.array(out[2:])
-
-
-def _hand_forces(w: list, u: list) -> tuple[float, float, float, float]:
-    """Scalar form of :func:`hand_forces` (a few µs instead of tens with NumPy's small arrays):
-    ``(n_l, n_r, t_l, t_r)``."""
-    out = []
-    for k in (0, 1):
-        fx, fy, fz = w[k][0], w[k][1], w[k][2]
-        along = fx * u[0] + fy * u[1] + fz * u[2]
-        out.append((along, math.sqrt(max(fx * fx + fy * fy + fz * fz - along * along, 0.0))))
-    return out[0][0], -out[1][0], out[0][1], out[1][1]
+    w, u = np.ascontiguousarray(wrench, dtype=float), np.ascontiguousarray(u, dtype=float)
+    (n_l, t_l), (n_r, t_r) = hand_force(w, 0, u), hand_force(w, 1, u)
+    return np.array([n_l, -n_r]), np.array([t_l, t_r])
 
 
 class GripController:
     """The force loop of one grasp (see the module docstring).
+
+    Its state is one array (:attr:`state`, the indices of :mod:`eigenmotion.sim.grip_kernel`)
+    and :meth:`update` one compiled call (:func:`~eigenmotion.sim.grip_kernel.grip_update`),
+    which the closed-loop task also runs inside its compiled control step; :meth:`sync` then
+    records the events of that period.
 
     Args:
         params: grip settings.
@@ -204,90 +200,80 @@ class GripController:
         self.r_min = radius - params.max_squeeze
         self.r_near = radius + params.approach_gap
         self.r_surface = radius
-        self._a = dt / (params.filter_time + dt)
-        self._a_payload = dt / (params.payload_filter_time + dt)
-        self.normal = [0.0, 0.0]
-        self.tangential = [0.0, 0.0]
-        self.payload = 0.0
-        self.weighing = True
-        self.radius = float("nan")
-        self.contact = False
-        self.boost = 0.0
+        self.settings = grip_settings(params, radius, dt, compliance)
+        self.state = initial_state()
         self.events = GripEvents()
-        self._r_contact = 0.0
-        self._integral = 0.0
-        self._slip_for = 0.0
-        self._slow_until = -1.0
+
+    @property
+    def normal(self) -> np.ndarray:
+        """Low-passed normal force of the left and right hand ``(2,)``, N."""
+        return self.state[gk.NORMAL : gk.NORMAL + 2].copy()
+
+    @property
+    def tangential(self) -> np.ndarray:
+        """Low-passed tangential force of the left and right hand ``(2,)``, N."""
+        return self.state[gk.TANGENTIAL : gk.TANGENTIAL + 2].copy()
+
+    @property
+    def payload(self) -> float:
+        """Estimated weight the hands carry, N."""
+        return float(self.state[gk.PAYLOAD])
+
+    @property
+    def weighing(self) -> bool:
+        """Whether :meth:`update` refines the payload estimate (False: it is kept)."""
+        return bool(self.state[gk.WEIGHING])
+
+    @weighing.setter
+    def weighing(self, on: bool) -> None:
+        self.state[gk.WEIGHING] = float(bool(on))
+
+    @property
+    def radius(self) -> float:
+        """Commanded radius, m (NaN before :meth:`start`)."""
+        return float(self.state[gk.RADIUS])
+
+    @property
+    def contact(self) -> bool:
+        """Whether contact has been detected."""
+        return bool(self.state[gk.CONTACT])
+
+    @property
+    def boost(self) -> float:
+        """Set-point raise of the slip events so far, N."""
+        return float(self.state[gk.BOOST])
 
     @property
     def set_point(self) -> float:
         """Current set-point, N: the configured one, raised to ``payload_margin`` × the weight
         each hand must carry by friction (payload / (2 ``friction``)) for a heavy ball, plus the
         slip boosts; at most ``max_boost`` above the configured one in all."""
-        p = self.params
-        carry = p.payload_margin * self.payload / (2.0 * p.friction)
-        return min(max(p.set_point, carry) + self.boost, p.set_point + p.max_boost)
+        return float(gk.set_point(self.settings, self.state))
 
     def start(self, radius: float) -> None:
         """Begin closing from the commanded radius ``radius`` (m)."""
-        self.radius = float(radius)
+        self.state[gk.RADIUS] = float(radius)
 
     def force(self) -> float:
         """Low-passed normal force, mean of both hands, N."""
-        return 0.5 * (self.normal[0] + self.normal[1])
+        return 0.5 * (float(self.state[gk.NORMAL]) + float(self.state[gk.NORMAL + 1]))
 
     def speed(self, t: float) -> float:
         """Motion speed factor at time ``t`` (s): ``slow_rate`` after a slip, else 1."""
-        return self.params.slow_rate if t < self._slow_until else 1.0
+        return self.params.slow_rate if t < self.state[gk.SLOW_UNTIL] else 1.0
 
     def update(self, t: float, wrench: np.ndarray, u: np.ndarray) -> float:
         """Advance by one period with the measured wrenches ``(2, 6)`` (N, N·m, world) and the
         right-to-left unit vector ``u`` ``(3,)``; returns the commanded radius, m."""
-        p, a = self.params, self._a
-        w = wrench.tolist()
-        n_l, n_r, t_l, t_r = _hand_forces(w, u.tolist())
-        nf, tf = self.normal, self.tangential
-        nf[0] += a * (n_l - nf[0])
-        nf[1] += a * (n_r - nf[1])
-        tf[0] += a * (t_l - tf[0])
-        tf[1] += a * (t_r - tf[1])
-        if not self.contact:
-            if min(nf) > p.contact_threshold:
-                self.contact = True
-                self.events.contact_time = t
-                self._r_contact = self.radius
-                self._integral = -p.k_p * (self.set_point - self.force())  # bumpless start
-            else:
-                speed = p.approach_speed if self.radius > self.r_near else p.close_speed
-                self.radius = max(self.radius - speed * self.dt, self.r_min)
-                return self.radius
-        if self.weighing:
-            self._payload(w)
-        self._slip(t)
-        error = self.set_point - self.force()
-        r = self._r_contact - self.compliance * (p.k_p * error + self._integral)
-        saturated = (r <= self.r_min and error > 0) or (r >= self._r_contact and error < 0)
-        if not saturated:
-            self._integral += p.k_i * error * self.dt
-        self.radius = float(min(max(r, self.r_min), self._r_contact))  # np.clip, scalar
-        return self.radius
+        w, u = np.ascontiguousarray(wrench, dtype=float), np.ascontiguousarray(u, dtype=float)
+        radius = float(grip_update(self.settings, self.state, float(t), w, u))
+        self.sync(t)
+        return radius
 
-    def _payload(self, wrench: list) -> None:
-        carried = max(-(wrench[0][2] + wrench[1][2]), 0.0)
-        self.payload += self._a_payload * (carried - self.payload)
-
-    def _slip(self, t: float) -> None:
-        p = self.params
-        limit = p.slip_ratio * p.friction
-        n, t_ = self.normal, self.tangential
-        if min(n) < 0.5 * p.set_point:  # still closing: the ratio means nothing yet
-            self._slip_for = min(self._slip_for, 0.0)
-        elif t_[0] > limit * n[0] or t_[1] > limit * n[1]:
-            self._slip_for += self.dt
-            if self._slip_for >= p.slip_time:
-                self.events.slip_times.append(t)
-                self.boost = min(self.boost + p.slip_boost, p.max_boost)
-                self._slow_until = t + p.slow_time
-                self._slip_for = -p.slow_time  # one event per slow-down at most
-        elif self._slip_for > 0:
-            self._slip_for = 0.0
+    def sync(self, t: float) -> None:
+        """Record the events of the period just run at time ``t`` (s) in :attr:`events`."""
+        state = self.state
+        if state[gk.SLIPPED]:
+            self.events.slip_times.append(t)
+        if self.events.contact_time != self.events.contact_time:  # NaN: no contact yet
+            self.events.contact_time = float(state[gk.CONTACT_TIME])
