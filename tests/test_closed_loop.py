@@ -98,3 +98,29 @@ def test_step_kernels_match_the_numpy_formulas():
         fed = np.empty((2, 6))
         fed_wrench(wrench, along, u, levers, 1.5, tangential, fed)
         np.testing.assert_array_equal(fed, reference)
+
+
+def test_fused_and_split_control_steps_give_the_same_run(robot, monkeypatch):
+    """The closed loop's one compiled period (grip, targets, fed wrench, VDM, servo) gives the
+    run of its split form (the period up to the VDM, then ``control_step``) bit for bit."""
+    import numpy as np
+
+    from eigenmotion.sim import closed_loop
+    from eigenmotion.sim.targets import minimum_jerk_targets
+
+    targets = minimum_jerk_targets(robot)
+    params = TaskParams(mode="closed_loop", hold_time=0.2, final_hold_time=0.1)
+    fused = run_task(robot, targets, params)
+    init = closed_loop._ControlStep.__init__
+
+    def split(self, *args, **kwargs):
+        init(self, *args, **kwargs)
+        self._fused = False
+
+    monkeypatch.setattr(closed_loop._ControlStep, "__init__", split)
+    other = run_task(robot, targets, params)
+    assert fused.metrics["contact_time_s"] > 0  # the grip closed and held
+    for name in ("q", "q_vdm", "wrist", "targets", "ball_position", "grip_force"):
+        np.testing.assert_array_equal(getattr(fused.log, name), getattr(other.log, name))
+    for name, values in fused.log.signals.items():
+        np.testing.assert_array_equal(values, other.log.signals[name])

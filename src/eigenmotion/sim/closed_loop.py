@@ -23,7 +23,6 @@ elbows in with the hands twisted the arms into their upper-arm-yaw and wrist lim
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 from dataclasses import replace
@@ -34,14 +33,15 @@ import numpy as np
 from eigenmotion.control.vdm import (
     VDMGains,
     blend_gains,
+    finish_step,
     make_data,
     make_vdm,
     set_gains,
 )
 from eigenmotion.errors import DivergenceError, InputError
 from eigenmotion.robot.model import RobotModel, rest_pose
-from eigenmotion.sim.closed_loop_kernel import fed_wrench, held_targets
-from eigenmotion.sim.control_step import control_step
+from eigenmotion.sim.closed_loop_kernel import closed_loop_act, closed_loop_control, fed_wrench
+from eigenmotion.sim.control_step import control_step, fused
 from eigenmotion.sim.grip import GripController
 from eigenmotion.sim.observation import BallObserver
 from eigenmotion.sim.plant import started_plant
@@ -155,13 +155,17 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
     log = kit.log_buffer(n_max // params.log_every + 1, len(names), robot.nv, 2)
     signals = {k: np.full(n_max // params.log_every + 1, np.nan) for k in _SIGNALS}
     phase_start = {phases[0]: 0.0}
-    failure, levers = None, None
+    failure = None
     # the hold waits for the squeeze to reach its set-point, and so does the move
     waits = {start["hold"] - 1: 0.0, start["move"] - 1: 0.0}
     index, step, t = 0.0, 0, 0.0
     blend_end = sched.bounds["grasp"][0] + params.gain_blend_time
     lift, hold_time = params.grip.lift, max(params.hold_time, dt)
     phase_of, r_of = sched.phase.tolist(), r_plan.tolist()  # Python scalars per step
+    control = _ControlStep(
+        vdm, data, plant, grip, (sched, u, r_plan), (follow, hand_rows, on_surface)
+    )
+    compensate, started = bool(params.payload_compensation), False
     wall = time.perf_counter()
     try:
         while index < n:
@@ -183,31 +187,17 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
                 offset = offset.copy()
                 s_lift = min((t - phase_start[phases[_HOLD]]) / hold_time, 1.0)
                 offset[2] += lift * s_lift**2 * (3 - 2 * s_lift)
-            wrench = plant.wrist_wrenches()
-            u_k, r_k = u[k], r_of[k]
-            if phase == _REACH:
-                radius = r_k + offset[3]
-            else:
-                if math.isnan(grip.radius):
-                    grip.start(r_k + offset[3])
-                grip.weighing = phase <= _MOVE
-                radius = grip.update(t, wrench, u_k)
-            rate = grip.speed(t) if phase == _MOVE else 1.0
-            target = np.empty_like(sched.targets[k])
-            shift = radius - r_k
-            surface = max(radius, grip.r_surface) - r_k
-            held_targets(
-                sched.targets[k], follow, offset, hand_rows, on_surface, u_k, shift, surface,
-                target,
+            grip_on = phase != _REACH
+            if grip_on and not started:
+                grip.start(r_of[k] + offset[3])
+                started = True
+            # wrist wrenches, grip period, targets, fed wrench, VDM step, servo, physics step
+            radius, rate = control(
+                (k, t, offset, grip_on, phase <= _MOVE, phase == _MOVE,
+                 step % _LEVER_EVERY == 0, compensate)
             )  # fmt: skip
-            velocity = sched.velocities[k] if rate == 1.0 else sched.velocities[k] * rate
-            fed = wrench
-            if grip.contact:
-                if step % _LEVER_EVERY == 0 or levers is None:  # the palm levers, at 100 Hz
-                    levers = plant.palm_levers()
-                share = 0.5 * grip.payload if params.payload_compensation else 0.0
-                fed = _fed_wrench(wrench, u_k, levers, share, params.grip.tangential_feedback)
-            control_step(vdm, data, plant, target, velocity, fed)  # vdm_step, plant.step
+            if grip_on:
+                grip.sync(t)
             if k in waits and waits[k] < params.max_wait and not _settled(grip):
                 waits[k] += dt
             else:
@@ -215,7 +205,7 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
             if step % params.log_every == 0:
                 i = log.i
                 obj = sched.object_target[k] + offset[:3]
-                log.add(vdm, plant, data, t, phase, target, obj, fed)
+                log.add(vdm, plant, data, t, phase, control.target, obj, control.fed)
                 signals["radius_m"][i] = radius
                 signals["ft_normal_N"][i] = grip.force()
                 signals["set_point_N"][i] = grip.set_point
@@ -258,13 +248,61 @@ def _palm_gains(gains: VDMGains, stiffness: float) -> VDMGains:
     return replace(gains, point_k_p=point_k_p)
 
 
+class _ControlStep:
+    """One control period of the closed loop in one compiled call
+    (:func:`~eigenmotion.sim.closed_loop_kernel.closed_loop_act`; where the VDM and the servo do
+    not run fused, :func:`~eigenmotion.sim.closed_loop_kernel.closed_loop_control` then
+    :func:`~eigenmotion.sim.control_step.control_step`), then the physics step; the period's
+    commanded points, velocities and fed wrench stay in :attr:`target`, :attr:`velocity`,
+    :attr:`fed`."""
+
+    def __init__(self, vdm, data, plant, grip: GripController, plan, geometry) -> None:
+        sched, u, r_plan = plan
+        p = sched.targets.shape[1]
+        self.vdm, self.data, self.plant = vdm, data, plant
+        self.target, self.velocity = np.empty((p, 3)), np.empty((p, 3))
+        self.wrench, self.fed = np.empty((2, 6)), np.empty((2, 6))
+        plant.palm_levers()  # (raises if the robot lacks the points of the palm levers)
+        levers = np.full((2, 3), np.nan)  # at 100 Hz once holding; NaN: not yet computed
+        self._out = (self.target, self.velocity, self.wrench, self.fed, levers)
+        self._plant = (*plant.servo_inputs, plant.sensor_data)
+        self._grip = (grip.settings, grip.state)
+        self._plan = (sched.targets, sched.velocities, np.ascontiguousarray(u), r_plan)
+        tangential = float(grip.params.tangential_feedback)
+        self._geometry = (*geometry, float(grip.r_surface), tangential)
+        self._fused = fused(vdm, plant) and vdm.wrist_sides == plant.sides
+
+    def __call__(self, step: tuple) -> tuple[float, float]:
+        """Run the period ``step`` (as ``closed_loop_control`` takes it); returns the commanded
+        radius (m) and the motion rate.
+
+        Raises:
+            DivergenceError: the VDM diverged (before the physics step).
+        """
+        vdm, data, plant = self.vdm, self.data, self.plant
+        args = (self._plant, self._grip, self._plan, self._geometry, step, self._out)
+        if not self._fused:
+            radius, rate = closed_loop_control(*args)
+            control_step(vdm, data, plant, self.target, self.velocity, self.fed)
+            return radius, rate
+        opts = vdm.options
+        state = (
+            vdm.kernel_tuple, data.q, data.v, opts.dt, data.k_p, data.k_d, data._fixed,
+            data._q_new, data._v_new, data.a, opts.max_kinetic_energy,
+        )  # fmt: skip
+        energy, radius, rate = closed_loop_act(*args, state)
+        finish_step(vdm, data, energy)
+        plant.physics_step()
+        return radius, rate
+
+
 def _fed_wrench(
     wrench: np.ndarray, u: np.ndarray, levers: np.ndarray, share: float, tangential: float
 ) -> np.ndarray:
     """The wrench ``(2, 6)`` fed back to the VDM while holding: each hand's normal force along
     ±u plus ``tangential`` × (the rest of the force + the estimated payload ``share`` N upward),
     the measured moment (about the wrist point) changed by lever × (the force added or removed,
-    taken to act at the palm centre)."""
+    taken to act at the palm centre). (The loop runs it inside ``closed_loop_control``.)"""
     out = np.empty((2, 6))
     fed_wrench(wrench, wrench[:, :3] @ u, u, levers, share, tangential, out)
     return out

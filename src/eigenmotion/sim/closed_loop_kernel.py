@@ -1,13 +1,24 @@
 """Compiled per-step arithmetic of the closed-loop task (:mod:`eigenmotion.sim.closed_loop`): the
-commanded points of one step and the wrench fed back to the VDM while holding.
+commanded points of one step, the wrench fed back to the VDM while holding, and the whole control
+step around them.
 
-Both do on a handful of 3-vectors what NumPy does with a dozen small-array calls per step; the
+:func:`held_targets` and :func:`fed_wrench` do on a handful of 3-vectors what NumPy does with a
+dozen small-array calls per step; :func:`closed_loop_control` chains, in one call, the wrist
+wrenches, the grip period (:func:`~eigenmotion.sim.grip_kernel.grip_update`), the commanded
+points and velocities and the fed-back wrench; :func:`closed_loop_act` adds the VDM's RK4 step and
+the servo command (what :func:`~eigenmotion.sim.control_step.control_step` runs compiled). The
 operations (and their order) are those the closed-loop module documents.
 """
 
 from __future__ import annotations
 
+import numpy as np
+
+from eigenmotion.control.vdm_kernel import vdm_rk4
 from eigenmotion.robot.tree import njit
+from eigenmotion.sim.grip_kernel import CONTACT, PAYLOAD, WEIGHING, grip_update, speed
+from eigenmotion.sim.plant_kernel import _palm_levers, environment, unpack
+from eigenmotion.sim.plant_kernel import servo as plant_servo
 
 
 @njit(cache=True)
@@ -49,3 +60,88 @@ def fed_wrench(wrench, along, u, levers, share, tangential, out):
         out[k, 3] = wrench[k, 3] + (ly * added[2] - lz * added[1])
         out[k, 4] = wrench[k, 4] + (lz * added[0] - lx * added[2])
         out[k, 5] = wrench[k, 5] + (lx * added[1] - ly * added[0])
+
+
+@njit(cache=True)
+def closed_loop_control(plant, grip, plan, geometry, step, out):
+    """One control period of the closed loop up to the VDM: writes ``out = (target (P, 3) m,
+    velocity (P, 3) m/s, wrench (2, 6), fed (2, 6), levers (2, 3) m)``; returns the commanded
+    radius (m) and the motion rate.
+
+    Args:
+        plant: ``(fdata, idata, mdata, mj, sensordata)``: the plant's packed kernel inputs
+            (:attr:`Plant.servo_inputs <eigenmotion.sim.plant.Plant.servo_inputs>`) and MuJoCo's
+            sensor data: ``wrench`` gets the environment wrenches now (no payload removed).
+        grip: ``(settings, state)`` of the grip (:mod:`eigenmotion.sim.grip_kernel`).
+        plan: ``(targets (N, P, 3) m, velocities (N, P, 3) m/s, u (N, 3), radius (N,) m)``: the
+            schedule, its right-to-left unit vectors and planned radii.
+        geometry: ``(follow, hands (2, H), on_surface (H,), r_surface m, tangential)`` as
+            :func:`held_targets` and :func:`fed_wrench` take them.
+        step: ``(k, t s, offset (4,) m, grip_on, weighing, moving, refresh, compensate)``: the
+            schedule row, the time, the target correction, whether the grip runs (after the
+            reach), refines its payload estimate and sets the motion rate (the move), whether the
+            palm levers are due for an update (then at the encoder angles now) and whether the
+            estimated payload is removed from the fed wrench.
+    """
+    fdata, idata, mdata, mj, sensordata = plant
+    settings, state = grip
+    targets, velocities, u_all, r_plan = plan
+    follow, hands, on_surface, r_surface, tangential = geometry
+    k, t, offset, grip_on, weighing, moving, refresh, compensate = step
+    target, velocity, wrench, fed, levers = out
+    fixed = unpack(fdata, idata)
+    environment(fixed, idata, mdata, sensordata, mj[0], -1.0, wrench)
+    u, r_k = u_all[k], r_plan[k]
+    if grip_on:
+        state[WEIGHING] = 1.0 if weighing else 0.0
+        radius = grip_update(settings, state, t, wrench, u)
+    else:
+        radius = r_k + offset[3]
+    rate = speed(settings, state, t) if moving else 1.0
+    held_targets(
+        targets[k], follow, offset, hands, on_surface, u, radius - r_k,
+        max(radius, r_surface) - r_k, target,
+    )  # fmt: skip
+    v_k = velocities[k]
+    for j in range(v_k.shape[0]):
+        for r in range(3):
+            velocity[j, r] = v_k[j, r] if rate == 1.0 else v_k[j, r] * rate
+    if state[CONTACT] != 0.0:  # holding
+        if refresh or np.isnan(levers[0, 0]):
+            n = idata[0]
+            q = np.empty(n)
+            for i in range(n):
+                q[i] = mj[0][fixed[11][0, i]]  # the encoder angles now
+            _palm_levers(fixed, idata, mdata, q, levers)
+        share = 0.5 * state[PAYLOAD] if compensate else 0.0
+        force = np.empty((2, 3))
+        for h in range(2):
+            for r in range(3):
+                force[h, r] = wrench[h, r]
+        along = np.dot(force, u)  # NumPy's wrench[:, :3] @ u (BLAS)
+        fed_wrench(wrench, along, u, levers, share, tangential, fed)
+    else:
+        for h in range(2):
+            for r in range(6):
+                fed[h, r] = wrench[h, r]
+    return radius, rate
+
+
+@njit(cache=True)
+def closed_loop_act(plant, grip, plan, geometry, step, out, vdm):
+    """:func:`closed_loop_control`, then the VDM's RK4 step on its target, velocity and fed
+    wrench and (unless it diverged) the servo command on the new set-points; returns
+    ``(energy J, radius m, rate)``.
+
+    ``vdm = (model, q, v, dt, k_p, k_d, f_fixed, q_out, v_out, a_out, max_energy)``: the VDM's
+    kernel tuple, state, gains and buffers as :func:`vdm_rk4` takes them.
+    """
+    radius, rate = closed_loop_control(plant, grip, plan, geometry, step, out)
+    model, q, v, dt, k_p, k_d, f_fixed, q_out, v_out, a_out, max_energy = vdm
+    target, velocity, _, fed, _ = out
+    inputs = (target, velocity, k_p, k_d, False, f_fixed, fed)  # KernelInputs order
+    energy = vdm_rk4(model, q, v, dt, inputs, q_out, v_out, a_out)
+    if energy <= max_energy:
+        fdata, idata, mdata, mj, _ = plant
+        plant_servo(unpack(fdata, idata), idata, mdata, mj, q_out, v_out, True)
+    return energy, radius, rate
