@@ -241,3 +241,14 @@ def point_states(model, q, v, out_pos, out_vel):
     velocity = np.empty((n, 6))
     forward_kinematics(parent, rotation0, position0, axis, q, v, rot, pos, motion, velocity)
     point_kinematics(model.point_joint, model.point_offset, rot, pos, velocity, out_pos, out_vel)
+
+
+@njit(cache=True)
+def point_positions(model, qs, out_pos):
+    """World positions ``out_pos (T, P + K, 3)`` m of the points of ``model`` at each joint
+    vector of ``qs (T, n)`` rad (:func:`point_states` at rest, row by row, in one call)."""
+    n = qs.shape[1]
+    zeros = np.zeros(n)
+    velocity = np.empty((out_pos.shape[1], 3))
+    for i in range(qs.shape[0]):
+        point_states(model, qs[i], zeros, out_pos[i], velocity)

@@ -90,3 +90,45 @@ def control_step(
     finish_step(vdm, data, energy)
     plant.physics_step()
     return wrench
+
+
+class ControlStep:
+    """:func:`control_step` bound to one VDM and plant, with its checks done once: a loop's
+    period without the Python that is the same every period (the task's paper mode).
+
+    Args:
+        vdm, data: the VDM and its state; plant: the plant it commands.
+    """
+
+    def __init__(self, vdm: VDMModel, data: VDMData, plant: Plant) -> None:
+        self.vdm, self.data, self.plant = vdm, data, plant
+        self._sense = fused(vdm, plant) and vdm.wrist_sides == plant.sides
+        self._wrench = np.empty((len(plant.sides), 6))
+        self._shape = (vdm.n_points, 3)
+        self._plant = plant.servo_inputs, plant.sensor_data
+
+    def __call__(
+        self, p_d: np.ndarray, v_d: np.ndarray | None, payload: float | None = None
+    ) -> np.ndarray:
+        """``control_step(vdm, data, plant, p_d, v_d, payload=payload)`` with the wrenches
+        sensed now: ``p_d``, ``v_d`` C-contiguous float ``(P, 3)`` arrays (m, m/s; ``v_d``
+        ``None``: zeros). Returns the wrench fed back ``(K, 6)`` (N, N·m, world), a buffer the
+        next call overwrites.
+
+        Raises:
+            DivergenceError: as ``vdm_step`` (before the physics step).
+        """
+        if not self._sense or p_d.shape != self._shape:
+            return control_step(self.vdm, self.data, self.plant, p_d, v_d, payload=payload)
+        vdm, data, plant = self.vdm, self.data, self.plant
+        v_d = data._zero_targets if v_d is None else v_d
+        share = -1.0 if payload is None else plant.payload_share(payload)
+        inputs = (p_d, v_d, data.k_p, data.k_d, False, data._fixed, self._wrench)
+        opts, (servo, sensors) = vdm.options, self._plant
+        energy = _act(
+            vdm.kernel_tuple, data.q, data.v, opts.dt, inputs, data._q_new, data._v_new, data.a,
+            opts.max_kinetic_energy, servo, (True, sensors, share),
+        )  # fmt: skip
+        finish_step(vdm, data, energy)
+        plant.physics_step()
+        return self._wrench

@@ -62,6 +62,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
 from eigenmotion import validate
+from eigenmotion.control import vdm_kernel
 from eigenmotion.control.vdm import (
     VDMGains,
     VDMOptions,
@@ -84,7 +85,7 @@ from eigenmotion.generate.object_frame import (
 from eigenmotion.robot.model import RobotModel, rest_pose
 from eigenmotion.robot.reach import check_reachable
 from eigenmotion.robot.scene import BallParams
-from eigenmotion.sim.control_step import control_step
+from eigenmotion.sim.control_step import ControlStep
 from eigenmotion.sim.criteria import TaskCriteria, evaluate_task
 from eigenmotion.sim.grip import GripParams, grasp_hold_gains
 from eigenmotion.sim.observation import PerceptionParams
@@ -410,7 +411,7 @@ def run_task(
         schedule.phase,
         schedule.object_target,
     )
-    blending = True
+    blending, step = True, ControlStep(vdm, data, plant)
     for k in range(n_steps):
         t = (k + 1) * dt
         if blending and t > grasp_start:
@@ -425,7 +426,7 @@ def run_task(
             vdm_step(vdm, data, p_all[k], v_all[k], wrench, q_enc, v_enc)
             plant.step(data.q, data.v)
         else:  # the same wrenches, vdm_step and plant.step in one compiled call
-            wrench = control_step(vdm, data, plant, p_all[k], v_all[k], payload=share)
+            wrench = step(p_all[k], v_all[k], share)
         if (k + 1) % log_every == 0:
             log.add(vdm, plant, data, t, phase_all[k], p_all[k], obj_all[k], wrench)
     task_log = log.finish(names, plant.sides)
@@ -478,16 +479,26 @@ class _LogBuffer:
         self.grip_force[i] = plant.mean_palm_normal_forces()
         self.i += 1
 
+    def _robot_points(self, n: int) -> None:
+        """The robot's points ``(n, P, 3)`` m of the first ``n`` rows: forward kinematics of
+        the logged joint angles (one compiled call for all rows on the numba backend)."""
+        vdm, p = self._vdm, self.points.shape[1]
+        if vdm.backend == "numba":
+            out = np.empty((n, len(vdm.frame_ids), 3))
+            vdm_kernel.point_positions(vdm.kernel_tuple, self.q[:n], out)
+            self.points[:n] = out[:, :p]
+            return
+        zeros = np.zeros(self.q.shape[1])
+        for i in range(n):
+            self.points[i] = point_states(vdm, self.q[i], zeros)[0][:p]
+
     def finish(self, names: tuple[str, ...], sides: tuple[str, ...]) -> TaskLog:
         """The log of the rows added; the derived columns (the robot's points: forward
         kinematics of the logged joint angles, the palm contacts: a positive normal force) are
         computed here, from the logged state."""
         n = self.i
         if n:
-            zeros = np.zeros(self.q.shape[1])
-            p = self.points.shape[1]
-            for i in range(n):
-                self.points[i] = point_states(self._vdm, self.q[i], zeros)[0][:p]
+            self._robot_points(n)
         self.palm_contact[:n] = self.grip_force[:n] > 0
         return TaskLog(
             self.times[:n],
