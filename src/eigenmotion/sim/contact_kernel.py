@@ -70,3 +70,29 @@ def after_physics_step(index, qacc, accel, geom, efc_address, dim, efc_force, py
     for j in range(k):
         grip[j] += step[j]
     grip[2 * k] += 1.0
+
+
+@njit(cache=True)
+def record_row(qpos, qadr, ball_qadr, grip, q, ball_position, ball_quat, grip_mean):
+    """A log row of the plant: the joint angles ``q (nv,)`` rad at ``qadr``, the ball centre
+    ``(3,)`` m and quaternion ``(4,)`` at ``ball_qadr`` of ``qpos``, and (unless ``grip_mean``
+    is empty) the mean palm forces ``grip_mean (K,)`` N of the window ``grip``
+    (:func:`after_physics_step`), which is then cleared; returns False (``grip_mean`` not
+    written) for an empty window."""
+    for i in range(qadr.shape[0]):
+        q[i] = qpos[qadr[i]]
+    for r in range(3):
+        ball_position[r] = qpos[ball_qadr + r]
+    for r in range(4):
+        ball_quat[r] = qpos[ball_qadr + 3 + r]
+    k = grip_mean.shape[0]
+    if k == 0:
+        return True
+    n = grip[2 * k]
+    if n == 0:
+        return False
+    for j in range(k):
+        grip_mean[j] = grip[j] / n
+    for j in range(grip.shape[0]):
+        grip[j] = 0.0
+    return True

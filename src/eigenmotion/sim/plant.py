@@ -44,7 +44,12 @@ from eigenmotion.robot.mjspec import palm_geom_name
 from eigenmotion.robot.model import RobotModel
 from eigenmotion.robot.scene import build_scene
 from eigenmotion.robot.tree import extract_tree
-from eigenmotion.sim.contact_kernel import after_physics_step, contact_index, palm_forces
+from eigenmotion.sim.contact_kernel import (
+    after_physics_step,
+    contact_index,
+    palm_forces,
+    record_row,
+)
 from eigenmotion.sim.plant_kernel import (
     COMPENSATION,
     buffer_size,
@@ -246,6 +251,7 @@ class Plant:
         self._contact_index = contact_index(self.model.ngeom, self.ball_geom, palms, self._vadr)
         self._pyramidal = self.model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL
         self._no_dims = np.zeros(0, dtype=np.int32)
+        self._no_grip = np.zeros(0)
         frames = [pm.frames[f] for f in self._wrist_frame]
         wrist = (
             np.array([f.parentJoint - 1 for f in frames], dtype=np.int64),
@@ -506,13 +512,20 @@ class Plant:
         )  # fmt: skip
         return out
 
-    def record(self, q: np.ndarray, ball_position: np.ndarray, ball_quat: np.ndarray) -> None:
+    def record(
+        self,
+        q: np.ndarray,
+        ball_position: np.ndarray,
+        ball_quat: np.ndarray,
+        grip: np.ndarray | None = None,
+    ) -> None:
         """Copy the joint angles ``(nv,)`` rad, the ball centre ``(3,)`` m and its orientation
-        ``(4,)`` (w, x, y, z) now into the given arrays (a log row)."""
-        q[:] = self._qpos[self._qadr]
-        a = self._ball_qadr
-        ball_position[:] = self._qpos[a : a + 3]
-        ball_quat[:] = self._qpos[a + 3 : a + 7]
+        ``(4,)`` (w, x, y, z) now into the given arrays (a log row), and with ``grip``, the
+        :meth:`mean_palm_normal_forces` ``(K,)`` N into it (one compiled call)."""
+        row = self._no_grip if grip is None else grip
+        args = (self._qpos, self._qadr, self._ball_qadr, self._grip)
+        if not record_row(*args, q, ball_position, ball_quat, row):  # an empty window
+            row[:] = self.palm_normal_forces()
 
     def ball_contact_sides(self) -> set[str]:
         """The hands whose palm touches the ball now."""

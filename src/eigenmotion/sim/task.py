@@ -472,11 +472,10 @@ class _LogBuffer:
         self.times[i] = t
         self.phase[i] = phase
         self.targets[i] = targets
-        plant.record(self.q[i], self.ball_position[i], self.ball_quat[i])
+        plant.record(self.q[i], self.ball_position[i], self.ball_quat[i], self.grip_force[i])
         self.q_vdm[i] = data.q
         self.wrist[i] = wrench
         self.object_target[i] = object_target
-        self.grip_force[i] = plant.mean_palm_normal_forces()
         self.i += 1
 
     def _robot_points(self, n: int) -> None:
