@@ -46,6 +46,7 @@ import pinocchio as pin
 
 from eigenmotion import validate
 from eigenmotion.control import vdm_kernel
+from eigenmotion.control.gain_blend import blend_gain_arrays
 from eigenmotion.control.vdm_checks import check_gains, check_options, spring_gain_arrays
 from eigenmotion.errors import DivergenceError, InputError
 from eigenmotion.robot.config import lookup
@@ -350,11 +351,7 @@ def blend_gains(
     Returns ``(k_p (P,), k_d (P,))`` for the points ``names`` (docs/method.md §8: stiff reach gains
     blended to the soft hold gains at grasp onset).
     """
-    s = float(np.clip(s, 0.0, 1.0))
-    w = s * s * (3.0 - 2.0 * s)
-    kp0, kd0 = start.spring_gains(names)
-    kp1, kd1 = end.spring_gains(names)
-    return (1 - w) * kp0 + w * kp1, (1 - w) * kd0 + w * kd1
+    return blend_gain_arrays(*start.spring_gains(names), *end.spring_gains(names), s)
 
 
 def _inputs(

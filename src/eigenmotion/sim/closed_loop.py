@@ -30,13 +30,12 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from eigenmotion.control.gain_blend import GainBlend
 from eigenmotion.control.vdm import (
     VDMGains,
-    blend_gains,
     finish_step,
     make_data,
     make_vdm,
-    set_gains,
 )
 from eigenmotion.errors import DivergenceError, InputError
 from eigenmotion.robot.model import RobotModel, rest_pose
@@ -166,6 +165,7 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
         vdm, data, plant, grip, (sched, u, r_plan), (follow, hand_rows, on_surface)
     )
     compensate, started = bool(params.payload_compensation), False
+    blend = GainBlend(params.reach_gains, hold, names)
     wall = time.perf_counter()
     try:
         while index < n:
@@ -181,7 +181,7 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
                     retarget.update(t, np.r_[estimate, true_ball.radius])
             elif phase == _GRASP and t - dt < blend_end:
                 s = (t - sched.bounds["grasp"][0]) / max(params.gain_blend_time, dt)
-                set_gains(vdm, data, *blend_gains(params.reach_gains, hold, names, s))
+                blend.apply(data, s)
             offset = retarget.offset(t)
             if phase >= _HOLD:
                 offset = offset.copy()

@@ -63,14 +63,13 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from eigenmotion import validate
 from eigenmotion.control import vdm_kernel
+from eigenmotion.control.gain_blend import GainBlend
 from eigenmotion.control.vdm import (
     VDMGains,
     VDMOptions,
-    blend_gains,
     make_data,
     make_vdm,
     point_states,
-    set_gains,
     vdm_step,
 )
 from eigenmotion.errors import InputError
@@ -412,12 +411,13 @@ def run_task(
         schedule.object_target,
     )
     blending, step = True, ControlStep(vdm, data, plant)
+    blend = GainBlend(params.reach_gains, params.hold_gains, names)
     for k in range(n_steps):
         t = (k + 1) * dt
         if blending and t > grasp_start:
             elapsed = t - grasp_start
             s = 1.0 if params.gain_blend_time <= 0 else min(elapsed / params.gain_blend_time, 1.0)
-            set_gains(vdm, data, *blend_gains(params.reach_gains, params.hold_gains, names, s))
+            blend.apply(data, s)
             blending = s < 1.0
         share = min((t - grasp_end) / ramp, 1.0) * payload if compensate and t > grasp_end else None
         if encoder:  # the held ball's weight removed from the wrenches (share N per hand)
