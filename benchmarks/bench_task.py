@@ -8,8 +8,12 @@ of a 100-condition sweep on 2 processes (target < 180 s).
 ``mj_step`` is timed two ways: from the robot at rest with the ball falling free (no contact with
 the hands; ``*_mj_step_us``), and from the physics states the task itself visits, every 25th step
 of the same task recorded and stepped again (``*_mj_step_in_task_us``; the held ball's contacts
-make MuJoCo's step 1.5-3x dearer). ``*_step_ratio`` divides by the parts at rest,
-``*_step_ratio_in_task`` by the parts in the task's states: the loop's own overhead.
+make MuJoCo's step 1.5-3x dearer). ``*_step_ratio`` divides by the parts at rest (the target's
+definition), ``*_step_ratio_in_task`` by the parts in the task's states (what is left is the
+loop's own overhead: the plant's compiled servo and F/T work, the Python between the compiled
+calls and the log). The task runs and the timings of its parts alternate ``--repeat`` times and
+the ratios compare best-of figures, since the machine is shared and timings are noisy
+(``*_step_ratio_median``: the median task step over the best parts).
 
     .venv/bin/python benchmarks/bench_task.py [--repeat N]
 """
@@ -53,9 +57,8 @@ def _parts(robot, names, n: int = 2000) -> tuple[float, float]:
     return t_vdm, t_mj
 
 
-def _mj_step_in_task(robot, targets, params: TaskParams, every: int = 25) -> float:
-    """Seconds per ``mj_step`` from the physics states one run of the task visits (every
-    ``every``-th step recorded with ``mj_getState``, then each stepped once again)."""
+def _task_states(robot, targets, params: TaskParams, every: int = 25) -> list[np.ndarray]:
+    """The physics states one run of the task visits (every ``every``-th step, ``mj_getState``)."""
     states, spec = [], mujoco.mjtState.mjSTATE_INTEGRATION
     step = Plant.physics_step
 
@@ -71,6 +74,12 @@ def _mj_step_in_task(robot, targets, params: TaskParams, every: int = 25) -> flo
         run_task(robot, targets, params)
     finally:
         Plant.physics_step = step
+    return states
+
+
+def _mj_step_in_task(states) -> float:
+    """Seconds per ``mj_step`` from the recorded task states (each set, then stepped once)."""
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION
     model = states[0][0]
     data = mujoco.MjData(model)
     total = 0.0
@@ -84,29 +93,41 @@ def _mj_step_in_task(robot, targets, params: TaskParams, every: int = 25) -> flo
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=2)
+    parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
     robot = default_robot()
     targets = minimum_jerk_targets(robot)
     names = targets.reach.point_names
     run_task(robot, targets)  # compile the kernels, warm the caches
     for mode in ("paper", "closed_loop"):
-        runs = [run_task(robot, targets, TaskParams(mode=mode)) for _ in range(args.repeat)]
+        params = TaskParams(mode=mode)
+        states = _task_states(robot, targets, params)
+        runs, parts, in_task = [], [], []
+        for _ in range(max(args.repeat, 1)):  # the task and its parts interleaved
+            runs.append(run_task(robot, targets, params))
+            parts.append(_parts(robot, names))
+            in_task.append(_mj_step_in_task(states))
         m = runs[-1].metrics
-        wall = float(np.median([r.metrics["wall_time_s"] for r in runs]))
+        walls = [r.metrics["wall_time_s"] for r in runs]
+        wall, best = float(np.median(walls)), min(walls)
         steps = m["sim_time_s"] / 1e-3
-        t_vdm, t_mj = _parts(robot, names)
+        t_vdm, t_mj = min(p[0] for p in parts), min(p[1] for p in parts)
+        t_mj_task = min(in_task)
         print(f"{mode}_sim_time_s: {m['sim_time_s']:.2f}")
         print(f"{mode}_wall_time_s_median: {wall:.3f}")
+        print(f"{mode}_wall_time_s_best: {best:.3f}")
         print(f"{mode}_realtime_factor: {m['sim_time_s'] / wall:.2f}")
-        print(f"{mode}_task_step_us: {1e6 * wall / steps:.0f}")
-        print(f"{mode}_vdm_step_us: {1e6 * t_vdm:.0f}")
-        print(f"{mode}_mj_step_us: {1e6 * t_mj:.0f}")
-        t_mj_task = _mj_step_in_task(robot, targets, TaskParams(mode=mode))
-        print(f"{mode}_mj_step_in_task_us: {1e6 * t_mj_task:.0f}")
-        print(f"{mode}_step_ratio: {wall / steps / (t_vdm + t_mj):.2f} (target <= 1.5)")
-        ratio = wall / steps / (t_vdm + t_mj_task)
-        print(f"{mode}_step_ratio_in_task: {ratio:.2f} (target <= 1.5)")
+        print(f"{mode}_task_step_us: {1e6 * best / steps:.1f} (best of {len(runs)})")
+        print(f"{mode}_task_step_us_median: {1e6 * wall / steps:.1f}")
+        print(f"{mode}_vdm_step_us: {1e6 * t_vdm:.1f} (best of {len(parts)})")
+        print(f"{mode}_mj_step_us: {1e6 * t_mj:.1f} (at rest, best of {len(parts)})")
+        print(f"{mode}_mj_step_in_task_us: {1e6 * t_mj_task:.1f} (best of {len(in_task)})")
+        ratio = best / steps / (t_vdm + t_mj)
+        print(f"{mode}_step_ratio: {ratio:.2f} (best of / (VDM + mj_step at rest); target <= 1.5)")
+        ratio = best / steps / (t_vdm + t_mj_task)
+        print(f"{mode}_step_ratio_in_task: {ratio:.2f} (/ (VDM + mj_step in the task); <= 1.5)")
+        ratio = wall / steps / (t_vdm + t_mj)
+        print(f"{mode}_step_ratio_median: {ratio:.2f} (median task step / the parts at rest)")
         print(f"{mode}_success: {m['success']}")
         print(f"{mode}_grip_force_mean_N: {m['grip_force_mean_N']:.2f}")
         print(f"{mode}_ball_path_rms_m: {m['ball_path_rms_m']:.4f}")
