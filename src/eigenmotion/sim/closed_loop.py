@@ -182,18 +182,17 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
             elif phase == _GRASP and t - dt < blend_end:
                 s = (t - sched.bounds["grasp"][0]) / max(params.gain_blend_time, dt)
                 blend.apply(data, s)
-            offset = retarget.offset(t)
+            offset, dz = retarget.offset(t), 0.0  # + the lift dz (m) from the hold on
             if phase >= _HOLD:
-                offset = offset.copy()
                 s_lift = min((t - phase_start[phases[_HOLD]]) / hold_time, 1.0)
-                offset[2] += lift * s_lift**2 * (3 - 2 * s_lift)
+                dz = lift * s_lift**2 * (3 - 2 * s_lift)
             grip_on = phase != _REACH
             if grip_on and not started:
                 grip.start(r_of[k] + offset[3])
                 started = True
             # wrist wrenches, grip period, targets, fed wrench, VDM step, servo, physics step
             radius, rate = control(
-                (k, t, offset, grip_on, phase <= _MOVE, phase == _MOVE,
+                (k, t, offset, dz, grip_on, phase <= _MOVE, phase == _MOVE,
                  step % _LEVER_EVERY == 0, compensate)
             )  # fmt: skip
             if grip_on:
@@ -204,6 +203,9 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
                 index += rate
             if step % params.log_every == 0:
                 i = log.i
+                if phase >= _HOLD:
+                    offset = offset.copy()
+                    offset[2] += dz
                 obj = sched.object_target[k] + offset[:3]
                 log.add(vdm, plant, data, t, phase, control.target, obj, control.fed)
                 signals["radius_m"][i] = radius

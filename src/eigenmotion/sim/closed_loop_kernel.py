@@ -77,17 +77,21 @@ def closed_loop_control(plant, grip, plan, geometry, step, out):
             schedule, its right-to-left unit vectors and planned radii.
         geometry: ``(follow, hands (2, H), on_surface (H,), r_surface m, tangential)`` as
             :func:`held_targets` and :func:`fed_wrench` take them.
-        step: ``(k, t s, offset (4,) m, grip_on, weighing, moving, refresh, compensate)``: the
-            schedule row, the time, the target correction, whether the grip runs (after the
-            reach), refines its payload estimate and sets the motion rate (the move), whether the
-            palm levers are due for an update (then at the encoder angles now) and whether the
-            estimated payload is removed from the fed wrench.
+        step: ``(k, t s, offset (4,) m, dz m, grip_on, weighing, moving, refresh,
+            compensate)``: the schedule row, the time, the target correction (its z raised by
+            ``dz``, the lift, when non-zero), whether the grip runs (after the reach), refines
+            its payload estimate and sets the motion rate (the move), whether the palm levers
+            are due for an update (then at the encoder angles now) and whether the estimated
+            payload is removed from the fed wrench.
     """
     fdata, idata, mdata, mj, sensordata = plant
     settings, state = grip
     targets, velocities, u_all, r_plan = plan
     follow, hands, on_surface, r_surface, tangential = geometry
-    k, t, offset, grip_on, weighing, moving, refresh, compensate = step
+    k, t, offset, dz, grip_on, weighing, moving, refresh, compensate = step
+    if dz != 0.0:
+        offset = offset.copy()
+        offset[2] += dz
     target, velocity, wrench, fed, levers = out
     fixed = unpack(fdata, idata)
     environment(fixed, idata, mdata, sensordata, mj[0], -1.0, wrench)
