@@ -105,7 +105,9 @@ class ControlStep:
         self._sense = fused(vdm, plant) and vdm.wrist_sides == plant.sides
         self._wrench = np.empty((len(plant.sides), 6))
         self._shape = (vdm.n_points, 3)
-        self._plant = plant.servo_inputs, plant.sensor_data
+        opts = vdm.options
+        self._fixed = vdm.kernel_tuple, opts.dt, opts.max_kinetic_energy, plant.servo_inputs
+        self._sensors = plant.sensor_data
 
     def __call__(
         self, p_d: np.ndarray, v_d: np.ndarray | None, payload: float | None = None
@@ -124,10 +126,10 @@ class ControlStep:
         v_d = data._zero_targets if v_d is None else v_d
         share = -1.0 if payload is None else plant.payload_share(payload)
         inputs = (p_d, v_d, data.k_p, data.k_d, False, data._fixed, self._wrench)
-        opts, (servo, sensors) = vdm.options, self._plant
+        model, dt, max_energy, servo = self._fixed
         energy = _act(
-            vdm.kernel_tuple, data.q, data.v, opts.dt, inputs, data._q_new, data._v_new, data.a,
-            opts.max_kinetic_energy, servo, (True, sensors, share),
+            model, data.q, data.v, dt, inputs, data._q_new, data._v_new, data.a, max_energy,
+            servo, (True, self._sensors, share),
         )  # fmt: skip
         finish_step(vdm, data, energy)
         plant.physics_step()

@@ -241,8 +241,10 @@ class Plant:
         """What the compiled per-step kernels (:mod:`eigenmotion.sim.plant_kernel`) take."""
         pm, d, gains = robot.pin_model, self.data, self.params.servo
         tree = extract_tree(pm, 1.0, gravity=True)
-        # MuJoCo's arrays as NumPy views (their buffers live as long as ``self.data``)
+        # MuJoCo's arrays as NumPy views (their buffers live as long as ``self.data``); the
+        # contact list follows d.ncon (its field views do not: taken after each step)
         self._qpos, self._qacc, self._sensordata = d.qpos, d.qacc, d.sensordata
+        self._contacts = d.contact
         self._mj = (d.qpos, d.qvel, d.ctrl, d.qfrc_applied)
         limit = np.ascontiguousarray(self.effort_limit)
         flags = [gains.velocity_feedforward, gains.gravity_feedforward, np.any(np.isfinite(limit))]
@@ -349,10 +351,11 @@ class Plant:
 
     def physics_step(self) -> None:
         """One MuJoCo step with the servo command already in place (what :meth:`step` does after
-        writing it): the measured acceleration and the next F/T noise draw follow it."""
+        writing it): the measured acceleration, the palm forces of the grip metric
+        (:meth:`mean_palm_normal_forces`) and the next F/T noise draw follow it."""
         d = self.data
         mujoco.mj_step(self.model, d)
-        contact = d.contact
+        contact = self._contacts
         dims = contact.dim if self._pyramidal else self._no_dims
         after_physics_step(
             self._contact_index, self._qacc, self._a_meas, contact.geom, contact.efc_address,
@@ -504,7 +507,7 @@ class Plant:
         written into ``out`` when given."""
         out = np.zeros(len(self.sides)) if out is None else out
         d = self.data
-        contact = d.contact
+        contact = self._contacts
         dims = contact.dim if self._pyramidal else self._no_dims
         palm_forces(
             self._contact_index, contact.geom, contact.efc_address, dims, d.efc_force,
