@@ -427,8 +427,10 @@ def run_task(
             plant.step(data.q, data.v)
         else:  # the same wrenches, vdm_step and plant.step in one compiled call
             wrench = step(p_all[k], v_all[k], share)
-        if (k + 1) % log_every == 0:
-            log.add(vdm, plant, data, t, phase_all[k], p_all[k], obj_all[k], wrench)
+        if (k + 1) % log_every == 0:  # (the scheduled columns are filled in below)
+            log.add_measured(vdm, plant, data, wrench)
+    rows = keep[: log.i]
+    log.fill_scheduled((rows + 1) * dt, phase_all[rows], p_all[rows], obj_all[rows])
     task_log = log.finish(names, plant.sides)
     wall = time.perf_counter() - wall
     metrics = evaluate_task(task_log, params.success_criteria(), plant.world.ball)
@@ -490,6 +492,28 @@ class _LogBuffer:
         zeros = np.zeros(self.q.shape[1])
         for i in range(n):
             self.points[i] = point_states(vdm, self.q[i], zeros)[0][:p]
+
+    def add_measured(self, vdm, plant: Plant, data, wrench: np.ndarray) -> None:
+        """A row of the measured columns only (robot, ball, VDM set-points, wrenches, grip):
+        a loop whose commanded columns are the schedule's fills them in with
+        :meth:`fill_scheduled`."""
+        i = self.i
+        self._vdm = vdm
+        plant.record(self.q[i], self.ball_position[i], self.ball_quat[i], self.grip_force[i])
+        self.q_vdm[i] = data.q
+        self.wrist[i] = wrench
+        self.i += 1
+
+    def fill_scheduled(
+        self, times: np.ndarray, phase: np.ndarray, targets: np.ndarray, object_target: np.ndarray
+    ) -> None:
+        """The commanded columns of the rows added so far: times ``(n,)`` s, phases ``(n,)``,
+        targets ``(n, P, 3)`` m and object targets ``(n, 3)`` m."""
+        n = len(times)
+        self.times[:n] = times
+        self.phase[:n] = phase
+        self.targets[:n] = targets
+        self.object_target[:n] = object_target
 
     def finish(self, names: tuple[str, ...], sides: tuple[str, ...]) -> TaskLog:
         """The log of the rows added; the derived columns (the robot's points: forward
