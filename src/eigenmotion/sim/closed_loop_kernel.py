@@ -84,7 +84,14 @@ def closed_loop_control(plant, grip, plan, geometry, step, out):
             are due for an update (then at the encoder angles now) and whether the estimated
             payload is removed from the fed wrench.
     """
-    fdata, idata, mdata, mj, sensordata = plant
+    fdata, idata, _, _, _ = plant
+    return _control(unpack(fdata, idata), plant, grip, plan, geometry, step, out)
+
+
+@njit(cache=True)
+def _control(fixed, plant, grip, plan, geometry, step, out):
+    """:func:`closed_loop_control` with the plant's fixed inputs unpacked (``fixed``)."""
+    _, idata, mdata, mj, sensordata = plant
     settings, state = grip
     targets, velocities, u_all, r_plan = plan
     follow, hands, on_surface, r_surface, tangential = geometry
@@ -93,7 +100,6 @@ def closed_loop_control(plant, grip, plan, geometry, step, out):
         offset = offset.copy()
         offset[2] += dz
     target, velocity, wrench, fed, levers = out
-    fixed = unpack(fdata, idata)
     environment(fixed, idata, mdata, sensordata, mj[0], -1.0, wrench)
     u, r_k = u_all[k], r_plan[k]
     if grip_on:
@@ -140,12 +146,13 @@ def closed_loop_act(plant, grip, plan, geometry, step, out, vdm):
     ``vdm = (model, q, v, dt, k_p, k_d, f_fixed, q_out, v_out, a_out, max_energy)``: the VDM's
     kernel tuple, state, gains and buffers as :func:`vdm_rk4` takes them.
     """
-    radius, rate = closed_loop_control(plant, grip, plan, geometry, step, out)
+    fdata, idata, mdata, mj, _ = plant
+    fixed = unpack(fdata, idata)
+    radius, rate = _control(fixed, plant, grip, plan, geometry, step, out)
     model, q, v, dt, k_p, k_d, f_fixed, q_out, v_out, a_out, max_energy = vdm
     target, velocity, _, fed, _ = out
     inputs = (target, velocity, k_p, k_d, False, f_fixed, fed)  # KernelInputs order
     energy = vdm_rk4(model, q, v, dt, inputs, q_out, v_out, a_out)
     if energy <= max_energy:
-        fdata, idata, mdata, mj, _ = plant
-        plant_servo(unpack(fdata, idata), idata, mdata, mj, q_out, v_out, True)
+        plant_servo(fixed, idata, mdata, mj, q_out, v_out, True)
     return energy, radius, rate
