@@ -9,10 +9,14 @@ live at the indices below (:func:`grip_settings` builds the settings).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from eigenmotion.robot.tree import njit
+
+if TYPE_CHECKING:
+    from eigenmotion.sim.grip import GripParams
 
 # -- state indices (GripController.state) ---------------------------------------------------------
 #: low-passed normal (left, right) and tangential (left, right) forces, N
@@ -25,7 +29,8 @@ R_CONTACT, INTEGRAL, SLIP_FOR, SLOW_UNTIL = 9, 10, 11, 12
 CONTACT_TIME, SLIPPED = 13, 14
 STATE_SIZE = 15
 
-# -- setting indices ------------------------------------------------------------------------------
+# -- setting indices (grip_settings: the GripParams fields of those names, dt s, compliance m/N,
+# the radius bounds m and the low-pass weights dt / (τ + dt)) ------------------------------------
 (
     SET_POINT, THRESHOLD, CLOSE_SPEED, APPROACH_SPEED, K_P, K_I, FRICTION, SLIP_RATIO, SLIP_TIME,
     SLIP_BOOST, MAX_BOOST, MARGIN, SLOW_RATE, SLOW_TIME, DT, COMPLIANCE, R_MIN, R_NEAR, ALPHA,
@@ -33,10 +38,10 @@ STATE_SIZE = 15
 ) = range(20)  # fmt: skip
 
 
-def grip_settings(params, radius: float, dt: float, compliance: float) -> np.ndarray:
-    """The settings ``(20,)`` of :func:`grip_update` from :class:`~eigenmotion.sim.grip.
-    GripParams` ``params``, the observed ball radius (m), the control period (s) and the hand's
-    compliance α / k_hand (m/N)."""
+def grip_settings(params: GripParams, radius: float, dt: float, compliance: float) -> np.ndarray:
+    """The settings ``(20,)`` of :func:`grip_update` from the grip's settings ``params``
+    (:class:`~eigenmotion.sim.grip.GripParams`), the observed ball radius (m), the control
+    period (s) and the hand's compliance α / k_hand (m/N)."""
     p = params
     return np.array(
         [

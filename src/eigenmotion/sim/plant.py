@@ -502,8 +502,9 @@ class Plant:
 
     def palm_normal_forces(self, out: np.ndarray | None = None) -> np.ndarray:
         """Normal contact force ``(K,)`` N of the ball on each palm (MuJoCo's contact solution,
-        the first component of ``mj_contactForce``: :func:`~eigenmotion.sim.contact_kernel.
-        palm_forces`; ground truth for the grip metric, not available to the controller),
+        the first component of ``mj_contactForce``, from its contact arrays:
+        :mod:`eigenmotion.sim.contact_kernel`; ground truth for the grip metric, not available
+        to the controller),
         written into ``out`` when given."""
         out = np.zeros(len(self.sides)) if out is None else out
         d = self.data
