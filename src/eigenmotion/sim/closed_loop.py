@@ -165,6 +165,7 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
         vdm, data, plant, grip, (sched, u, r_plan), (follow, hand_rows, on_surface)
     )
     compensate, started = bool(params.payload_compensation), False
+    last_phase, max_wait, log_every = -1, params.max_wait, params.log_every
     blend = GainBlend(params.reach_gains, hold, names)
     wall = time.perf_counter()
     try:
@@ -173,8 +174,9 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
             phase = phase_of[k]
             step += 1
             t = step * dt
-            if phases[phase] not in phase_start:
-                phase_start[phases[phase]] = t - dt
+            if phase != last_phase:  # a new phase starts
+                phase_start.setdefault(phases[phase], t - dt)
+                last_phase = phase
             if phase == _REACH and (step - 1) % observer.every == 0:  # a camera report
                 estimate = observer.update(step - 1, plant.ball_pose()[0])
                 if estimate is not None:
@@ -197,11 +199,11 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
             )  # fmt: skip
             if grip_on:
                 grip.sync(t)
-            if k in waits and waits[k] < params.max_wait and not _settled(grip):
+            if k in waits and waits[k] < max_wait and not _settled(grip):
                 waits[k] += dt
             else:
                 index += rate
-            if step % params.log_every == 0:
+            if step % log_every == 0:
                 i = log.i
                 if phase >= _HOLD:
                     offset = offset.copy()
@@ -273,6 +275,9 @@ class _ControlStep:
         tangential = float(grip.params.tangential_feedback)
         self._geometry = (*geometry, float(grip.r_surface), tangential)
         self._fused = fused(vdm, plant) and vdm.wrist_sides == plant.sides
+        self._args = (self._plant, self._grip, self._plan, self._geometry)
+        opts = vdm.options
+        self._vdm = vdm.kernel_tuple, opts.dt, opts.max_kinetic_energy
 
     def __call__(self, step: tuple) -> tuple[float, float]:
         """Run the period ``step`` (as ``closed_loop_control`` takes it); returns the commanded
@@ -282,17 +287,16 @@ class _ControlStep:
             DivergenceError: the VDM diverged (before the physics step).
         """
         vdm, data, plant = self.vdm, self.data, self.plant
-        args = (self._plant, self._grip, self._plan, self._geometry, step, self._out)
         if not self._fused:
-            radius, rate = closed_loop_control(*args)
+            radius, rate = closed_loop_control(*self._args, step, self._out)
             control_step(vdm, data, plant, self.target, self.velocity, self.fed)
             return radius, rate
-        opts = vdm.options
+        model, dt, max_energy = self._vdm
         state = (
-            vdm.kernel_tuple, data.q, data.v, opts.dt, data.k_p, data.k_d, data._fixed,
-            data._q_new, data._v_new, data.a, opts.max_kinetic_energy,
+            model, data.q, data.v, dt, data.k_p, data.k_d, data._fixed, data._q_new, data._v_new,
+            data.a, max_energy,
         )  # fmt: skip
-        energy, radius, rate = closed_loop_act(*args, state)
+        energy, radius, rate = closed_loop_act(*self._args, step, self._out, state)
         finish_step(vdm, data, energy)
         plant.physics_step()
         return radius, rate
