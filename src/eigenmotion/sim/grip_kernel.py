@@ -9,14 +9,10 @@ live at the indices below (:func:`grip_settings` builds the settings).
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from eigenmotion.robot.tree import njit
-
-if TYPE_CHECKING:
-    from eigenmotion.sim.grip import GripParams
 
 # -- state indices (GripController.state) ---------------------------------------------------------
 #: low-passed normal (left, right) and tangential (left, right) forces, N
@@ -38,7 +34,7 @@ STATE_SIZE = 15
 ) = range(20)  # fmt: skip
 
 
-def grip_settings(params: GripParams, radius: float, dt: float, compliance: float) -> np.ndarray:
+def grip_settings(params, radius: float, dt: float, compliance: float) -> np.ndarray:
     """The settings ``(20,)`` of :func:`grip_update` from the grip's settings ``params``
     (:class:`~eigenmotion.sim.grip.GripParams`), the observed ball radius (m), the control
     period (s) and the hand's compliance α / k_hand (m/N)."""
