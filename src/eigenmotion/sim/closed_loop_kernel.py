@@ -17,7 +17,7 @@ import numpy as np
 from eigenmotion.control.vdm_kernel import vdm_rk4
 from eigenmotion.robot.tree import njit
 from eigenmotion.sim.grip_kernel import CONTACT, PAYLOAD, WEIGHING, grip_update, speed
-from eigenmotion.sim.plant_kernel import _palm_levers, buffer_views, environment, unpack
+from eigenmotion.sim.plant_kernel import _palm_levers, environment, unpack
 from eigenmotion.sim.plant_kernel import servo as plant_servo
 
 
@@ -84,16 +84,14 @@ def closed_loop_control(plant, grip, plan, geometry, step, out):
             are due for an update (then at the encoder angles now) and whether the estimated
             payload is removed from the fed wrench.
     """
-    fdata, idata, mdata, _, _ = plant
-    fixed, m = unpack(fdata, idata), buffer_views(idata, mdata)
-    return _control(fixed, m, plant, grip, plan, geometry, step, out)
+    fdata, idata, _, _, _ = plant
+    return _control(unpack(fdata, idata), plant, grip, plan, geometry, step, out)
 
 
 @njit(cache=True)
-def _control(fixed, m, plant, grip, plan, geometry, step, out):
-    """:func:`closed_loop_control` with the plant's fixed inputs unpacked (``fixed``) and its
-    buffer's views (``m``)."""
-    _, idata, _, mj, sensordata = plant
+def _control(fixed, plant, grip, plan, geometry, step, out):
+    """:func:`closed_loop_control` with the plant's fixed inputs unpacked (``fixed``)."""
+    _, idata, mdata, mj, sensordata = plant
     settings, state = grip
     targets, velocities, u_all, r_plan = plan
     follow, hands, on_surface, r_surface, tangential = geometry
@@ -102,7 +100,7 @@ def _control(fixed, m, plant, grip, plan, geometry, step, out):
         offset = offset.copy()
         offset[2] += dz
     target, velocity, wrench, fed, levers = out
-    environment(fixed, idata, m, sensordata, mj[0], -1.0, wrench)
+    environment(fixed, idata, mdata, sensordata, mj[0], -1.0, wrench)
     u, r_k = u_all[k], r_plan[k]
     if grip_on:
         state[WEIGHING] = 1.0 if weighing else 0.0
@@ -124,7 +122,7 @@ def _control(fixed, m, plant, grip, plan, geometry, step, out):
             q = np.empty(n)
             for i in range(n):
                 q[i] = mj[0][fixed[11][0, i]]  # the encoder angles now
-            _palm_levers(fixed, m, q, levers)
+            _palm_levers(fixed, idata, mdata, q, levers)
         share = 0.5 * state[PAYLOAD] if compensate else 0.0
         force = np.empty((2, 3))
         for h in range(2):
@@ -149,12 +147,12 @@ def closed_loop_act(plant, grip, plan, geometry, step, out, vdm):
     kernel tuple, state, gains and buffers as :func:`vdm_rk4` takes them.
     """
     fdata, idata, mdata, mj, _ = plant
-    fixed, m = unpack(fdata, idata), buffer_views(idata, mdata)
-    radius, rate = _control(fixed, m, plant, grip, plan, geometry, step, out)
+    fixed = unpack(fdata, idata)
+    radius, rate = _control(fixed, plant, grip, plan, geometry, step, out)
     model, q, v, dt, k_p, k_d, f_fixed, q_out, v_out, a_out, max_energy = vdm
     target, velocity, _, fed, _ = out
     inputs = (target, velocity, k_p, k_d, False, f_fixed, fed)  # KernelInputs order
     energy = vdm_rk4(model, q, v, dt, inputs, q_out, v_out, a_out)
     if energy <= max_energy:
-        plant_servo(fixed, idata, m, mj, q_out, v_out, True)
+        plant_servo(fixed, idata, mdata, mj, q_out, v_out, True)
     return energy, radius, rate

@@ -18,7 +18,7 @@ from eigenmotion.control.vdm import VDMData, VDMModel, finish_step, kernel_input
 from eigenmotion.control.vdm_kernel import vdm_rk4
 from eigenmotion.robot.tree import njit
 from eigenmotion.sim.plant import Plant
-from eigenmotion.sim.plant_kernel import buffer_views, environment, unpack
+from eigenmotion.sim.plant_kernel import environment, unpack
 from eigenmotion.sim.plant_kernel import servo as plant_servo
 
 
@@ -28,13 +28,13 @@ def _act(model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, servo, sense)
     (:func:`~eigenmotion.sim.plant_kernel.environment`), :func:`vdm_rk4`, then (unless it
     diverged) the servo command on its new state (:func:`~eigenmotion.sim.plant_kernel.servo`)."""
     fdata, idata, mdata, mj = servo
-    fixed, m = unpack(fdata, idata), buffer_views(idata, mdata)
+    fixed = unpack(fdata, idata)
     on, sensordata, share = sense
     if on:
-        environment(fixed, idata, m, sensordata, mj[0], share, inputs[6])
+        environment(fixed, idata, mdata, sensordata, mj[0], share, inputs[6])
     energy = vdm_rk4(model, q, v, dt, inputs, q_out, v_out, a_out)
     if energy <= max_energy:
-        plant_servo(fixed, idata, m, mj, q_out, v_out, True)
+        plant_servo(fixed, idata, mdata, mj, q_out, v_out, True)
     return energy
 
 

@@ -229,24 +229,14 @@ def unpack(fdata, idata):
 
 
 @njit(cache=True)
-def buffer_views(idata, mdata):
-    """Views of the mutable buffer ``mdata``, made once per kernel entry: the measured
-    ``state (3, n)`` (q, q̇, q̈), the tared ``bias (K, 6)``, the current F/T ``noise (K, 6)``,
-    then the forward kinematics :func:`_frames` keeps: the ``q (n,)`` they belong to, a valid
-    flag ``(1,)``, the joint rotations ``(n, 3, 3)``, origins ``(n, 3)`` and motion subspaces
-    ``(n, 6)``."""
+def _buffers(idata, mdata):
+    """Views of the mutable buffer: the measured ``state (3, n)`` (q, q̇, q̈), the tared
+    ``bias (K, 6)`` and the current F/T ``noise (K, 6)``."""
     n, k = idata[0], idata[1]
     state = mdata[: 3 * n].reshape((3, n))
     bias = mdata[3 * n : 3 * n + 6 * k].reshape((k, 6))
     noise = mdata[3 * n + 6 * k : 3 * n + 12 * k].reshape((k, 6))
-    at = 3 * n + 12 * k
-    fk_q = mdata[at : at + n]
-    valid = mdata[at + n : at + n + 1]
-    at += n + 1
-    rot = mdata[at : at + 9 * n].reshape((n, 3, 3))
-    pos = mdata[at + 9 * n : at + 12 * n].reshape((n, 3))
-    motion = mdata[at + 12 * n : at + 18 * n].reshape((n, 6))
-    return state, bias, noise, fk_q, valid, rot, pos, motion
+    return state, bias, noise
 
 
 def buffer_size(n: int, k: int) -> int:
@@ -255,13 +245,19 @@ def buffer_size(n: int, k: int) -> int:
 
 
 @njit(cache=True)
-def _frames(tree, m, q):
+def _frames(tree, idata, mdata, q):
     """World joint rotations ``(n, 3, 3)``, origins ``(n, 3)`` and motion subspaces ``(n, 6)`` at
-    ``q`` (:func:`~eigenmotion.robot.tree.forward_kinematics`), kept in the buffer (``m``: its
-    :func:`buffer_views`) with the q they belong to: the servo command, the next wrist wrenches
-    and the palm levers of one state share one pass."""
-    fk_q, valid, rot, pos, motion = m[3], m[4], m[5], m[6], m[7]
-    n = fk_q.shape[0]
+    ``q`` (:func:`~eigenmotion.robot.tree.forward_kinematics`), kept in the buffer with the q they
+    belong to: the servo command, the next wrist wrenches and the palm levers of one state share
+    one pass."""
+    n, k = idata[0], idata[1]
+    at = 3 * n + 12 * k
+    fk_q = mdata[at : at + n]
+    valid = mdata[at + n : at + n + 1]
+    at += n + 1
+    rot = mdata[at : at + 9 * n].reshape((n, 3, 3))
+    pos = mdata[at + 9 * n : at + 12 * n].reshape((n, 3))
+    motion = mdata[at + 12 * n : at + 18 * n].reshape((n, 6))
     same = valid[0] == 1.0
     for i in range(n):
         if not same:
@@ -281,24 +277,23 @@ def _frames(tree, m, q):
 @njit(cache=True)
 def servo_command(fdata, idata, mdata, mj, q_des, v_des, velocity_feedforward):
     """:func:`servo` on the packed inputs."""
-    m = buffer_views(idata, mdata)
-    servo(unpack(fdata, idata), idata, m, mj, q_des, v_des, velocity_feedforward)
+    servo(unpack(fdata, idata), idata, mdata, mj, q_des, v_des, velocity_feedforward)
 
 
 @njit(cache=True)
-def servo(fixed, idata, m, mj, q_des, v_des, velocity_feedforward):
+def servo(fixed, idata, mdata, mj, q_des, v_des, velocity_feedforward):
     """Servo set-points and feed-forward for the next physics step, written into MuJoCo's arrays.
 
     Args:
-        fixed: the unpacked fixed inputs (:func:`unpack`), idata: the packed ints; m: the
-            mutable buffer's :func:`buffer_views` (its state rows q, q̇ get the joint angles and
-            velocities the step starts from).
+        fixed: the unpacked fixed inputs (:func:`unpack`), idata: the packed ints; mdata: the
+            mutable buffer (its state rows q, q̇ get the joint angles and velocities the step
+            starts from).
         mj: MuJoCo's ``(qpos, qvel, ctrl, qfrc_applied)``.
         q_des, v_des: ``(nv,)`` set-points, rad and rad/s.
         velocity_feedforward: add D_s q̇_d (when the packed flag is set too).
     """
     tree, gravity, _, _, _, _, _, _, gains, _, _, idx, flags, _ = fixed
-    state = m[0]
+    state = _buffers(idata, mdata)[0]
     qpos, qvel, ctrl, qfrc = mj
     n = q_des.shape[0]
     qadr, vadr, act = idx[0], idx[1], idx[2]
@@ -310,7 +305,7 @@ def servo(fixed, idata, m, mj, q_des, v_des, velocity_feedforward):
         v_meas[i] = qvel[vadr[i]]
     g = np.zeros(n)
     if flags[1]:
-        rot, pos, motion = _frames(tree, m, q_meas)
+        rot, pos, motion = _frames(tree, idata, mdata, q_meas)
         _gravity_torques(tree, gravity, rot, pos, motion, g)
     for i in range(n):
         ff = 0.0
@@ -333,18 +328,17 @@ def servo(fixed, idata, m, mj, q_des, v_des, velocity_feedforward):
 def wrist_wrenches(fdata, idata, mdata, sensordata, mode, hand, measured, rot_out):
     """:func:`_wrist_wrenches` on the packed inputs."""
     fixed = unpack(fdata, idata)
-    m = buffer_views(idata, mdata)
-    _wrist_wrenches(fixed, idata, m, sensordata, mode, hand, measured, rot_out)
+    _wrist_wrenches(fixed, idata, mdata, sensordata, mode, hand, measured, rot_out)
 
 
 @njit(cache=True)
-def _wrist_wrenches(fixed, idata, m, sensordata, mode, hand, measured, rot_out):
+def _wrist_wrenches(fixed, idata, mdata, sensordata, mode, hand, measured, rot_out):
     """Hand compensation, measured sensor wrench and wrist rotation of each hand at the measured
     state (the buffer's q, q̇, q̈).
 
     Args:
-        fixed, idata, m: the unpacked fixed inputs (:func:`unpack`), the packed ints and the
-            mutable buffer's :func:`buffer_views`.
+        fixed, idata, mdata: the unpacked fixed inputs (:func:`unpack`), the packed ints and
+            the mutable buffer.
         sensordata: MuJoCo's sensor data: the raw readings (site frame) are
             ``sensordata[index] + simulated bias (+ the buffer's noise when noisy)``.
         mode: :data:`COMPENSATION` code (0: no hand wrench, 1: its weight, 2: weight + motion).
@@ -353,12 +347,12 @@ def _wrist_wrenches(fixed, idata, m, sensordata, mode, hand, measured, rot_out):
         rot_out: ``(K, 3, 3)`` output: the wrist frames' world rotations.
     """
     tree, gravity, wrist, wrist_offset, wrist_rotation, need, index, raw_bias = fixed[:8]
-    state, bias, noise = m[0], m[1], m[2]
+    state, bias, noise = _buffers(idata, mdata)
     noisy = idata[7]
     q, v, a = state[0], state[1], state[2]
     n = q.shape[0]
     force = np.zeros((n, 6))
-    rot, pos, motion = _frames(tree, m, q)
+    rot, pos, motion = _frames(tree, idata, mdata, q)
     zeros = np.zeros(n)
     if mode == 2:
         _body_forces(tree, gravity, v, a, need, force, rot, pos, motion)
@@ -401,12 +395,11 @@ def _wrist_wrenches(fixed, idata, m, sensordata, mode, hand, measured, rot_out):
 @njit(cache=True)
 def environment_wrenches(fdata, idata, mdata, sensordata, qpos, share, out):
     """:func:`environment` on the packed inputs."""
-    m = buffer_views(idata, mdata)
-    environment(unpack(fdata, idata), idata, m, sensordata, qpos, share, out)
+    environment(unpack(fdata, idata), idata, mdata, sensordata, qpos, share, out)
 
 
 @njit(cache=True)
-def environment(fixed, idata, m, sensordata, qpos, share, out):
+def environment(fixed, idata, mdata, sensordata, qpos, share, out):
     """The wrench ``out (K, 6)`` the environment exerts on each hand (force N, moment about the
     wrist point N·m, world): hand compensation − sensor wrench of :func:`wrist_wrenches` (mode
     from the packed flags), then, for ``share`` > 0 N, a held object's weight removed: a downward
@@ -414,7 +407,7 @@ def environment(fixed, idata, m, sensordata, qpos, share, out):
     k = out.shape[0]
     measured = np.empty((k, 6))
     rot = np.empty((k, 3, 3))
-    _wrist_wrenches(fixed, idata, m, sensordata, idata[6], out, measured, rot)
+    _wrist_wrenches(fixed, idata, mdata, sensordata, idata[6], out, measured, rot)
     for j in range(k):
         for c in range(6):
             out[j, c] -= measured[j, c]
@@ -425,7 +418,7 @@ def environment(fixed, idata, m, sensordata, qpos, share, out):
         for i in range(n):
             q[i] = qpos[idx[0, i]]
         levers = np.empty((k, 3))
-        _palm_levers(fixed, m, q, levers)
+        _palm_levers(fixed, idata, mdata, q, levers)
         for j in range(k):  # + (0, 0, share, lever × (0, 0, share))
             out[j, 0] += 0.0
             out[j, 1] += 0.0
@@ -438,15 +431,15 @@ def environment(fixed, idata, m, sensordata, qpos, share, out):
 @njit(cache=True)
 def palm_levers(fdata, idata, mdata, q, out):
     """:func:`_palm_levers` on the packed inputs."""
-    _palm_levers(unpack(fdata, idata), buffer_views(idata, mdata), q, out)
+    _palm_levers(unpack(fdata, idata), idata, mdata, q, out)
 
 
 @njit(cache=True)
-def _palm_levers(fixed, m, q, out):
+def _palm_levers(fixed, idata, mdata, q, out):
     """Palm centre (T + Pk)/2 − wrist point ``out (K, 3)`` m of each hand at the angles ``q``
-    (``m``: the mutable buffer's :func:`buffer_views`, for :func:`_frames`)."""
+    (``mdata``: the mutable buffer, for :func:`_frames`)."""
     tree, point_joint, point_offset = fixed[0], fixed[9], fixed[10]
-    rot, pos, _ = _frames(tree, m, q)
+    rot, pos, _ = _frames(tree, idata, mdata, q)
     pts = np.empty((point_joint.shape[0], 3))
     for j in range(point_joint.shape[0]):
         i = point_joint[j]
