@@ -16,6 +16,7 @@ import numpy as np
 
 from eigenmotion.control.vdm import VDMData, VDMModel, finish_step, kernel_inputs, vdm_step
 from eigenmotion.control.vdm_kernel import vdm_rk4
+from eigenmotion.errors import InputError
 from eigenmotion.robot.tree import njit
 from eigenmotion.sim.plant import Plant
 from eigenmotion.sim.plant_kernel import environment, unpack
@@ -108,6 +109,10 @@ class ControlStep:
         opts = vdm.options
         self._fixed = vdm.kernel_tuple, opts.dt, opts.max_kinetic_energy, plant.servo_inputs
         self._sensors = plant.sensor_data
+        try:  # whether a payload can be removed (the robot has the palm levers' points)
+            self._payload = plant.payload_share(0.0) == 0.0
+        except InputError:
+            self._payload = False
 
     def __call__(
         self, p_d: np.ndarray, v_d: np.ndarray | None, payload: float | None = None
@@ -124,7 +129,12 @@ class ControlStep:
             return control_step(self.vdm, self.data, self.plant, p_d, v_d, payload=payload)
         vdm, data, plant = self.vdm, self.data, self.plant
         v_d = data._zero_targets if v_d is None else v_d
-        share = -1.0 if payload is None else plant.payload_share(payload)
+        if payload is None:
+            share = -1.0
+        elif self._payload and payload >= 0:  # (what plant.payload_share checks)
+            share = float(payload)
+        else:
+            share = plant.payload_share(payload)  # raises
         inputs = (p_d, v_d, data.k_p, data.k_d, False, data._fixed, self._wrench)
         model, dt, max_energy, servo = self._fixed
         energy = _act(

@@ -411,6 +411,13 @@ def run_task(
         schedule.object_target,
     )
     blending, step = True, ControlStep(vdm, data, plant)
+    # the held ball's weight per hand removed from the wrenches (N; None before the ramp)
+    shares = [
+        min(((k + 1) * dt - grasp_end) / ramp, 1.0) * payload
+        if compensate and (k + 1) * dt > grasp_end
+        else None
+        for k in range(n_steps)
+    ]
     blend = GainBlend(params.reach_gains, params.hold_gains, names)
     for k in range(n_steps):
         t = (k + 1) * dt
@@ -419,7 +426,7 @@ def run_task(
             s = 1.0 if params.gain_blend_time <= 0 else min(elapsed / params.gain_blend_time, 1.0)
             blend.apply(data, s)
             blending = s < 1.0
-        share = min((t - grasp_end) / ramp, 1.0) * payload if compensate and t > grasp_end else None
+        share = shares[k]
         if encoder:  # the held ball's weight removed from the wrenches (share N per hand)
             wrench = plant.wrist_wrenches(share)
             q_enc, v_enc = plant.encoders()
