@@ -16,6 +16,7 @@ import numpy as np
 
 from eigenmotion.control.vdm import VDMData, VDMModel, finish_step, kernel_inputs, vdm_step
 from eigenmotion.control.vdm_kernel import vdm_rk4
+from eigenmotion.errors import InputError
 from eigenmotion.robot.tree import njit
 from eigenmotion.sim.plant import Plant
 from eigenmotion.sim.plant_kernel import environment, unpack
@@ -90,3 +91,56 @@ def control_step(
     finish_step(vdm, data, energy)
     plant.physics_step()
     return wrench
+
+
+class ControlStep:
+    """:func:`control_step` bound to one VDM and plant, with its checks done once: a loop's
+    period without the Python that is the same every period (the task's paper mode).
+
+    Args:
+        vdm, data: the VDM and its state; plant: the plant it commands.
+    """
+
+    def __init__(self, vdm: VDMModel, data: VDMData, plant: Plant) -> None:
+        self.vdm, self.data, self.plant = vdm, data, plant
+        self._sense = fused(vdm, plant) and vdm.wrist_sides == plant.sides
+        self._wrench = np.empty((len(plant.sides), 6))
+        self._shape = (vdm.n_points, 3)
+        opts = vdm.options
+        self._fixed = vdm.kernel_tuple, opts.dt, opts.max_kinetic_energy, plant.servo_inputs
+        self._sensors = plant.sensor_data
+        try:  # whether a payload can be removed (the robot has the palm levers' points)
+            self._payload = plant.payload_share(0.0) == 0.0
+        except InputError:
+            self._payload = False
+
+    def __call__(
+        self, p_d: np.ndarray, v_d: np.ndarray | None, payload: float | None = None
+    ) -> np.ndarray:
+        """``control_step(vdm, data, plant, p_d, v_d, payload=payload)`` with the wrenches
+        sensed now: ``p_d``, ``v_d`` C-contiguous float ``(P, 3)`` arrays (m, m/s; ``v_d``
+        ``None``: zeros). Returns the wrench fed back ``(K, 6)`` (N, N·m, world), a buffer the
+        next call overwrites.
+
+        Raises:
+            DivergenceError: as ``vdm_step`` (before the physics step).
+        """
+        if not self._sense or p_d.shape != self._shape:
+            return control_step(self.vdm, self.data, self.plant, p_d, v_d, payload=payload)
+        vdm, data, plant = self.vdm, self.data, self.plant
+        v_d = data._zero_targets if v_d is None else v_d
+        if payload is None:
+            share = -1.0
+        elif self._payload and payload >= 0:  # (what plant.payload_share checks)
+            share = float(payload)
+        else:
+            share = plant.payload_share(payload)  # raises
+        inputs = (p_d, v_d, data.k_p, data.k_d, False, data._fixed, self._wrench)
+        model, dt, max_energy, servo = self._fixed
+        energy = _act(
+            model, data.q, data.v, dt, inputs, data._q_new, data._v_new, data.a, max_energy,
+            servo, (True, self._sensors, share),
+        )  # fmt: skip
+        finish_step(vdm, data, energy)
+        plant.physics_step()
+        return self._wrench

@@ -62,14 +62,14 @@ import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
 from eigenmotion import validate
+from eigenmotion.control import vdm_kernel
+from eigenmotion.control.gain_blend import GainBlend
 from eigenmotion.control.vdm import (
     VDMGains,
     VDMOptions,
-    blend_gains,
     make_data,
     make_vdm,
     point_states,
-    set_gains,
     vdm_step,
 )
 from eigenmotion.errors import InputError
@@ -84,7 +84,7 @@ from eigenmotion.generate.object_frame import (
 from eigenmotion.robot.model import RobotModel, rest_pose
 from eigenmotion.robot.reach import check_reachable
 from eigenmotion.robot.scene import BallParams
-from eigenmotion.sim.control_step import control_step
+from eigenmotion.sim.control_step import ControlStep
 from eigenmotion.sim.criteria import TaskCriteria, evaluate_task
 from eigenmotion.sim.grip import GripParams, grasp_hold_gains
 from eigenmotion.sim.observation import PerceptionParams
@@ -410,24 +410,34 @@ def run_task(
         schedule.phase,
         schedule.object_target,
     )
-    blending = True
+    blending, step = True, ControlStep(vdm, data, plant)
+    # the held ball's weight per hand removed from the wrenches (N; None before the ramp)
+    shares = [
+        min(((k + 1) * dt - grasp_end) / ramp, 1.0) * payload
+        if compensate and (k + 1) * dt > grasp_end
+        else None
+        for k in range(n_steps)
+    ]
+    blend = GainBlend(params.reach_gains, params.hold_gains, names)
     for k in range(n_steps):
         t = (k + 1) * dt
         if blending and t > grasp_start:
             elapsed = t - grasp_start
             s = 1.0 if params.gain_blend_time <= 0 else min(elapsed / params.gain_blend_time, 1.0)
-            set_gains(vdm, data, *blend_gains(params.reach_gains, params.hold_gains, names, s))
+            blend.apply(data, s)
             blending = s < 1.0
-        share = min((t - grasp_end) / ramp, 1.0) * payload if compensate and t > grasp_end else None
+        share = shares[k]
         if encoder:  # the held ball's weight removed from the wrenches (share N per hand)
             wrench = plant.wrist_wrenches(share)
             q_enc, v_enc = plant.encoders()
             vdm_step(vdm, data, p_all[k], v_all[k], wrench, q_enc, v_enc)
             plant.step(data.q, data.v)
         else:  # the same wrenches, vdm_step and plant.step in one compiled call
-            wrench = control_step(vdm, data, plant, p_all[k], v_all[k], payload=share)
-        if (k + 1) % log_every == 0:
-            log.add(vdm, plant, data, t, phase_all[k], p_all[k], obj_all[k], wrench)
+            wrench = step(p_all[k], v_all[k], share)
+        if (k + 1) % log_every == 0:  # (the scheduled columns are filled in below)
+            log.add_measured(vdm, plant, data, wrench)
+    rows = keep[: log.i]
+    log.fill_scheduled((rows + 1) * dt, phase_all[rows], p_all[rows], obj_all[rows])
     task_log = log.finish(names, plant.sides)
     wall = time.perf_counter() - wall
     metrics = evaluate_task(task_log, params.success_criteria(), plant.world.ball)
@@ -471,12 +481,46 @@ class _LogBuffer:
         self.times[i] = t
         self.phase[i] = phase
         self.targets[i] = targets
-        plant.record(self.q[i], self.ball_position[i], self.ball_quat[i])
+        plant.record(self.q[i], self.ball_position[i], self.ball_quat[i], self.grip_force[i])
         self.q_vdm[i] = data.q
         self.wrist[i] = wrench
         self.object_target[i] = object_target
-        self.grip_force[i] = plant.mean_palm_normal_forces()
         self.i += 1
+
+    def _robot_points(self, n: int) -> None:
+        """The robot's points ``(n, P, 3)`` m of the first ``n`` rows: forward kinematics of
+        the logged joint angles (one compiled call for all rows on the numba backend)."""
+        vdm, p = self._vdm, self.points.shape[1]
+        if vdm.backend == "numba":
+            out = np.empty((n, len(vdm.frame_ids), 3))
+            vdm_kernel.point_positions(vdm.kernel_tuple, self.q[:n], out)
+            self.points[:n] = out[:, :p]
+            return
+        zeros = np.zeros(self.q.shape[1])
+        for i in range(n):
+            self.points[i] = point_states(vdm, self.q[i], zeros)[0][:p]
+
+    def add_measured(self, vdm, plant: Plant, data, wrench: np.ndarray) -> None:
+        """A row of the measured columns only (robot, ball, VDM set-points, wrenches, grip):
+        a loop whose commanded columns are the schedule's fills them in with
+        :meth:`fill_scheduled`."""
+        i = self.i
+        self._vdm = vdm
+        plant.record(self.q[i], self.ball_position[i], self.ball_quat[i], self.grip_force[i])
+        self.q_vdm[i] = data.q
+        self.wrist[i] = wrench
+        self.i += 1
+
+    def fill_scheduled(
+        self, times: np.ndarray, phase: np.ndarray, targets: np.ndarray, object_target: np.ndarray
+    ) -> None:
+        """The commanded columns of the rows added so far: times ``(n,)`` s, phases ``(n,)``,
+        targets ``(n, P, 3)`` m and object targets ``(n, 3)`` m."""
+        n = len(times)
+        self.times[:n] = times
+        self.phase[:n] = phase
+        self.targets[:n] = targets
+        self.object_target[:n] = object_target
 
     def finish(self, names: tuple[str, ...], sides: tuple[str, ...]) -> TaskLog:
         """The log of the rows added; the derived columns (the robot's points: forward
@@ -484,10 +528,7 @@ class _LogBuffer:
         computed here, from the logged state."""
         n = self.i
         if n:
-            zeros = np.zeros(self.q.shape[1])
-            p = self.points.shape[1]
-            for i in range(n):
-                self.points[i] = point_states(self._vdm, self.q[i], zeros)[0][:p]
+            self._robot_points(n)
         self.palm_contact[:n] = self.grip_force[:n] > 0
         return TaskLog(
             self.times[:n],
