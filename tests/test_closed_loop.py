@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from eigenmotion import synthetic
@@ -96,7 +97,7 @@ def test_step_kernels_match_the_numpy_formulas():
         reference[:, :3] = force
         reference[:, 3:] += np.cross(levers, force - f)
         fed = np.empty((2, 6))
-        fed_wrench(wrench, along, u, levers, 1.5, tangential, fed)
+        fed_wrench(wrench, along, u, levers, 1.5, tangential, 1.0, fed)
         np.testing.assert_array_equal(fed, reference)
 
 
@@ -124,3 +125,40 @@ def test_fused_and_split_control_steps_give_the_same_run(robot, monkeypatch):
         np.testing.assert_array_equal(getattr(fused.log, name), getattr(other.log, name))
     for name, values in fused.log.signals.items():
         np.testing.assert_array_equal(values, other.log.signals[name])
+
+
+def test_fed_wrench_scales_the_torsion_about_the_grip_axis():
+    """The moment about u at the palm centre is fed back scaled by ``torsion``; the force and
+    the rest of the moment are those of the whole-torsion wrench."""
+    from eigenmotion.sim.closed_loop import _fed_wrench
+
+    rng = np.random.default_rng(4)
+    wrench = rng.normal(size=(2, 6))
+    u = np.array([0.1, 0.98, -0.05])
+    u /= np.linalg.norm(u)
+    levers = rng.normal(scale=0.1, size=(2, 3))
+    whole = _fed_wrench(wrench, u, levers, 1.5, 1.0, torsion=1.0)
+    half = _fed_wrench(wrench, u, levers, 1.5, 1.0, torsion=0.5)
+    none = _fed_wrench(wrench, u, levers, 1.5, 1.0, torsion=0.0)
+    np.testing.assert_array_equal(half[:, :3], whole[:, :3])
+    for k in range(2):
+        at_palm = wrench[k, 3:] - np.cross(levers[k], wrench[k, :3])
+        about = at_palm @ u
+        np.testing.assert_allclose(whole[k, 3:] - half[k, 3:], 0.5 * about * u, atol=1e-12)
+        np.testing.assert_allclose(whole[k, 3:] - none[k, 3:], about * u, atol=1e-12)
+        # without the torsion, the moment at the palm centre has nothing left about u
+        fed_at_palm = none[k, 3:] - np.cross(levers[k], none[k, :3])
+        residual = wrench[k, 3:] - np.cross(levers[k], wrench[k, :3])
+        expected = whole[k, 3:] - np.cross(levers[k], whole[k, :3]) - about * u
+        np.testing.assert_allclose(fed_at_palm, expected, atol=1e-12)
+        assert residual @ u == pytest.approx(about)
+
+
+def test_grip_feedback_shares_are_checked():
+    from eigenmotion.errors import InputError
+    from eigenmotion.sim.grip import GripParams
+
+    with pytest.raises(InputError, match="torsion_feedback"):
+        GripParams(torsion_feedback=1.5)
+    with pytest.raises(InputError, match="tangential_feedback"):
+        GripParams(tangential_feedback=-0.1)

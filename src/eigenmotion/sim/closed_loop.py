@@ -272,8 +272,8 @@ class _ControlStep:
         self._plant = (*plant.servo_inputs, plant.sensor_data)
         self._grip = (grip.settings, grip.state)
         self._plan = (sched.targets, sched.velocities, np.ascontiguousarray(u), r_plan)
-        tangential = float(grip.params.tangential_feedback)
-        self._geometry = (*geometry, float(grip.r_surface), tangential)
+        feedback = (float(grip.params.tangential_feedback), float(grip.params.torsion_feedback))
+        self._geometry = (*geometry, float(grip.r_surface), *feedback)
         self._fused = fused(vdm, plant) and vdm.wrist_sides == plant.sides
         self._args = (self._plant, self._grip, self._plan, self._geometry)
         opts = vdm.options
@@ -303,14 +303,20 @@ class _ControlStep:
 
 
 def _fed_wrench(
-    wrench: np.ndarray, u: np.ndarray, levers: np.ndarray, share: float, tangential: float
+    wrench: np.ndarray,
+    u: np.ndarray,
+    levers: np.ndarray,
+    share: float,
+    tangential: float,
+    torsion: float = 1.0,
 ) -> np.ndarray:
     """The wrench ``(2, 6)`` fed back to the VDM while holding: each hand's normal force along
     ±u plus ``tangential`` × (the rest of the force + the estimated payload ``share`` N upward),
     the measured moment (about the wrist point) changed by lever × (the force added or removed,
-    taken to act at the palm centre). (The loop runs it inside ``closed_loop_control``.)"""
+    taken to act at the palm centre) and its torsion (the moment about u at the palm centre)
+    scaled by ``torsion``. (The loop runs it inside ``closed_loop_control``.)"""
     out = np.empty((2, 6))
-    fed_wrench(wrench, wrench[:, :3] @ u, u, levers, share, tangential, out)
+    fed_wrench(wrench, wrench[:, :3] @ u, u, levers, share, tangential, torsion, out)
     return out
 
 

@@ -42,11 +42,12 @@ def held_targets(base, follow, offset, hands, on_surface, u, shift, surface, out
 
 
 @njit(cache=True)
-def fed_wrench(wrench, along, u, levers, share, tangential, out):
+def fed_wrench(wrench, along, u, levers, share, tangential, torsion, out):
     """The wrench ``out (2, 6)`` fed back while holding (see
     :func:`eigenmotion.sim.closed_loop._fed_wrench`): each hand's normal force along ±``u``
     plus ``tangential`` × (the rest of its force + ``share`` N upward), the moment changed by
-    lever × (the force added or removed). ``along (2,)``: each hand's force · ``u``, given as
+    lever × (the force added or removed), and the measured torsion (the moment about ``u`` at
+    the palm centre) scaled by ``torsion``. ``along (2,)``: each hand's force · ``u``, given as
     NumPy's ``wrench[:, :3] @ u`` (a loop would not reproduce its summation order)."""
     added = [0.0, 0.0, 0.0]
     for k in range(wrench.shape[0]):
@@ -60,6 +61,15 @@ def fed_wrench(wrench, along, u, levers, share, tangential, out):
         out[k, 3] = wrench[k, 3] + (ly * added[2] - lz * added[1])
         out[k, 4] = wrench[k, 4] + (lz * added[0] - lx * added[2])
         out[k, 5] = wrench[k, 5] + (lx * added[1] - ly * added[0])
+        if torsion != 1.0:  # the moment about u at the palm centre, scaled
+            fx, fy, fz = wrench[k, 0], wrench[k, 1], wrench[k, 2]
+            cx = wrench[k, 3] - (ly * fz - lz * fy)
+            cy = wrench[k, 4] - (lz * fx - lx * fz)
+            cz = wrench[k, 5] - (lx * fy - ly * fx)
+            about = cx * u[0] + cy * u[1] + cz * u[2]
+            out[k, 3] -= (1.0 - torsion) * about * u[0]
+            out[k, 4] -= (1.0 - torsion) * about * u[1]
+            out[k, 5] -= (1.0 - torsion) * about * u[2]
 
 
 @njit(cache=True)
@@ -75,8 +85,8 @@ def closed_loop_control(plant, grip, plan, geometry, step, out):
         grip: ``(settings, state)`` of the grip (:mod:`eigenmotion.sim.grip_kernel`).
         plan: ``(targets (N, P, 3) m, velocities (N, P, 3) m/s, u (N, 3), radius (N,) m)``: the
             schedule, its right-to-left unit vectors and planned radii.
-        geometry: ``(follow, hands (2, H), on_surface (H,), r_surface m, tangential)`` as
-            :func:`held_targets` and :func:`fed_wrench` take them.
+        geometry: ``(follow, hands (2, H), on_surface (H,), r_surface m, tangential, torsion)``
+            as :func:`held_targets` and :func:`fed_wrench` take them.
         step: ``(k, t s, offset (4,) m, dz m, grip_on, weighing, moving, refresh,
             compensate)``: the schedule row, the time, the target correction (its z raised by
             ``dz``, the lift, when non-zero), whether the grip runs (after the reach), refines
@@ -94,7 +104,7 @@ def _control(fixed, plant, grip, plan, geometry, step, out):
     _, idata, mdata, mj, sensordata = plant
     settings, state = grip
     targets, velocities, u_all, r_plan = plan
-    follow, hands, on_surface, r_surface, tangential = geometry
+    follow, hands, on_surface, r_surface, tangential, torsion = geometry
     k, t, offset, dz, grip_on, weighing, moving, refresh, compensate = step
     if dz != 0.0:
         offset = offset.copy()
@@ -129,7 +139,7 @@ def _control(fixed, plant, grip, plan, geometry, step, out):
             for r in range(3):
                 force[h, r] = wrench[h, r]
         along = np.dot(force, u)  # NumPy's wrench[:, :3] @ u (BLAS)
-        fed_wrench(wrench, along, u, levers, share, tangential, fed)
+        fed_wrench(wrench, along, u, levers, share, tangential, torsion, fed)
     else:
         for h in range(2):
             for r in range(6):

@@ -100,6 +100,12 @@ class GripParams:
             estimated payload) fed back to the VDM once in contact (1: the whole wrench, eq. 12;
             0: hybrid force/position control, the VDM yielding only along the squeeze, which
             dropped the ball in our runs).
+        torsion_feedback: share of the measured torsion on each palm (the moment about the
+            grip axis at the palm centre) fed back to the VDM once in contact (1: eq. 12's whole
+            moment). The palms hold a ball about the grip axis by torsional friction only, which
+            the friction cone counts against the same limit as the carrying friction; fed back
+            whole, it let the two hands turn apart about that axis and a heavy ball on a
+            low-friction palm creep out (docs/method.md §8.2).
         palm_stiffness: stiffness of the middle-finger springs from the grasp on, N/m (their
             targets stay on the ball's surface, so they hold the palm's orientation without
             adding to the squeeze); 0: those of ``hold_gains``.
@@ -132,6 +138,7 @@ class GripParams:
     payload_filter_time: float = 0.2
     lift: float = 0.02
     tangential_feedback: float = 1.0
+    torsion_feedback: float = 0.5
     palm_stiffness: float = 0.0
     hold_stiffness: float = 150.0
     hold_k_p: float = 5.0
@@ -160,6 +167,10 @@ class GripParams:
             raise InputError(f"GripParams.slow_rate must be in (0, 1], got {self.slow_rate}")
         if self.contact_threshold >= self.set_point:
             raise InputError("GripParams.contact_threshold must be below the set-point")
+        for name in ("tangential_feedback", "torsion_feedback"):
+            value = getattr(self, name)
+            if not 0.0 <= value <= 1.0:
+                raise InputError(f"GripParams.{name} must be in [0, 1], got {value}")
 
 
 @dataclass
