@@ -196,28 +196,42 @@ def feasible_elbows(
     """
     if search is not None and not search.enabled:
         return reach, held
-    lengths = (robot.link_lengths["upper_arm"], robot.link_lengths["forearm"])
     blend = minimum_jerk_profile(np.linspace(0.0, 1.0, reach.n_frames))
     frames = np.unique(np.linspace(0, held.n_frames - 1, max(samples, 2)).round().astype(int))
-    out = {"reach": [], "held": []}
     sides = [s for s in robot.arms if s != "waist"]
+    reach_elbows, held_elbows = [], []
     for side in sides:
-        start = None
-        for motion, key in ((reach, "reach"), (held, "held")):
-            sh, wr = motion.point(f"{side}_shoulder"), motion.point(f"{side}_wrist")
-            angle = elbow_elevation_angle(sh, motion.point(f"{side}_elbow"), wr, side)
-            if start is not None:  # the held motion starts where the reach ended
-                angle = angle + wrap(start - angle[0])
-            at = [reach.n_frames - 1] if key == "reach" else frames
-            found = _corrections(robot, posture, side, motion, angle, at, lengths, search)
-            angle = angle + _correction_profile(found, at, motion.n_frames, blend, key)
-            start = angle[-1]
-            out[key].append(elbow_position(sh, wr, angle, *lengths, side))
+        lengths = _lengths(robot)[side]
+        angle = _elbow_angle(reach, side)
+        end = _corrections(
+            robot, posture, side, reach, angle, [reach.n_frames - 1], lengths, search
+        )
+        angle = angle + (end[0] if np.isfinite(end[0]) else 0.0) * blend
+        reach_elbows.append(_elbows(reach, side, angle, lengths))
+        held_angle = _elbow_angle(held, side)
+        held_angle = held_angle + wrap(angle[-1] - held_angle[0])  # start where the reach ended
+        found = _corrections(robot, posture, side, held, held_angle, frames, lengths, search)
+        held_angle = held_angle + _spline(found, frames, held.n_frames)
+        held_elbows.append(_elbows(held, side, held_angle, lengths))
     names = [f"{s}_elbow" for s in sides]
     return (
-        reach.with_points(names, np.stack(out["reach"], axis=1)),
-        held.with_points(names, np.stack(out["held"], axis=1)),
+        reach.with_points(names, np.stack(reach_elbows, axis=1)),
+        held.with_points(names, np.stack(held_elbows, axis=1)),
     )
+
+
+def _elbow_angle(motion: Trajectory, side: str) -> np.ndarray:
+    """EEA ``(N,)`` rad of ``side`` over ``motion``."""
+    sh, el, wr = (motion.point(f"{side}_{p}") for p in ("shoulder", "elbow", "wrist"))
+    return elbow_elevation_angle(sh, el, wr, side)
+
+
+def _elbows(
+    motion: Trajectory, side: str, angle: np.ndarray, lengths: tuple[float, float]
+) -> np.ndarray:
+    """Elbows ``(N, 3)`` m of ``side`` at EEA ``angle`` on the arm circles of ``motion``."""
+    sh, wr = motion.point(f"{side}_shoulder"), motion.point(f"{side}_wrist")
+    return elbow_position(sh, wr, angle, *lengths, side)
 
 
 def _corrections(
@@ -236,7 +250,7 @@ def _corrections(
     :data:`MAX_CORRECTION_STEP` from the last one kept."""
     sh, wr = motion.point(f"{side}_shoulder"), motion.point(f"{side}_wrist")
     hands = np.stack([motion.point(f"{side}_{p}") for p in HAND_POINTS], axis=1)
-    wanted = elbow_position(sh, wr, angle, *lengths, side)
+    wanted = _elbows(motion, side, angle, lengths)
     out, q, last = np.full(len(frames), np.nan), posture, None
     for i, k in enumerate(frames):
         found = feasible_elbow(robot, q, side, hands[k], wanted[k], search)
@@ -252,22 +266,16 @@ def _corrections(
     return out
 
 
-def _correction_profile(
-    correction: np.ndarray, frames: np.ndarray, n_frames: int, blend: np.ndarray, key: str
-) -> np.ndarray:
-    """The angle correction ``(n_frames,)`` rad over a motion from its values at ``frames``:
-    the reach's end value faded in with ``blend``; the held motion's samples joined by a
-    clamped cubic spline (samples without a value left out; none: no correction)."""
+def _spline(correction: np.ndarray, frames: np.ndarray, n_frames: int) -> np.ndarray:
+    """The correction ``(n_frames,)`` rad from its values at ``frames`` joined by a clamped cubic
+    spline (samples without a value left out; none: no correction)."""
     ok = np.isfinite(correction)
-    if key == "reach":
-        return (correction[-1] if ok[-1] else 0.0) * blend
     if ok.sum() == 0:
         return np.zeros(n_frames)
     if ok.sum() == 1:
         return np.full(n_frames, correction[ok][0])
     spline = CubicSpline(np.asarray(frames)[ok], correction[ok], bc_type="clamped")
-    idx = np.arange(n_frames)
-    return spline(np.clip(idx, frames[ok][0], frames[ok][-1]))
+    return spline(np.clip(np.arange(n_frames), frames[ok][0], frames[ok][-1]))
 
 
 def _start_at_rest(robot: RobotModel, reach: Trajectory) -> Trajectory:
