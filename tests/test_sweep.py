@@ -139,3 +139,18 @@ def test_example_specs_stay_inside_the_goal_ranges(path):
         assert 0.10 <= c["ball_z"] <= 0.40 and 0.14 <= c["ball_mass"] <= 0.56
         assert 0.12 <= c["ball_radius"] <= 0.18 and 0.5 <= c["palm_friction"] <= 1.0
         assert max(abs(e) for e in c["placement_error"]) <= 0.03 and c["ft_noise"] <= 0.7
+
+
+@pytest.mark.slow
+def test_a_ball_beside_the_shoulder_is_held_with_the_grasp_pitched():
+    """A condition of the goal ranges that dropped the ball with the fingers forward (the right
+    wrist at its roll limit at the top of the move, docs/method.md §6.6)."""
+    spec = parse_spec(
+        "[sweep]\nball_x = 0.262\nball_y = 0.063\nball_z = 0.283\nball_mass = 0.527\n"
+        "ball_radius = 0.121\npalm_friction = 0.762\n"
+        "placement_error = [[-0.023, 0.023, -0.002]]\nperception_noise = 0.005\n"
+        "ft_noise = 0.31\nseeds = 1024\n"
+    )
+    row = run_condition(conditions(spec)[0])
+    assert row["success"], row
+    assert 6.0 <= row["grip_force_mean_N"] <= 8.0 and row["grip_force_min_N"] >= 4.0

@@ -7,11 +7,14 @@ import numpy as np
 import pytest
 
 from eigenmotion import synthetic
+from eigenmotion.errors import InputError
+from eigenmotion.generate.rotations import rpy_to_rotation
 from eigenmotion.prepare import robot_scaled
 from eigenmotion.robot.model import point_positions, rest_pose
 from eigenmotion.robot.scene import BallParams, placed
 from eigenmotion.sim.targets import (
     EM_POINTS,
+    GRASP_PITCHES,
     fit_task_models,
     grasp_pose,
     minimum_jerk_targets,
@@ -42,6 +45,24 @@ def test_grasp_pose_puts_the_hand_centres_radius_off_the_centre(robot) -> None:
     np.testing.assert_allclose(hands[0] - hands[1], [0.0, 0.4, 0.0], atol=1e-12)
     rest = point_positions(robot, robot.create_data(), rest_pose(robot), ["l_shoulder"])[0]
     np.testing.assert_allclose(pose[names.index("l_shoulder")], rest)
+
+
+@pytest.mark.parametrize("pitch", [-0.5, 0.3])
+def test_grasp_pose_pitch_turns_the_hands_about_the_grip_axis(robot, pitch: float) -> None:
+    centre = np.array(BALL.position)
+    flat, names = grasp_pose(robot, centre, 0.2)
+    turned, _ = grasp_pose(robot, centre, 0.2, pitch=pitch)
+    np.testing.assert_allclose(_hand_centres(turned, names), _hand_centres(flat, names), atol=1e-12)
+    turn = rpy_to_rotation(np.array([0.0, pitch, 0.0]))
+    for side in "lr":
+        mid = 0.5 * (flat[names.index(f"{side}_thumb")] + flat[names.index(f"{side}_pinky")])
+        for point in ("thumb", "middle", "pinky"):
+            i = names.index(f"{side}_{point}")
+            np.testing.assert_allclose(turned[i] - mid, turn @ (flat[i] - mid), atol=1e-12)
+        # negative pitch tilts the fingers up, positive down
+        i = names.index(f"{side}_middle")
+        assert np.sign(turned[i, 2] - flat[i, 2]) == -np.sign(pitch)
+    np.testing.assert_allclose(turned[-2:], grasp_pose(robot, centre, 0.2, pitch=pitch)[0][-2:])
 
 
 @pytest.mark.parametrize("ball", [BallParams(), BALL])
@@ -116,10 +137,16 @@ def models(robot):
     return reach, move, fit_task_models(reach, move)
 
 
-def _targets(robot, models, ball, search=None):
+def _targets(robot, models, ball, search=None, pitches=GRASP_PITCHES):
     reach, move, fitted = models
     return task_targets(
-        robot, reach, move, TaskWorld(ball=ball), models=fitted, elbow_search=search
+        robot,
+        reach,
+        move,
+        TaskWorld(ball=ball),
+        models=fitted,
+        elbow_search=search,
+        grasp_pitches=pitches,
     )
 
 
@@ -128,7 +155,7 @@ def test_feasible_elbows_move_an_infeasible_elbow_to_a_feasible_one(robot, model
     from eigenmotion.sim.feasibility import grasp_posture
 
     plain = _targets(robot, models, NEAR_BODY, ElbowSearch(enabled=False))
-    moved = _targets(robot, models, NEAR_BODY)
+    moved = _targets(robot, models, NEAR_BODY, pitches=(0.0,))
     posture = grasp_posture(robot, NEAR_BODY.position, NEAR_BODY.radius)
     hand = np.stack([moved.reach.point(f"l_{p}")[-1] for p in ("thumb", "middle", "pinky")])
     for targets, feasible in ((moved, True), (plain, False)):
@@ -155,5 +182,41 @@ def test_feasible_elbows_keep_a_feasible_elbow(robot, models) -> None:
     ball = BallParams(radius=0.15, position=(0.40, 0.0, 0.25))
     plain = _targets(robot, models, ball, ElbowSearch(enabled=False))
     moved = _targets(robot, models, ball)
+    assert moved.grasp_pitch == 0.0  # every searched frame has a posture: fingers forward
     for name in ("l_elbow", "r_elbow"):
         assert np.abs(moved.reach.point(name) - plain.reach.point(name)).max() < 0.01
+
+
+#: A small ball close to the chest beside the left shoulder: fingers forward, the move takes the
+#: hands where the arms have no posture 15° inside their limits (docs/method.md §6.6).
+BESIDE_LEFT = BallParams(radius=0.121, position=(0.262, 0.063, 0.283))
+
+
+def test_task_targets_pitch_the_grasp_where_fingers_forward_leave_frames_unmet(
+    robot, models
+) -> None:
+    flat = _targets(robot, models, BESIDE_LEFT, pitches=(0.0,))
+    chosen = _targets(robot, models, BESIDE_LEFT)
+    assert flat.grasp_pitch == 0.0
+    assert chosen.grasp_pitch == pytest.approx(np.deg2rad(-30.0))
+    # the fingers point up at the grasp; the hand centres stay where they were
+    names = list(chosen.reach.point_names)
+    end, flat_end = chosen.reach.positions[-1], flat.reach.positions[-1]
+    for side in "lr":
+        i = names.index(f"{side}_middle")
+        assert end[i, 2] > flat_end[i, 2] + 0.02
+    np.testing.assert_allclose(_hand_centres(end, names), _hand_centres(flat_end, names), atol=1e-9)
+    # the chosen pitch leaves fewer searched frames without a feasible posture
+    from eigenmotion.sim.targets import _targets_at_pitch
+
+    world = TaskWorld(ball=BESIDE_LEFT).for_robot(robot)
+
+    def unmet(pitch: float) -> int:
+        return _targets_at_pitch(robot, world, 0.05, models[2], None, None, pitch)[1]
+
+    assert unmet(chosen.grasp_pitch) < unmet(0.0)
+
+
+def test_task_targets_refuse_no_pitch(robot, models) -> None:
+    with pytest.raises(InputError, match="grasp_pitches"):
+        _targets(robot, models, BALL, pitches=())

@@ -234,6 +234,7 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
         "payload_estimate_N": grip.payload,
         "payload_true_N": true_ball.mass * 9.81,
         "move_delay_s": sum(waits.values()),
+        "grasp_pitch_rad": targets.grasp_pitch,
         "failure": metrics["failure"],
     }
     metrics.update(

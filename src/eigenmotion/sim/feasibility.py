@@ -15,18 +15,25 @@ from __future__ import annotations
 import numpy as np
 
 from eigenmotion.errors import InputError
+from eigenmotion.generate.rotations import rpy_to_rotation
 from eigenmotion.robot.model import RobotModel, point_positions
 from eigenmotion.robot.reach import trunk_posture
 from eigenmotion.robot.scene import BallParams
 
 
-def grasp_posture(robot: RobotModel, centre: np.ndarray, radius: float) -> np.ndarray:
+def grasp_posture(
+    robot: RobotModel, centre: np.ndarray, radius: float, pitch: float = 0.0
+) -> np.ndarray:
     """The robot's posture for grasping a ball of ``radius`` at ``centre``, ``(nq,)`` rad: the
     rest pose with the trunk leaning in as far as the wrists at the grasp (hands on the ball's
-    sides, fingers forward) need (:func:`~eigenmotion.robot.reach.trunk_posture`)."""
+    sides, fingers forward, turned by ``pitch`` rad about the grip axis) need
+    (:func:`~eigenmotion.robot.reach.trunk_posture`)."""
     centre = np.asarray(centre, dtype=float)
+    turn = rpy_to_rotation(np.array([0.0, pitch, 0.0]))
     wrists = {
-        side: centre + [0.0, sign * radius, 0.0] + np.asarray(robot.wrist_offsets[side], float)
+        side: centre
+        + [0.0, sign * radius, 0.0]
+        + turn @ np.asarray(robot.wrist_offsets[side], float)
         for side, sign in (("l", 1.0), ("r", -1.0))
         if side in robot.wrist_offsets
     }

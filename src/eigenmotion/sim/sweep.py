@@ -187,7 +187,7 @@ def run_condition(cond: dict[str, Any]) -> dict[str, Any]:
     from eigenmotion.sim.observation import PerceptionParams
     from eigenmotion.sim.plant import PlantParams
     from eigenmotion.sim.targets import minimum_jerk_targets, task_targets
-    from eigenmotion.sim.task import TaskParams, TaskTargets, run_task
+    from eigenmotion.sim.task import TaskParams, run_task
     from eigenmotion.sim.world import TaskWorld
 
     wall = time.perf_counter()
@@ -208,7 +208,7 @@ def run_condition(cond: dict[str, Any]) -> dict[str, Any]:
             targets = task_targets(robot, reach, move, TaskWorld(ball=plan), models=models)
         else:
             targets = minimum_jerk_targets(robot, TaskWorld(ball=plan))
-        targets = TaskTargets(targets.reach, targets.move, targets.grasp, plan)
+        targets = replace(targets, ball=plan)
         params = TaskParams(
             mode=cond["mode"],
             world=TaskWorld(ball=true),

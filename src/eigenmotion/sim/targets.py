@@ -56,10 +56,13 @@ def robot_hand_offsets(robot: RobotModel) -> HandOffsets:
     return HandOffsets(left, right)
 
 
-def grasp_shoulders(robot: RobotModel, centre: np.ndarray, radius: float) -> np.ndarray:
+def grasp_shoulders(
+    robot: RobotModel, centre: np.ndarray, radius: float, pitch: float = 0.0
+) -> np.ndarray:
     """The shoulders ``(2, 3)`` m (left, right) of the :func:`grasp_posture` for a ball of
-    ``radius`` at ``centre``: the shoulder targets of the whole grasp, hold and move."""
-    return _shoulders(robot, grasp_posture(robot, centre, radius))
+    ``radius`` at ``centre`` (hands at ``pitch`` rad): the shoulder targets of the whole grasp,
+    hold and move."""
+    return _shoulders(robot, grasp_posture(robot, centre, radius, pitch))
 
 
 def _shoulders(robot: RobotModel, posture: np.ndarray) -> np.ndarray:
@@ -67,16 +70,21 @@ def _shoulders(robot: RobotModel, posture: np.ndarray) -> np.ndarray:
 
 
 def grasp_pose(
-    robot: RobotModel, centre: np.ndarray, radius: float, shoulders: np.ndarray | None = None
+    robot: RobotModel,
+    centre: np.ndarray,
+    radius: float,
+    shoulders: np.ndarray | None = None,
+    pitch: float = 0.0,
 ) -> tuple[np.ndarray, tuple[str, ...]]:
     """Hand points around an object at ``centre`` with hand centres ``radius`` from it, plus the
     ``shoulders`` ``(2, 3)`` (default :func:`grasp_shoulders` for a ball of ``radius``):
-    ``((8, 3) m, names)``."""
+    ``((8, 3) m, names)``. ``pitch`` (rad) turns both hands about the grip axis (the line
+    through the hand centres; 0: fingers forward and thumbs up, negative: fingers tilted up)."""
     hands = hands_from_object(
-        np.asarray(centre, float), np.zeros(3), radius, robot_hand_offsets(robot)
+        np.asarray(centre, float), np.array([0.0, pitch, 0.0]), radius, robot_hand_offsets(robot)
     )
     if shoulders is None:
-        shoulders = grasp_shoulders(robot, centre, radius)
+        shoulders = grasp_shoulders(robot, centre, radius, pitch)
     return np.concatenate([hands, shoulders]), (*HAND_POINT_NAMES, "l_shoulder", "r_shoulder")
 
 
@@ -107,6 +115,11 @@ def fit_task_models(
     )
 
 
+#: The hands' pitches about the grip axis that :func:`task_targets` tries, rad, in order of
+#: preference: fingers forward (the paper's grasp), then tilted 30° up.
+GRASP_PITCHES = (0.0, np.deg2rad(-30.0))
+
+
 def task_targets(
     robot: RobotModel,
     reach_trials: TrialSet,
@@ -117,6 +130,7 @@ def task_targets(
     reach_model: EigenMotion | None = None,
     models: TaskModels | None = None,
     elbow_search: ElbowSearch | None = None,
+    grasp_pitches: Sequence[float] = GRASP_PITCHES,
 ) -> TaskTargets:
     """Reach and move targets for the task from robot-scaled demonstrations (library defaults).
 
@@ -131,23 +145,49 @@ def task_targets(
     (:func:`fit_task_models`, for many tasks on the same data); ``reach_model`` replaces its reach.
     The elbow angles are then moved to where the robot's joint limits allow them
     (:func:`feasible_elbows`, ``elbow_search``).
+
+    A ball is held the same whatever the hands' turn about the grip axis, so the targets are
+    made for each of ``grasp_pitches`` (rad, :func:`grasp_pose`) in turn until every searched
+    frame has a posture inside the joint-limit margin; of those made, the first with the fewest
+    frames without one is returned (docs/method.md §6.6).
     """
+    if not grasp_pitches:
+        raise InputError("grasp_pitches needs at least one pitch")
     world = (world or TaskWorld()).for_robot(robot)
-    ball, squeeze_radius = world.ball, world.squeeze_radius
-    rest_q = rest_pose(robot)
-    rest = point_positions(robot, robot.create_data(), rest_q, EM_POINTS)
-    posture = grasp_posture(robot, ball.position, ball.radius)
-    shoulders = _shoulders(robot, posture)
-    pre, pre_names = grasp_pose(robot, ball.position, ball.radius + clearance, shoulders)
-    pre = np.array([pre[pre_names.index(n)] for n in EM_POINTS])
     models = models or fit_task_models(reach_trials, move_trials, npc, reach_model)
+    plans = []
+    for pitch in grasp_pitches:
+        plans.append(_targets_at_pitch(robot, world, clearance, models, reach_model,
+                                       elbow_search, float(pitch)))  # fmt: skip
+        if plans[-1][1] == 0:
+            break
+    return min(plans, key=lambda plan: plan[1])[0]
+
+
+def _targets_at_pitch(
+    robot: RobotModel,
+    world: TaskWorld,
+    clearance: float,
+    models: TaskModels,
+    reach_model: EigenMotion | None,
+    elbow_search: ElbowSearch | None,
+    pitch: float,
+) -> tuple[TaskTargets, int]:
+    """:func:`task_targets` for the hands at ``pitch`` rad and its number of searched frames
+    without a feasible posture."""
+    ball, squeeze_radius = world.ball, world.squeeze_radius
+    rest = point_positions(robot, robot.create_data(), rest_pose(robot), EM_POINTS)
+    posture = grasp_posture(robot, ball.position, ball.radius, pitch)
+    shoulders = _shoulders(robot, posture)
+    pre, pre_names = grasp_pose(robot, ball.position, ball.radius + clearance, shoulders, pitch)
+    pre = np.array([pre[pre_names.index(n)] for n in EM_POINTS])
     reach = (reach_model or models.reach).generate(rest, pre)
     lengths = _lengths(robot)
     reach = models.reach_elbow.add_elbows(wrists_from_hands(reach, robot.wrist_offsets), lengths)
     move_model, elbow_model = models.move, models.move_elbow
 
     def held(radius: float) -> Trajectory:
-        hold, hold_names = grasp_pose(robot, ball.position, radius, shoulders)
+        hold, hold_names = grasp_pose(robot, ball.position, radius, shoulders, pitch)
         move = move_model.generate(
             hold, hold, hold_names, radius=radius, offsets=robot_hand_offsets(robot)
         )
@@ -157,17 +197,28 @@ def task_targets(
     # hands really are (elbows built for hands at r_o pull the arms inwards: on a small robot,
     # e.g. G1, they twist the hands off the ball).
     move = held(squeeze_radius)
-    reach, at_surface = feasible_elbows(robot, reach, held(ball.radius), posture, elbow_search)
+    reach, at_surface, unmet = feasible_elbows(
+        robot, reach, held(ball.radius), posture, elbow_search
+    )
     elbows = [n for n in move.point_names if n.endswith("_elbow")]
     move = move.with_points(elbows, np.stack([at_surface.point(n) for n in elbows], axis=1))
     names = tuple(n for n in POINTS_OF_INTEREST if n in robot.point_names)
     reach = _start_at_rest(robot, reach.select(names))
-    return TaskTargets(reach, move.select(names))
+    return TaskTargets(reach, move.select(names), grasp_pitch=pitch), unmet
 
 
 #: Largest change of the elbow-angle correction between two searched frames of the held motion,
 #: rad: a larger one is a switch to another branch of the arm's postures and is left out.
 MAX_CORRECTION_STEP = np.deg2rad(40.0)
+
+
+class FeasibleMotions(NamedTuple):
+    """What :func:`feasible_elbows` returns: the reach and held motions with their elbows
+    corrected and ``unmet``, the number of searched frames (both arms) without a posture."""
+
+    reach: Trajectory
+    held: Trajectory
+    unmet: int
 
 
 def feasible_elbows(
@@ -177,9 +228,9 @@ def feasible_elbows(
     posture: np.ndarray,
     search: ElbowSearch | None = None,
     samples: int = 11,
-) -> tuple[Trajectory, Trajectory]:
+) -> FeasibleMotions:
     """Reach and held motion with each arm's elbow elevation angle moved to postures the joint
-    limits allow (docs/method.md §6.6).
+    limits allow (docs/method.md §6.6), and the number of searched frames left without one.
 
     At the reach's end the angle becomes that of :func:`feasible_elbow` for the pre-grasp hand
     in the grasp ``posture``, blended in over the reach with the minimum-jerk profile. The held
@@ -195,11 +246,11 @@ def feasible_elbows(
         samples: frames of the held motion searched.
     """
     if search is not None and not search.enabled:
-        return reach, held
+        return FeasibleMotions(reach, held, 0)
     blend = minimum_jerk_profile(np.linspace(0.0, 1.0, reach.n_frames))
     frames = np.unique(np.linspace(0, held.n_frames - 1, max(samples, 2)).round().astype(int))
     sides = [s for s in robot.arms if s != "waist"]
-    reach_elbows, held_elbows = [], []
+    reach_elbows, held_elbows, unmet = [], [], 0
     for side in sides:
         lengths = _lengths(robot)[side]
         angle = _elbow_angle(reach, side)
@@ -207,16 +258,19 @@ def feasible_elbows(
             robot, posture, side, reach, angle, [reach.n_frames - 1], lengths, search
         )
         angle = angle + (end[0] if np.isfinite(end[0]) else 0.0) * blend
+        unmet += int(np.isnan(end).sum())
         reach_elbows.append(_elbows(reach, side, angle, lengths))
         held_angle = _elbow_angle(held, side)
         held_angle = held_angle + wrap(angle[-1] - held_angle[0])  # start where the reach ended
         found = _corrections(robot, posture, side, held, held_angle, frames, lengths, search)
+        unmet += int(np.isnan(found).sum())
         held_angle = held_angle + _spline(found, frames, held.n_frames)
         held_elbows.append(_elbows(held, side, held_angle, lengths))
     names = [f"{s}_elbow" for s in sides]
-    return (
+    return FeasibleMotions(
         reach.with_points(names, np.stack(reach_elbows, axis=1)),
         held.with_points(names, np.stack(held_elbows, axis=1)),
+        unmet,
     )
 
 

@@ -117,12 +117,15 @@ class TaskTargets:
         grasp: the radius ramp between them.
         ball: the ball the targets were planned for (closed-loop mode re-targets from it to the
             observed ball); ``None``: the plant's ball.
+        grasp_pitch: the hands' turn about the grip axis at the grasp the targets were made for,
+            rad (0: fingers forward; :func:`~eigenmotion.sim.targets.grasp_pose`).
     """
 
     reach: Trajectory
     move: Trajectory
     grasp: GraspRamp = field(default_factory=GraspRamp)
     ball: BallParams | None = None
+    grasp_pitch: float = 0.0
 
     def __post_init__(self) -> None:
         if self.reach.point_names != self.move.point_names:
