@@ -217,6 +217,7 @@ def test_task_targets_pitch_the_grasp_where_fingers_forward_leave_frames_unmet(
     assert unmet(chosen.grasp_pitch) < unmet(0.0)
 
 
-def test_task_targets_refuse_no_pitch(robot, models) -> None:
+@pytest.mark.parametrize("pitches", [(), (0.0, 2.0), (float("nan"),)])
+def test_task_targets_refuse_bad_pitches(robot, models, pitches) -> None:
     with pytest.raises(InputError, match="grasp_pitches"):
-        _targets(robot, models, BALL, pitches=())
+        _targets(robot, models, BALL, pitches=pitches)

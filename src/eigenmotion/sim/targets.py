@@ -4,7 +4,8 @@
   the reach, the object-frame eigenmotion for the move), the library's default;
 * :func:`minimum_jerk_targets`: from minimum-jerk hand paths, a stand-in that needs no data.
 
-Both put the hands on the ball's sides, fingers forward and thumbs up, at the ball of the task
+Both put the hands on the ball's sides, fingers forward and thumbs up (:func:`task_targets` may
+pitch them about the grip axis where the arms cannot reach that grasp), at the ball of the task
 (:class:`~eigenmotion.robot.scene.BallParams`), and rebuild the held hands for the commanded
 squeezing radius r_o.
 """
@@ -151,14 +152,17 @@ def task_targets(
     frame has a posture inside the joint-limit margin; of those made, the first with the fewest
     frames without one is returned (docs/method.md §6.6).
     """
-    if not grasp_pitches:
-        raise InputError("grasp_pitches needs at least one pitch")
+    pitches = [float(p) for p in grasp_pitches]
+    if not pitches or not all(abs(p) < np.pi / 2 for p in pitches):
+        raise InputError(
+            f"grasp_pitches must be one or more angles in (-π/2, π/2) rad, got {pitches}"
+        )
     world = (world or TaskWorld()).for_robot(robot)
     models = models or fit_task_models(reach_trials, move_trials, npc, reach_model)
+    setting = (robot, world, clearance, models, reach_model, elbow_search)
     plans = []
-    for pitch in grasp_pitches:
-        plans.append(_targets_at_pitch(robot, world, clearance, models, reach_model,
-                                       elbow_search, float(pitch)))  # fmt: skip
+    for pitch in pitches:
+        plans.append(_targets_at_pitch(*setting, pitch))
         if plans[-1][1] == 0:
             break
     return min(plans, key=lambda plan: plan[1])[0]
