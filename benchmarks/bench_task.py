@@ -29,6 +29,7 @@ import numpy as np
 from eigenmotion.control.vdm import VDMOptions, make_data, make_vdm, point_states, vdm_step
 from eigenmotion.robot.loader import default_robot
 from eigenmotion.robot.model import rest_pose
+from eigenmotion.sim import raw_step
 from eigenmotion.sim.plant import Plant
 from eigenmotion.sim.targets import minimum_jerk_targets
 from eigenmotion.sim.task import TaskParams, grasp_hold_gains, run_task
@@ -58,22 +59,25 @@ def _parts(robot, names, n: int = 2000) -> tuple[float, float]:
 
 
 def _task_states(robot, targets, params: TaskParams, every: int = 25) -> list[np.ndarray]:
-    """The physics states one run of the task visits (every ``every``-th step, ``mj_getState``)."""
+    """The physics states one run of the task visits (every ``every``-th step, ``mj_getState``;
+    the run takes the Python ``mujoco.mj_step`` so that each step passes through
+    ``Plant.after_step``)."""
     states, spec = [], mujoco.mjtState.mjSTATE_INTEGRATION
-    step = Plant.physics_step
+    after, address = Plant.after_step, raw_step.mj_step_address
 
-    def recording(plant: Plant) -> None:
-        if plant.data.time > 0 and round(plant.data.time / plant.model.opt.timestep) % every == 0:
+    def recording(plant: Plant, status: int) -> None:
+        t = plant.data.time
+        if status == 2 and t > 0 and round(t / plant.model.opt.timestep) % every == 0:
             state = np.empty(mujoco.mj_stateSize(plant.model, spec))
             mujoco.mj_getState(plant.model, plant.data, state, spec)
             states.append((plant.model, state))
-        step(plant)
+        after(plant, status)
 
-    Plant.physics_step = recording
+    Plant.after_step, raw_step.mj_step_address = recording, lambda: 0
     try:
         run_task(robot, targets, params)
     finally:
-        Plant.physics_step = step
+        Plant.after_step, raw_step.mj_step_address = after, address
     return states
 
 

@@ -59,6 +59,20 @@ def test_fused_step_is_wrenches_vdm_step_then_plant_step(robot):
     assert np.abs(state[5]).max() > 0.1  # noisy, with the payload removed
 
 
+def test_fused_step_without_the_raw_physics_step(robot, monkeypatch):
+    """Where MuJoCo's library cannot be called from the compiled step (``mujoco.mj_step``
+    after it), the same numbers."""
+    from eigenmotion.sim import raw_step
+
+    options = VDMOptions(damper="relative")
+    reference = _run(robot, options, _sensing)[0]
+    monkeypatch.setattr(raw_step, "mj_step_address", lambda: 0)
+    state, _, plant = _run(robot, options, _sensing)
+    assert plant.physics_inputs[0] == 0
+    for a, b in zip(state, reference, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
 def test_encoder_springs_fall_back_to_the_two_calls(robot):
     options = VDMOptions(spring_state="encoder")
     vdm = make_vdm(robot, options=options)

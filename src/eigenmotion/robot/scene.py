@@ -7,7 +7,9 @@ servo actuator per active joint (``general`` actuators with position and velocit
 gains the plant sets; the plant keeps the whole command within the effort limits), the world options (1 kHz,
 implicit-in-velocity integration), a stand carrying the ball on three small supports and two
 cameras for 640x480 offscreen rendering (``front`` and ``three_quarter``), all placed from the
-robot's :class:`~eigenmotion.robot.model.TaskPlacement` unless given.
+robot's :class:`~eigenmotion.robot.model.TaskPlacement` unless given. A contact sensor per hand
+reports the ball's contacts with its palm (:func:`palm_contact_sensors`; the plant's grip metric
+reads them inside its compiled physics step).
 
 Collision filtering: the ball (contype 1, conaffinity 3) touches the stand and floor (1/1) and
 the palms (contype 2, conaffinity 0); nothing else of the robot collides.
@@ -22,7 +24,7 @@ import numpy as np
 
 from eigenmotion import validate
 from eigenmotion.errors import InputError
-from eigenmotion.robot.mjspec import robot_spec
+from eigenmotion.robot.mjspec import palm_geom_name, robot_spec
 from eigenmotion.robot.model import RobotModel
 
 
@@ -271,7 +273,37 @@ def scene_spec(
     _stand_and_ball(spec.worldbody, ball, scene)
     _lights_and_cameras(spec.worldbody, robot, ball)
     _servos(spec, robot)
+    palm_contact_sensors(spec, robot)
     return spec
+
+
+#: Slots of each palm contact sensor (contacts it reports; the ball touches a palm at one point,
+#: a concave or multi-contact palm at a few).
+PALM_CONTACT_SLOTS = 4
+
+
+def palm_contact_sensor_name(side: str) -> str:
+    """Name of the contact sensor between the ball and the palm of ``side`` in the scene."""
+    return f"eigenmotion_{side}_palm_contact"
+
+
+def palm_contact_sensors(spec: mujoco.MjSpec, robot: RobotModel) -> None:
+    """One contact sensor per hand (:func:`palm_contact_sensor_name`): the ball's contacts with
+    the palm geom, :data:`PALM_CONTACT_SLOTS` slots of ``found force`` in MuJoCo's contact order
+    (``reduce="none"``): the number of matched contacts, then each one's force in its contact
+    frame (``mj_contactForce``, normal first)."""
+    fields = mujoco.mjtConDataField
+    data = (1 << int(fields.mjCONDATA_FOUND)) | (1 << int(fields.mjCONDATA_FORCE))
+    for side in robot.hands:
+        spec.add_sensor(
+            name=palm_contact_sensor_name(side),
+            type=mujoco.mjtSensor.mjSENS_CONTACT,
+            objtype=mujoco.mjtObj.mjOBJ_GEOM,
+            objname="ball_geom",
+            reftype=mujoco.mjtObj.mjOBJ_GEOM,
+            refname=palm_geom_name(robot, side),
+            intprm=[data, 0, PALM_CONTACT_SLOTS],
+        )
 
 
 def scene_mjcf(

@@ -278,6 +278,7 @@ class _ControlStep:
         self._args = (self._plant, self._grip, self._plan, self._geometry)
         opts = vdm.options
         self._vdm = vdm.kernel_tuple, opts.dt, opts.max_kinetic_energy
+        self._physics, self._noisy = plant.physics_inputs, plant.noisy
 
     def __call__(self, step: tuple) -> tuple[float, float]:
         """Run the period ``step`` (as ``closed_loop_control`` takes it); returns the commanded
@@ -296,9 +297,12 @@ class _ControlStep:
             model, data.q, data.v, dt, data.k_p, data.k_d, data._fixed, data._q_new, data._v_new,
             data.a, max_energy,
         )  # fmt: skip
-        energy, radius, rate = closed_loop_act(*self._args, step, self._out, state)
+        energy, radius, rate, status = closed_loop_act(
+            *self._args, step, self._out, state, self._physics
+        )
         finish_step(vdm, data, energy)
-        plant.physics_step()
+        if status or self._noisy:
+            plant.after_step(status)
         return radius, rate
 
 

@@ -19,6 +19,7 @@ from eigenmotion.robot.tree import njit
 from eigenmotion.sim.grip_kernel import CONTACT, PAYLOAD, WEIGHING, grip_update, speed
 from eigenmotion.sim.plant_kernel import _palm_levers, environment, unpack
 from eigenmotion.sim.plant_kernel import servo as plant_servo
+from eigenmotion.sim.raw_step import physics_step
 
 
 @njit(cache=True)
@@ -148,10 +149,11 @@ def _control(fixed, plant, grip, plan, geometry, step, out):
 
 
 @njit(cache=True)
-def closed_loop_act(plant, grip, plan, geometry, step, out, vdm):
+def closed_loop_act(plant, grip, plan, geometry, step, out, vdm, physics):
     """:func:`closed_loop_control`, then the VDM's RK4 step on its target, velocity and fed
-    wrench and (unless it diverged) the servo command on the new set-points; returns
-    ``(energy J, radius m, rate)``.
+    wrench and (unless it diverged) the servo command on the new set-points and the physics
+    step (:func:`~eigenmotion.sim.raw_step.physics_step` on ``physics``); returns
+    ``(energy J, radius m, rate, the physics step's status (2: not run))``.
 
     ``vdm = (model, q, v, dt, k_p, k_d, f_fixed, q_out, v_out, a_out, max_energy)``: the VDM's
     kernel tuple, state, gains and buffers as :func:`vdm_rk4` takes them.
@@ -163,6 +165,8 @@ def closed_loop_act(plant, grip, plan, geometry, step, out, vdm):
     target, velocity, _, fed, _ = out
     inputs = (target, velocity, k_p, k_d, False, f_fixed, fed)  # KernelInputs order
     energy = vdm_rk4(model, q, v, dt, inputs, q_out, v_out, a_out)
+    status = 2
     if energy <= max_energy:
         plant_servo(fixed, idata, mdata, mj, q_out, v_out, True)
-    return energy, radius, rate
+        status = physics_step(physics, mdata)
+    return energy, radius, rate, status

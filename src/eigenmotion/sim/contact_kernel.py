@@ -8,6 +8,12 @@ elliptic cones (or a frictionless contact) the first constraint force of the con
 forces (MuJoCo's ``mju_decodePyramid``, in its order); 0 for a contact without constraint rows
 (``efc_address < 0``). Reading the arrays saves a Python loop and one ``mj_contactForce`` call
 per contact and physics step.
+
+The scene's palm contact sensors (:func:`eigenmotion.robot.scene.palm_contact_sensors`) report
+the same numbers: each sensor slot's force is ``mj_contactForce`` of one matched contact, in
+MuJoCo's contact order; :func:`sensed_after_step` sums their normal components in that order,
+which is :func:`palm_forces`' sum bit for bit, without the contact arrays (so inside a compiled
+call that ran the physics step, :mod:`eigenmotion.sim.raw_step`).
 """
 
 from __future__ import annotations
@@ -70,6 +76,44 @@ def after_physics_step(index, qacc, accel, geom, efc_address, dim, efc_force, py
     for j in range(k):
         grip[j] += step[j]
     grip[2 * k] += 1.0
+
+
+#: Values per slot of a palm contact sensor (``data="found force"``: the number of matched
+#: contacts, then the force in the contact frame, normal first).
+SLOT = 4
+
+
+def sensor_index(nv: int, num: int, addresses: list[int], vadr: np.ndarray) -> np.ndarray:
+    """The fixed ints :func:`sensed_after_step` takes: ``[K, nv, num, the sensordata address of
+    each hand's palm contact sensor (K,), the robot's dof addresses (nv,)]`` (``num``: the
+    sensors' slots)."""
+    head = [len(addresses), nv, num, *addresses]
+    return np.concatenate([np.array(head, dtype=np.int64), np.asarray(vadr, np.int64)])
+
+
+@njit(cache=True)
+def sensed_after_step(index, qacc, accel, sensordata, grip):
+    """:func:`after_physics_step` with the palm forces from the palm contact sensors in
+    ``sensordata`` (``index``: :func:`sensor_index`); returns False, with ``grip`` untouched,
+    when a sensor matched more contacts than it has slots (then call
+    :func:`after_physics_step`)."""
+    k, nv, num = index[0], index[1], index[2]
+    for j in range(k):
+        if sensordata[index[3 + j]] > num:
+            return False
+    vadr = index[3 + k :]
+    for i in range(nv):
+        accel[i] = qacc[vadr[i]]
+    for j in range(k):
+        at = index[3 + j]
+        found = min(int(sensordata[at]), num)
+        normal = 0.0
+        for c in range(found):
+            normal += sensordata[at + SLOT * c + 1]
+        grip[k + j] = normal
+        grip[j] += normal
+    grip[2 * k] += 1.0
+    return True
 
 
 @njit(cache=True)

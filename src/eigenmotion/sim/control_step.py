@@ -1,6 +1,6 @@
 """One control step of the task: the wrist wrenches (unless given), the VDM's RK4 step
-(docs/method.md §7) and the servo command on its new set-points in one compiled call, then the
-physics step.
+(docs/method.md §7), the servo command on its new set-points and the physics step
+(:func:`~eigenmotion.sim.raw_step.physics_step`) in one compiled call.
 
 :func:`control_step` gives the numbers of ``wrench = plant.wrist_wrenches(payload)``,
 ``vdm_step(vdm, data, p_d, v_d, wrench)`` and ``plant.step(data.q, data.v)``
@@ -21,22 +21,28 @@ from eigenmotion.robot.tree import njit
 from eigenmotion.sim.plant import Plant
 from eigenmotion.sim.plant_kernel import environment, unpack
 from eigenmotion.sim.plant_kernel import servo as plant_servo
+from eigenmotion.sim.raw_step import physics_step
 
 
 @njit(cache=True)
-def _act(model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, servo, sense):
+def _act(model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, servo, sense, physics):
     """(When ``sense[0]``) the plant's wrist wrenches into the step's wrench
     (:func:`~eigenmotion.sim.plant_kernel.environment`), :func:`vdm_rk4`, then (unless it
-    diverged) the servo command on its new state (:func:`~eigenmotion.sim.plant_kernel.servo`)."""
+    diverged) the servo command on its new state (:func:`~eigenmotion.sim.plant_kernel.servo`)
+    and the physics step (``physics``: :attr:`Plant.physics_inputs
+    <eigenmotion.sim.plant.Plant.physics_inputs>`); returns the energy and the physics step's
+    status (2: not run)."""
     fdata, idata, mdata, mj = servo
     fixed = unpack(fdata, idata)
     on, sensordata, share = sense
     if on:
         environment(fixed, idata, mdata, sensordata, mj[0], share, inputs[6])
     energy = vdm_rk4(model, q, v, dt, inputs, q_out, v_out, a_out)
+    status = 2
     if energy <= max_energy:
         plant_servo(fixed, idata, mdata, mj, q_out, v_out, True)
-    return energy
+        status = physics_step(physics, mdata)
+    return energy, status
 
 
 def fused(vdm: VDMModel, plant: Plant) -> bool:
@@ -84,12 +90,14 @@ def control_step(
         wrench, share = np.empty((len(plant.sides), 6)), plant.payload_share(payload)
     inputs = kernel_inputs(vdm, data, p_d, v_d, wrench)
     opts = vdm.options
-    energy = _act(
+    energy, status = _act(
         vdm.kernel_tuple, data.q, data.v, opts.dt, inputs, data._q_new, data._v_new, data.a,
         opts.max_kinetic_energy, plant.servo_inputs, (sense, plant.sensor_data, share),
+        plant.physics_inputs,
     )  # fmt: skip
     finish_step(vdm, data, energy)
-    plant.physics_step()
+    if status or plant.noisy:
+        plant.after_step(status)
     return wrench
 
 
@@ -108,7 +116,11 @@ class ControlStep:
         self._shape = (vdm.n_points, 3)
         opts = vdm.options
         self._fixed = vdm.kernel_tuple, opts.dt, opts.max_kinetic_energy, plant.servo_inputs
-        self._sensors = plant.sensor_data
+        self._sensors, self._physics, self._noisy = (
+            plant.sensor_data,
+            plant.physics_inputs,
+            plant.noisy,
+        )
         try:  # whether a payload can be removed (the robot has the palm levers' points)
             self._payload = plant.payload_share(0.0) == 0.0
         except InputError:
@@ -137,10 +149,11 @@ class ControlStep:
             share = plant.payload_share(payload)  # raises
         inputs = (p_d, v_d, data.k_p, data.k_d, False, data._fixed, self._wrench)
         model, dt, max_energy, servo = self._fixed
-        energy = _act(
+        energy, status = _act(
             model, data.q, data.v, dt, inputs, data._q_new, data._v_new, data.a, max_energy,
-            servo, (True, self._sensors, share),
+            servo, (True, self._sensors, share), self._physics,
         )  # fmt: skip
         finish_step(vdm, data, energy)
-        plant.physics_step()
+        if status or self._noisy:
+            plant.after_step(status)
         return self._wrench

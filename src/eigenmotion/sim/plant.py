@@ -29,7 +29,7 @@ differences).
 The per-step work (feed-forward, compensation, the sensor wrench in world axes) runs in the
 compiled kernels of :mod:`eigenmotion.sim.plant_kernel` on the robot's tree, which match
 Pinocchio to rounding; :func:`eigenmotion.sim.control_step.control_step` also runs them inside the
-VDM's compiled step.
+VDM's compiled step, and with them the physics step (:mod:`eigenmotion.sim.raw_step`).
 """
 
 from __future__ import annotations
@@ -59,6 +59,7 @@ from eigenmotion.sim.plant_kernel import (
     servo_command,
     wrist_wrenches,
 )
+from eigenmotion.sim.raw_step import physics_inputs, physics_step
 from eigenmotion.sim.world import TaskWorld
 
 #: Torque-noise lever of a scalar ``PlantParams.ft_noise``: σ_τ = σ_F × 0.04 m (the ratio of the
@@ -281,6 +282,7 @@ class Plant:
             self._noisy,
         )
         self._servo_inputs = (*self._fixed, self._buffer, self._mj)
+        self._physics = physics_inputs(self.model, d, self.sides, self._vadr, self._grip)
 
     # -- state ---------------------------------------------------------------------------------
     @property
@@ -352,15 +354,38 @@ class Plant:
     def physics_step(self) -> None:
         """One MuJoCo step with the servo command already in place (what :meth:`step` does after
         writing it): the measured acceleration, the palm forces of the grip metric
-        (:meth:`mean_palm_normal_forces`) and the next F/T noise draw follow it."""
+        (:meth:`mean_palm_normal_forces`) and the next F/T noise draw follow it (compiled:
+        :func:`~eigenmotion.sim.raw_step.physics_step`, then :meth:`after_step`)."""
+        status = physics_step(self._physics, self._buffer)
+        if status or self._noisy:
+            self.after_step(status)
+
+    @property
+    def physics_inputs(self) -> tuple:
+        """What :func:`~eigenmotion.sim.raw_step.physics_step` takes besides the kernels'
+        buffer (for a caller that runs it inside its own compiled step, then
+        :meth:`after_step` when it returns non-zero or :attr:`noisy`)."""
+        return self._physics
+
+    @property
+    def noisy(self) -> bool:
+        """Whether the F/T readings are noisy (a draw after every physics step)."""
+        return self._noisy
+
+    def after_step(self, status: int) -> None:
+        """What follows :func:`~eigenmotion.sim.raw_step.physics_step` returning ``status``:
+        (2) ``mujoco.mj_step``, (1, 2) the accelerations and palm forces from MuJoCo's contact
+        arrays, then the next F/T noise draw."""
         d = self.data
-        mujoco.mj_step(self.model, d)
-        contact = self._contacts
-        dims = contact.dim if self._pyramidal else self._no_dims
-        after_physics_step(
-            self._contact_index, self._qacc, self._a_meas, contact.geom, contact.efc_address,
-            dims, d.efc_force, self._pyramidal, self._grip,
-        )  # fmt: skip
+        if status == 2:
+            mujoco.mj_step(self.model, d)
+        if status:
+            contact = self._contacts
+            dims = contact.dim if self._pyramidal else self._no_dims
+            after_physics_step(
+                self._contact_index, self._qacc, self._a_meas, contact.geom,
+                contact.efc_address, dims, d.efc_force, self._pyramidal, self._grip,
+            )  # fmt: skip
         if self._noisy:
             self._noise[:] = self._rng.standard_normal(self._noise.shape) * self._noise_sigma
 
