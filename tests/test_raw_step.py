@@ -9,8 +9,12 @@ import numpy as np
 import pytest
 
 from eigenmotion.robot.ik import palms_on_ball
-from eigenmotion.robot.scene import PALM_CONTACT_SLOTS, build_scene, palm_contact_sensor_name
-from eigenmotion.robot.scene import placed
+from eigenmotion.robot.scene import (
+    PALM_CONTACT_SLOTS,
+    build_scene,
+    palm_contact_sensor_name,
+    placed,
+)
 from eigenmotion.sim import raw_step
 from eigenmotion.sim.plant import Plant, PlantParams
 
