@@ -33,17 +33,23 @@ import numpy as np
 from eigenmotion.control.gain_blend import GainBlend
 from eigenmotion.control.vdm import (
     VDMGains,
-    finish_step,
     make_data,
     make_vdm,
 )
 from eigenmotion.errors import DivergenceError, InputError
 from eigenmotion.robot.model import RobotModel, rest_pose
-from eigenmotion.sim.closed_loop_kernel import closed_loop_act, closed_loop_control, fed_wrench
-from eigenmotion.sim.control_step import control_step, fused
+from eigenmotion.sim.array_table import ArrayTable
+from eigenmotion.sim.closed_loop_kernel import (
+    LAYOUT,
+    closed_loop_control,
+    closed_loop_table,
+    fed_wrench,
+)
+from eigenmotion.sim.control_step import control_step, finish_advanced, fused
 from eigenmotion.sim.grip import GripController
 from eigenmotion.sim.observation import BallObserver
 from eigenmotion.sim.plant import started_plant
+from eigenmotion.sim.plant_table import plant_table
 from eigenmotion.sim.replan import Retarget
 
 
@@ -276,9 +282,17 @@ class _ControlStep:
         self._geometry = (*geometry, float(grip.r_surface), *feedback)
         self._fused = fused(vdm, plant) and vdm.wrist_sides == plant.sides
         self._args = (self._plant, self._grip, self._plan, self._geometry)
+        loop = [
+            *self._grip, *[np.ascontiguousarray(a) for a in self._plan],
+            *[np.ascontiguousarray(a, dtype=np.int64) for a in geometry],
+            np.array(self._geometry[3:], dtype=float), *self._out,
+        ]  # fmt: skip
+        self._tables = plant_table(plant), ArrayTable(loop, LAYOUT)  # (they keep the arrays)
+        self._table_args = tuple(t.table for t in self._tables)
         opts = vdm.options
         self._vdm = vdm.kernel_tuple, opts.dt, opts.max_kinetic_energy
-        self._physics, self._noisy = plant.physics_inputs, plant.noisy
+        self._noisy = plant.noisy
+        self._key, self._state = (None, None, None), ()  # (the state tuple's arrays)
 
     def __call__(self, step: tuple) -> tuple[float, float]:
         """Run the period ``step`` (as ``closed_loop_control`` takes it); returns the commanded
@@ -292,15 +306,16 @@ class _ControlStep:
             radius, rate = closed_loop_control(*self._args, step, self._out)
             control_step(vdm, data, plant, self.target, self.velocity, self.fed)
             return radius, rate
-        model, dt, max_energy = self._vdm
-        state = (
-            model, data.q, data.v, dt, data.k_p, data.k_d, data._fixed, data._q_new, data._v_new,
-            data.a, max_energy,
-        )  # fmt: skip
-        energy, radius, rate, status = closed_loop_act(
-            *self._args, step, self._out, state, self._physics
-        )
-        finish_step(vdm, data, energy)
+        key = self._key
+        if data.k_p is not key[0] or data.k_d is not key[1] or data.q is not key[2]:
+            model, dt, max_energy = self._vdm  # (new gains: blended)
+            self._key = data.k_p, data.k_d, data.q
+            self._state = (
+                model, data.q, data.v, dt, data.k_p, data.k_d, data._fixed, data._q_new,
+                data._v_new, data.a, max_energy,
+            )  # fmt: skip
+        energy, radius, rate, status = closed_loop_table(*self._table_args, step, self._state)
+        finish_advanced(vdm, data, energy)
         if status or self._noisy:
             plant.after_step(status)
         return radius, rate

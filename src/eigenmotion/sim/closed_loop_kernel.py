@@ -16,9 +16,12 @@ import numpy as np
 
 from eigenmotion.control.vdm_kernel import vdm_rk4
 from eigenmotion.robot.tree import njit
+from eigenmotion.sim.array_table import f64, f64_2, f64_3, i64, i64_2
+from eigenmotion.sim.control_step import advance
 from eigenmotion.sim.grip_kernel import CONTACT, PAYLOAD, WEIGHING, grip_update, speed
 from eigenmotion.sim.plant_kernel import _palm_levers, environment, unpack
 from eigenmotion.sim.plant_kernel import servo as plant_servo
+from eigenmotion.sim.plant_table import plant_views
 from eigenmotion.sim.raw_step import physics_step
 
 
@@ -152,7 +155,8 @@ def _control(fixed, plant, grip, plan, geometry, step, out):
 def closed_loop_act(plant, grip, plan, geometry, step, out, vdm, physics):
     """:func:`closed_loop_control`, then the VDM's RK4 step on its target, velocity and fed
     wrench and (unless it diverged) the servo command on the new set-points and the physics
-    step (:func:`~eigenmotion.sim.raw_step.physics_step` on ``physics``); returns
+    step (:func:`~eigenmotion.sim.raw_step.physics_step` on ``physics``), the new state then
+    copied to ``q``, ``v`` (:func:`~eigenmotion.sim.control_step.advance`); returns
     ``(energy J, radius m, rate, the physics step's status (2: not run))``.
 
     ``vdm = (model, q, v, dt, k_p, k_d, f_fixed, q_out, v_out, a_out, max_energy)``: the VDM's
@@ -169,4 +173,28 @@ def closed_loop_act(plant, grip, plan, geometry, step, out, vdm, physics):
     if energy <= max_energy:
         plant_servo(fixed, idata, mdata, mj, q_out, v_out, True)
         status = physics_step(physics, mdata)
+        advance(q_out, v_out, q, v)
     return energy, radius, rate, status
+
+
+#: The rows of the loop's table (:class:`~eigenmotion.sim.array_table.ArrayTable`) that
+#: :func:`closed_loop_table` takes: the grip's settings and state, the plan (targets,
+#: velocities, u, radii), the geometry (follow, hands, on_surface as ints, then
+#: ``[r_surface, tangential, torsion]``) and the outputs (target, velocity, wrench, fed, levers).
+LAYOUT = "f1 f1 f3 f3 f2 f1 i1 i2 i1 f1 f2 f2 f2 f2 f2"
+
+
+@njit(cache=True)
+def closed_loop_table(plant, loop, step, vdm):
+    """:func:`closed_loop_act` on the arrays of the tables ``plant``
+    (:func:`~eigenmotion.sim.plant_table.plant_table`) and ``loop`` (:data:`LAYOUT`)."""
+    servo, sensordata, physics = plant_views(plant)
+    fdata, idata, mdata, mj = servo
+    grip = (f64(loop, 0), f64(loop, 1))
+    plan = (f64_3(loop, 2), f64_3(loop, 3), f64_2(loop, 4), f64(loop, 5))
+    scalars = f64(loop, 9)
+    geometry = (i64(loop, 6), i64_2(loop, 7), i64(loop, 8), scalars[0], scalars[1], scalars[2])
+    out = (f64_2(loop, 10), f64_2(loop, 11), f64_2(loop, 12), f64_2(loop, 13), f64_2(loop, 14))
+    return closed_loop_act(
+        (fdata, idata, mdata, mj, sensordata), grip, plan, geometry, step, out, vdm, physics
+    )

@@ -21,17 +21,43 @@ from eigenmotion.robot.tree import njit
 from eigenmotion.sim.plant import Plant
 from eigenmotion.sim.plant_kernel import environment, unpack
 from eigenmotion.sim.plant_kernel import servo as plant_servo
+from eigenmotion.sim.plant_table import plant_table, plant_views
 from eigenmotion.sim.raw_step import physics_step
 
 
 @njit(cache=True)
-def _act(model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, servo, sense, physics):
+def advance(q_new, v_new, q, v):
+    """Make the new VDM state current by copying ``q_new``, ``v_new`` into ``q``, ``v`` (what
+    :func:`~eigenmotion.control.vdm.finish_step` does by swapping the arrays): the arrays a
+    compiled control step is given stay the same step after step."""
+    for i in range(q.shape[0]):
+        q[i] = q_new[i]
+    for i in range(v.shape[0]):
+        v[i] = v_new[i]
+
+
+def finish_advanced(vdm: VDMModel, data: VDMData, energy: float) -> None:
+    """:func:`~eigenmotion.control.vdm.finish_step` of a step whose compiled call has made the
+    new state current (:func:`advance`, unless it diverged).
+
+    Raises:
+        DivergenceError: as ``finish_step`` (``data.q`` is then the state before the step).
+    """
+    if not energy <= vdm.options.max_kinetic_energy:
+        finish_step(vdm, data, energy)  # raises
+    data.t += vdm.options.dt
+    data.kinetic_energy = energy
+
+
+@njit(cache=True)
+def _act(model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, servo, sense, physics, adv):
     """(When ``sense[0]``) the plant's wrist wrenches into the step's wrench
     (:func:`~eigenmotion.sim.plant_kernel.environment`), :func:`vdm_rk4`, then (unless it
-    diverged) the servo command on its new state (:func:`~eigenmotion.sim.plant_kernel.servo`)
-    and the physics step (``physics``: :attr:`Plant.physics_inputs
-    <eigenmotion.sim.plant.Plant.physics_inputs>`); returns the energy and the physics step's
-    status (2: not run)."""
+    diverged) the servo command on its new state (:func:`~eigenmotion.sim.plant_kernel.servo`),
+    the physics step (``physics``: :attr:`Plant.physics_inputs
+    <eigenmotion.sim.plant.Plant.physics_inputs>`) and, when ``adv``, the new state copied to
+    ``q``, ``v`` (:func:`advance`); returns the energy and the physics step's status (2: not
+    run)."""
     fdata, idata, mdata, mj = servo
     fixed = unpack(fdata, idata)
     on, sensordata, share = sense
@@ -42,7 +68,20 @@ def _act(model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, servo, sense,
     if energy <= max_energy:
         plant_servo(fixed, idata, mdata, mj, q_out, v_out, True)
         status = physics_step(physics, mdata)
+        if adv:
+            advance(q_out, v_out, q, v)
     return energy, status
+
+
+@njit(cache=True)
+def _act_table(model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, table, share):
+    """:func:`_act` sensing, advancing, on the plant's arrays in ``table``
+    (:func:`~eigenmotion.sim.plant_table.plant_table`)."""
+    servo, sensordata, physics = plant_views(table)
+    sense = (True, sensordata, share)
+    return _act(
+        model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, servo, sense, physics, True
+    )
 
 
 def fused(vdm: VDMModel, plant: Plant) -> bool:
@@ -93,7 +132,7 @@ def control_step(
     energy, status = _act(
         vdm.kernel_tuple, data.q, data.v, opts.dt, inputs, data._q_new, data._v_new, data.a,
         opts.max_kinetic_energy, plant.servo_inputs, (sense, plant.sensor_data, share),
-        plant.physics_inputs,
+        plant.physics_inputs, False,
     )  # fmt: skip
     finish_step(vdm, data, energy)
     if status or plant.noisy:
@@ -115,12 +154,9 @@ class ControlStep:
         self._wrench = np.empty((len(plant.sides), 6))
         self._shape = (vdm.n_points, 3)
         opts = vdm.options
-        self._fixed = vdm.kernel_tuple, opts.dt, opts.max_kinetic_energy, plant.servo_inputs
-        self._sensors, self._physics, self._noisy = (
-            plant.sensor_data,
-            plant.physics_inputs,
-            plant.noisy,
-        )
+        self._table = plant_table(plant)  # (its arrays in one argument)
+        self._fixed = vdm.kernel_tuple, opts.dt, opts.max_kinetic_energy, self._table.table
+        self._noisy = plant.noisy
         try:  # whether a payload can be removed (the robot has the palm levers' points)
             self._payload = plant.payload_share(0.0) == 0.0
         except InputError:
@@ -148,12 +184,12 @@ class ControlStep:
         else:
             share = plant.payload_share(payload)  # raises
         inputs = (p_d, v_d, data.k_p, data.k_d, False, data._fixed, self._wrench)
-        model, dt, max_energy, servo = self._fixed
-        energy, status = _act(
+        model, dt, max_energy, table = self._fixed
+        energy, status = _act_table(
             model, data.q, data.v, dt, inputs, data._q_new, data._v_new, data.a, max_energy,
-            servo, (True, self._sensors, share), self._physics,
+            table, share,
         )  # fmt: skip
-        finish_step(vdm, data, energy)
+        finish_advanced(vdm, data, energy)
         if status or self._noisy:
             plant.after_step(status)
         return self._wrench
