@@ -9,7 +9,7 @@ import numpy as np
 
 from eigenmotion.control.vdm import VDMOptions, make_data, make_vdm, point_states, vdm_step
 from eigenmotion.robot.model import rest_pose
-from eigenmotion.sim.control_step import control_step, fused
+from eigenmotion.sim.control_step import ControlStep, control_step, fused
 from eigenmotion.sim.plant import Plant, PlantParams
 
 
@@ -57,6 +57,22 @@ def test_fused_step_is_wrenches_vdm_step_then_plant_step(robot):
             np.testing.assert_array_equal(a, b)
     assert np.abs(state[0] - rest_pose(robot)).max() > 1e-3  # it moved
     assert np.abs(state[5]).max() > 0.1  # noisy, with the payload removed
+
+
+def test_bound_control_step_is_the_same(robot):
+    """ControlStep (the plant's arrays in one table, the new state copied in the compiled call)
+    gives control_step's numbers, noise and payload included."""
+    options = VDMOptions(damper="relative")
+    reference = _run(robot, options, _three_calls)[0]
+    steps = {}
+
+    def bound(vdm, data, plant, targets, velocities, payload):
+        step = steps.setdefault(id(data), ControlStep(vdm, data, plant))
+        return step(targets, velocities, payload).copy()
+
+    state, _, _ = _run(robot, options, bound)
+    for a, b in zip(state, reference, strict=True):
+        np.testing.assert_array_equal(a, b)
 
 
 def test_fused_step_without_the_raw_physics_step(robot, monkeypatch):
