@@ -102,29 +102,45 @@ def test_step_kernels_match_the_numpy_formulas():
 
 
 def test_fused_and_split_control_steps_give_the_same_run(robot, monkeypatch):
-    """The closed loop's one compiled period (grip, targets, fed wrench, VDM, servo) gives the
-    run of its split form (the period up to the VDM, then ``control_step``) bit for bit."""
+    """The closed loop's one compiled period (grip, targets, fed wrench, VDM, servo, physics
+    step and log row) gives the run of its split form (the period up to the VDM, then
+    ``control_step``, the log in Python) bit for bit, and so does the fused period with the
+    Python ``mujoco.mj_step`` (the log then in Python too)."""
     import numpy as np
 
-    from eigenmotion.sim import closed_loop
+    from eigenmotion.sim import closed_loop, raw_step
     from eigenmotion.sim.targets import minimum_jerk_targets
 
     targets = minimum_jerk_targets(robot)
     params = TaskParams(mode="closed_loop", hold_time=0.2, final_hold_time=0.1)
+    init, logging = closed_loop._ControlStep.__init__, []
+
+    def watched(self, *args, **kwargs):
+        init(self, *args, **kwargs)
+        logging.append(self.logs)
+
+    monkeypatch.setattr(closed_loop._ControlStep, "__init__", watched)
     fused = run_task(robot, targets, params)
-    init = closed_loop._ControlStep.__init__
+    assert logging == [True]
 
     def split(self, *args, **kwargs):
         init(self, *args, **kwargs)
         self._fused = False
 
     monkeypatch.setattr(closed_loop._ControlStep, "__init__", split)
-    other = run_task(robot, targets, params)
+    runs = [run_task(robot, targets, params)]
+    monkeypatch.setattr(closed_loop._ControlStep, "__init__", init)
+    monkeypatch.setattr(raw_step, "mj_step_address", lambda: 0)
+    runs.append(run_task(robot, targets, params))
     assert fused.metrics["contact_time_s"] > 0  # the grip closed and held
-    for name in ("q", "q_vdm", "wrist", "targets", "ball_position", "grip_force"):
-        np.testing.assert_array_equal(getattr(fused.log, name), getattr(other.log, name))
-    for name, values in fused.log.signals.items():
-        np.testing.assert_array_equal(values, other.log.signals[name])
+    columns = ("times", "phase", "q", "q_vdm", "wrist", "targets", "ball_position", "ball_quat")
+    for other in runs:
+        for name in (*columns, "object_target", "grip_force", "points"):
+            np.testing.assert_array_equal(getattr(fused.log, name), getattr(other.log, name))
+        for name, values in fused.log.signals.items():
+            np.testing.assert_array_equal(values, other.log.signals[name])
+        for name in ("contact_time_s", "slip_events_s", "move_delay_s", "payload_estimate_N"):
+            assert fused.report[name] == other.report[name]
 
 
 def test_fed_wrench_scales_the_torsion_about_the_grip_axis():

@@ -41,6 +41,7 @@ from eigenmotion.robot.model import RobotModel, rest_pose
 from eigenmotion.sim.array_table import ArrayTable
 from eigenmotion.sim.closed_loop_kernel import (
     LAYOUT,
+    LOG_LAYOUT,
     closed_loop_control,
     closed_loop_table,
     fed_wrench,
@@ -66,6 +67,7 @@ class TaskKit(NamedTuple):
 
 
 _LEVER_EVERY = 10
+_NO_ROW = (-1, 0, False)  # (no log row in this control period)
 _SIGNALS = ("radius_m", "ft_normal_N", "set_point_N", "payload_N")
 
 
@@ -168,8 +170,9 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
     lift, hold_time = params.grip.lift, max(params.hold_time, dt)
     phase_of, r_of = sched.phase.tolist(), r_plan.tolist()  # Python scalars per step
     control = _ControlStep(
-        vdm, data, plant, grip, (sched, u, r_plan), (follow, hand_rows, on_surface)
-    )
+        vdm, data, plant, grip, (sched, u, r_plan), (follow, hand_rows, on_surface),
+        (log, [signals[k] for k in _SIGNALS]),
+    )  # fmt: skip
     compensate, started = bool(params.payload_compensation), False
     last_phase, max_wait, log_every = -1, params.max_wait, params.log_every
     blend = GainBlend(params.reach_gains, hold, names)
@@ -199,17 +202,23 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
                 grip.start(r_of[k] + offset[3])
                 started = True
             # wrist wrenches, grip period, targets, fed wrench, VDM step, servo, physics step
-            radius, rate = control(
+            # (and the log row when it is due)
+            row = (log.i, phase, phase >= _HOLD) if step % log_every == 0 else _NO_ROW
+            radius, rate, sync, logged = control(
                 (k, t, offset, dz, grip_on, phase <= _MOVE, phase == _MOVE,
-                 step % _LEVER_EVERY == 0, compensate)
+                 step % _LEVER_EVERY == 0, compensate), row,
             )  # fmt: skip
-            if grip_on:
+            if sync:
                 grip.sync(t)
             if k in waits and waits[k] < max_wait and not _settled(grip):
                 waits[k] += dt
             else:
                 index += rate
-            if step % log_every == 0:
+            if logged:
+                log.added(vdm)
+                if logged == 2:  # an empty grip window (as Plant.record)
+                    log.grip_force[log.i - 1] = plant.palm_normal_forces()
+            elif row is not _NO_ROW:
                 i = log.i
                 if phase >= _HOLD:
                     offset = offset.copy()
@@ -266,7 +275,7 @@ class _ControlStep:
     commanded points, velocities and fed wrench stay in :attr:`target`, :attr:`velocity`,
     :attr:`fed`."""
 
-    def __init__(self, vdm, data, plant, grip: GripController, plan, geometry) -> None:
+    def __init__(self, vdm, data, plant, grip: GripController, plan, geometry, log) -> None:
         sched, u, r_plan = plan
         p = sched.targets.shape[1]
         self.vdm, self.data, self.plant = vdm, data, plant
@@ -287,16 +296,31 @@ class _ControlStep:
             *[np.ascontiguousarray(a, dtype=np.int64) for a in geometry],
             np.array(self._geometry[3:], dtype=float), *self._out,
         ]  # fmt: skip
-        self._tables = plant_table(plant), ArrayTable(loop, LAYOUT)  # (they keep the arrays)
+        log, signals = log
+        qadr, ball_qadr = plant.record_inputs
+        columns = [
+            np.ascontiguousarray(sched.object_target), log.times, log.phase, log.targets, log.q,
+            log.q_vdm, log.wrist, log.ball_position, log.ball_quat, log.object_target,
+            log.grip_force, np.asarray(qadr, dtype=np.int64), (int(ball_qadr),), *signals,
+        ]  # fmt: skip
+        try:  # the log's rows written in the compiled call
+            table = ArrayTable(loop + columns, f"{LAYOUT} {LOG_LAYOUT}")
+            self.logs = True
+        except InputError:  # (columns of another type: the loop logs in Python)
+            table, self.logs = ArrayTable(loop, LAYOUT), False
+        self._tables = plant_table(plant), table  # (they keep the arrays)
         self._table_args = tuple(t.table for t in self._tables)
         opts = vdm.options
         self._vdm = vdm.kernel_tuple, opts.dt, opts.max_kinetic_energy
         self._noisy = plant.noisy
         self._key, self._state = (None, None, None), ()  # (the state tuple's arrays)
 
-    def __call__(self, step: tuple) -> tuple[float, float]:
-        """Run the period ``step`` (as ``closed_loop_control`` takes it); returns the commanded
-        radius (m) and the motion rate.
+    def __call__(self, step: tuple, row: tuple = _NO_ROW) -> tuple[float, float, bool, int]:
+        """Run the period ``step`` (as ``closed_loop_control`` takes it) and, when ``row = (i,
+        phase, holding)`` has ``i >= 0`` and :attr:`logs`, write log row ``i``; returns the
+        commanded radius (m), the motion rate, whether the grip has events to record
+        (``GripController.sync``) and whether the row was written (0: no, 1: yes, 2: all but
+        its grip forces).
 
         Raises:
             DivergenceError: the VDM diverged (before the physics step).
@@ -305,7 +329,7 @@ class _ControlStep:
         if not self._fused:
             radius, rate = closed_loop_control(*self._args, step, self._out)
             control_step(vdm, data, plant, self.target, self.velocity, self.fed)
-            return radius, rate
+            return radius, rate, step[4], 0
         key = self._key
         if data.k_p is not key[0] or data.k_d is not key[1] or data.q is not key[2]:
             model, dt, max_energy = self._vdm  # (new gains: blended)
@@ -314,11 +338,15 @@ class _ControlStep:
                 model, data.q, data.v, dt, data.k_p, data.k_d, data._fixed, data._q_new,
                 data._v_new, data.a, max_energy,
             )  # fmt: skip
-        energy, radius, rate, status = closed_loop_table(*self._table_args, step, self._state)
+        if not self.logs:
+            row = _NO_ROW
+        energy, radius, rate, status, sync, logged = closed_loop_table(
+            *self._table_args, step, self._state, row
+        )
         finish_advanced(vdm, data, energy)
         if status or self._noisy:
             plant.after_step(status)
-        return radius, rate
+        return radius, rate, sync, logged
 
 
 def _fed_wrench(

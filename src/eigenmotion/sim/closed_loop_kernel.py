@@ -16,9 +16,20 @@ import numpy as np
 
 from eigenmotion.control.vdm_kernel import vdm_rk4
 from eigenmotion.robot.tree import njit
-from eigenmotion.sim.array_table import f64, f64_2, f64_3, i64, i64_2
+from eigenmotion.sim.array_table import f64, f64_2, f64_3, i64, i64_2, ints
+from eigenmotion.sim.contact_kernel import record_row
 from eigenmotion.sim.control_step import advance
-from eigenmotion.sim.grip_kernel import CONTACT, PAYLOAD, WEIGHING, grip_update, speed
+from eigenmotion.sim.grip_kernel import (
+    CONTACT,
+    CONTACT_TIME,
+    NORMAL,
+    PAYLOAD,
+    SLIPPED,
+    WEIGHING,
+    grip_update,
+    set_point,
+    speed,
+)
 from eigenmotion.sim.plant_kernel import _palm_levers, environment, unpack
 from eigenmotion.sim.plant_kernel import servo as plant_servo
 from eigenmotion.sim.plant_table import plant_views
@@ -183,11 +194,27 @@ def closed_loop_act(plant, grip, plan, geometry, step, out, vdm, physics):
 #: ``[r_surface, tangential, torsion]``) and the outputs (target, velocity, wrench, fed, levers).
 LAYOUT = "f1 f1 f3 f3 f2 f1 i1 i2 i1 f1 f2 f2 f2 f2 f2"
 
+#: The rows that follow :data:`LAYOUT` when the loop logs in the compiled call: the scheduled
+#: object targets ``(N, 3)``, the log's columns (times, phases, targets, q, q of the VDM, fed
+#: wrenches, ball position and orientation, object targets, grip forces), the plant's qpos
+#: addresses of the joints and ``(ball,)``, then the signals (radius, F/T normal force,
+#: set-point, payload).
+LOG_LAYOUT = "f2 f1 i1 f3 f2 f2 f3 f2 f2 f2 f2 i1 n f1 f1 f1 f1"
+
 
 @njit(cache=True)
-def closed_loop_table(plant, loop, step, vdm):
+def closed_loop_table(plant, loop, step, vdm, row):
     """:func:`closed_loop_act` on the arrays of the tables ``plant``
-    (:func:`~eigenmotion.sim.plant_table.plant_table`) and ``loop`` (:data:`LAYOUT`)."""
+    (:func:`~eigenmotion.sim.plant_table.plant_table`) and ``loop`` (:data:`LAYOUT`, and
+    :data:`LOG_LAYOUT` for a log row); then, when ``row = (i, phase, holding)`` has ``i >= 0``
+    and the physics step is done (status 0), log row ``i`` (:func:`_log_row`).
+
+    Returns:
+        ``(energy J, radius m, rate, status, sync, logged)``: as :func:`closed_loop_act`, then
+        whether the grip has events to record (a slip, or the contact found at this step:
+        :meth:`GripController.sync <eigenmotion.sim.grip.GripController.sync>`) and whether
+        the row was logged (0: no, 1: yes, 2: all but the grip forces, an empty window).
+    """
     servo, sensordata, physics = plant_views(plant)
     fdata, idata, mdata, mj = servo
     grip = (f64(loop, 0), f64(loop, 1))
@@ -195,6 +222,51 @@ def closed_loop_table(plant, loop, step, vdm):
     scalars = f64(loop, 9)
     geometry = (i64(loop, 6), i64_2(loop, 7), i64(loop, 8), scalars[0], scalars[1], scalars[2])
     out = (f64_2(loop, 10), f64_2(loop, 11), f64_2(loop, 12), f64_2(loop, 13), f64_2(loop, 14))
-    return closed_loop_act(
+    energy, radius, rate, status = closed_loop_act(
         (fdata, idata, mdata, mj, sensordata), grip, plan, geometry, step, out, vdm, physics
     )
+    state, t = grip[1], step[1]
+    sync = step[4] and (state[SLIPPED] != 0.0 or state[CONTACT_TIME] == t)
+    logged = 0
+    if row[0] >= 0 and status == 0:
+        logged = _log_row(plant, loop, row, step, out, vdm[1], radius, grip)
+    return energy, radius, rate, status, sync, logged
+
+
+@njit(cache=True)
+def _log_row(plant, loop, row, step, out, q_vdm, radius, grip):
+    """Row ``row[0]`` of the loop's log (:data:`LOG_LAYOUT`), as the loop writes it in Python:
+    the time, phase, commanded points, the plant's :func:`record_row`, the VDM's angles, the fed
+    wrench, the object target (its z raised by ``dz`` while ``row[2]``, holding) and the
+    signals; returns 1, or 2 when the grip window was empty (its forces not written)."""
+    i, phase, holding = row
+    k, t, offset, dz = step[0], step[1], step[2], step[3]
+    target, fed = out[0], out[3]
+    f64(loop, 16)[i] = t
+    i64(loop, 17)[i] = phase
+    targets = f64_3(loop, 18)
+    for j in range(target.shape[0]):
+        for r in range(3):
+            targets[i, j, r] = target[j, r]
+    ball_qadr, _, _ = ints(loop, 27)
+    full = record_row(
+        f64(plant, 3), i64(loop, 26), ball_qadr, f64(plant, 11), f64_2(loop, 19)[i],
+        f64_2(loop, 22)[i], f64_2(loop, 23)[i], f64_2(loop, 25)[i],
+    )  # fmt: skip
+    q_log = f64_2(loop, 20)
+    for j in range(q_vdm.shape[0]):
+        q_log[i, j] = q_vdm[j]
+    wrist = f64_3(loop, 21)
+    for h in range(fed.shape[0]):
+        for r in range(6):
+            wrist[i, h, r] = fed[h, r]
+    scheduled, obj = f64_2(loop, 15), f64_2(loop, 24)
+    for r in range(3):
+        o = offset[r] + dz if r == 2 and holding else offset[r]
+        obj[i, r] = scheduled[k, r] + o
+    settings, state = grip
+    f64(loop, 28)[i] = radius
+    f64(loop, 29)[i] = 0.5 * (state[NORMAL] + state[NORMAL + 1])
+    f64(loop, 30)[i] = set_point(settings, state)
+    f64(loop, 31)[i] = state[PAYLOAD]
+    return 1 if full else 2

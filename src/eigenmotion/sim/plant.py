@@ -556,6 +556,12 @@ class Plant:
         if not record_row(*args, q, ball_position, ball_quat, row):  # an empty window
             row[:] = self.palm_normal_forces()
 
+    @property
+    def record_inputs(self) -> tuple[np.ndarray, int]:
+        """``(qadr (nv,), the ball's qpos address)``: where :meth:`record` reads ``qpos`` (for a
+        caller logging with :func:`~eigenmotion.sim.contact_kernel.record_row` itself)."""
+        return self._qadr, self._ball_qadr
+
     def ball_contact_sides(self) -> set[str]:
         """The hands whose palm touches the ball now."""
         touching = set()

@@ -487,6 +487,11 @@ class _LogBuffer:
         self.object_target[i] = object_target
         self.i += 1
 
+    def added(self, vdm) -> None:
+        """Count a row that compiled code wrote (the columns :meth:`add` writes)."""
+        self._vdm = vdm
+        self.i += 1
+
     def _robot_points(self, n: int) -> None:
         """The robot's points ``(n, P, 3)`` m of the first ``n`` rows: forward kinematics of
         the logged joint angles (one compiled call for all rows on the numba backend)."""
