@@ -8,9 +8,11 @@ of a 100-condition sweep on 2 processes (target < 180 s).
 ``mj_step`` is timed two ways: from the robot at rest with the ball falling free (no contact with
 the hands; ``*_mj_step_us``), and from the physics states the task itself visits, every 25th step
 of the same task recorded and stepped again (``*_mj_step_in_task_us``; the held ball's contacts
-make MuJoCo's step 1.5-3x dearer). ``*_step_ratio`` divides by the parts at rest (the target's
-definition), ``*_step_ratio_in_task`` by the parts in the task's states (what is left is the
-loop's own overhead: the plant's compiled servo and F/T work, the Python between the compiled
+make MuJoCo's step 1.2-1.5x dearer; the recording run takes the Python ``mujoco.mj_step``, the
+timed runs MuJoCo's C ``mj_step`` inside the compiled control step, the same states bit for
+bit). ``*_step_ratio`` divides by the parts at rest (the target's definition),
+``*_step_ratio_in_task`` by the parts in the task's states (what is left is the loop's own
+overhead: the plant's compiled servo, F/T and contact work, the Python between the compiled
 calls and the log). The task runs and the timings of its parts alternate ``--repeat`` times and
 the ratios compare best-of figures, since the machine is shared and timings are noisy
 (``*_step_ratio_median``: the median task step over the best parts).

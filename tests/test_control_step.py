@@ -96,3 +96,40 @@ def test_encoder_springs_fall_back_to_the_two_calls(robot):
     assert not fused(vdm, plant)
     assert not fused(make_vdm(robot), Plant(robot, PlantParams(substeps=2)))
     assert fused(make_vdm(robot, options=replace(options, spring_state="vdm")), plant)
+
+
+def test_scheduled_step_logs_what_the_python_loop_logs(robot, monkeypatch):
+    """The paper mode's period with its log row in the compiled call gives the run of
+    ControlStep + the Python log row bit for bit, and so does it with the Python
+    ``mujoco.mj_step`` (the log then in Python too)."""
+    from eigenmotion.sim import control_step as module
+    from eigenmotion.sim import raw_step
+    from eigenmotion.sim.targets import minimum_jerk_targets
+    from eigenmotion.sim.task import TaskParams, run_task
+
+    targets = minimum_jerk_targets(robot)
+    params = TaskParams(hold_time=0.2, final_hold_time=0.1)
+    init, tabled = module.ScheduledStep.__init__, []
+
+    def watched(self, *args, **kwargs):
+        init(self, *args, **kwargs)
+        tabled.append(self._loop is not None)
+
+    monkeypatch.setattr(module.ScheduledStep, "__init__", watched)
+    compiled = run_task(robot, targets, params)
+    assert tabled == [True]
+
+    def python_log(self, *args, **kwargs):
+        init(self, *args, **kwargs)
+        self._loop = None
+
+    monkeypatch.setattr(module.ScheduledStep, "__init__", python_log)
+    runs = [run_task(robot, targets, params)]
+    monkeypatch.setattr(module.ScheduledStep, "__init__", init)
+    monkeypatch.setattr(raw_step, "mj_step_address", lambda: 0)
+    runs.append(run_task(robot, targets, params))
+    assert compiled.log.grip_force.max() > 1.0  # the ball held
+    columns = ("times", "phase", "q", "q_vdm", "wrist", "targets", "ball_position", "ball_quat")
+    for other in runs:
+        for name in (*columns, "object_target", "grip_force", "points"):
+            np.testing.assert_array_equal(getattr(compiled.log, name), getattr(other.log, name))

@@ -268,12 +268,13 @@ def _palm_gains(gains: VDMGains, stiffness: float) -> VDMGains:
 
 
 class _ControlStep:
-    """One control period of the closed loop in one compiled call
-    (:func:`~eigenmotion.sim.closed_loop_kernel.closed_loop_act`; where the VDM and the servo do
-    not run fused, :func:`~eigenmotion.sim.closed_loop_kernel.closed_loop_control` then
-    :func:`~eigenmotion.sim.control_step.control_step`), then the physics step; the period's
-    commanded points, velocities and fed wrench stay in :attr:`target`, :attr:`velocity`,
-    :attr:`fed`."""
+    """One control period of the closed loop, physics step and log row included, in one
+    compiled call (:func:`~eigenmotion.sim.closed_loop_kernel.closed_loop_table`, its fixed
+    arrays passed as two address tables; where the VDM and the servo do not run fused,
+    :func:`~eigenmotion.sim.closed_loop_kernel.closed_loop_control` then
+    :func:`~eigenmotion.sim.control_step.control_step`, and the loop logs in Python); the
+    period's commanded points, velocities and fed wrench stay in :attr:`target`,
+    :attr:`velocity`, :attr:`fed`."""
 
     def __init__(self, vdm, data, plant, grip: GripController, plan, geometry, log) -> None:
         sched, u, r_plan = plan

@@ -18,6 +18,8 @@ from eigenmotion.control.vdm import VDMData, VDMModel, finish_step, kernel_input
 from eigenmotion.control.vdm_kernel import vdm_rk4
 from eigenmotion.errors import InputError
 from eigenmotion.robot.tree import njit
+from eigenmotion.sim.array_table import ArrayTable, f64, f64_2, f64_3, i64, ints
+from eigenmotion.sim.contact_kernel import record_row
 from eigenmotion.sim.plant import Plant
 from eigenmotion.sim.plant_kernel import environment, unpack
 from eigenmotion.sim.plant_kernel import servo as plant_servo
@@ -192,4 +194,107 @@ class ControlStep:
         finish_advanced(vdm, data, energy)
         if status or self._noisy:
             plant.after_step(status)
+        return self._wrench
+
+
+#: The rows of :class:`ScheduledStep`'s table: the schedule's targets and velocities
+#: ``(N, P, 3)``, the wrench buffer ``(K, 6)``, the plant's qpos addresses of the joints and
+#: ``(ball,)``, then the log's columns q, ball position, ball orientation, grip forces, q of the
+#: VDM and wrist wrenches.
+LAYOUT = "f3 f3 f2 i1 n f2 f2 f2 f2 f2 f3"
+
+
+@njit(cache=True)
+def _scheduled(
+    model, q, v, dt, k_p, k_d, fixed, q_out, v_out, a_out, max_energy, plant, loop, k, share, row
+):
+    """:func:`_act_table` on row ``k`` of the schedule in ``loop`` (:data:`LAYOUT`), then, when
+    ``row >= 0`` and the physics step is done, log row ``row`` (the plant's
+    :func:`~eigenmotion.sim.contact_kernel.record_row`, the VDM's angles, the wrench); returns
+    the energy, the physics step's status and whether the row was logged (0: no, 1: yes, 2: all
+    but the grip forces, an empty window)."""
+    wrench = f64_2(loop, 2)
+    inputs = (f64_3(loop, 0)[k], f64_3(loop, 1)[k], k_p, k_d, False, fixed, wrench)
+    energy, status = _act_table(
+        model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, plant, share
+    )
+    logged = 0
+    if row >= 0 and status == 0:
+        ball_qadr, _, _ = ints(loop, 4)
+        full = record_row(
+            f64(plant, 3), i64(loop, 3), ball_qadr, f64(plant, 11), f64_2(loop, 5)[row],
+            f64_2(loop, 6)[row], f64_2(loop, 7)[row], f64_2(loop, 8)[row],
+        )  # fmt: skip
+        q_log, wrist = f64_2(loop, 9), f64_3(loop, 10)
+        for j in range(q.shape[0]):
+            q_log[row, j] = q[j]
+        for h in range(wrench.shape[0]):
+            for r in range(6):
+                wrist[row, h, r] = wrench[h, r]
+        logged = 1 if full else 2
+    return energy, status, logged
+
+
+class ScheduledStep(ControlStep):
+    """:class:`ControlStep` on the rows of a schedule, writing the measured columns of a log
+    row in the same compiled call when one is due (the task's paper mode).
+
+    Args:
+        vdm, data, plant: as :class:`ControlStep`.
+        targets, velocities: ``(N, P, 3)`` the schedule's target positions (m) and velocities
+            (m/s) of the spring points.
+        log: the task's log buffer (its ``q``, ``ball_position``, ``ball_quat``,
+            ``grip_force``, ``q_vdm`` and ``wrist`` columns, ``add_measured`` and ``added``).
+    """
+
+    def __init__(self, vdm, data, plant, targets, velocities, log) -> None:
+        super().__init__(vdm, data, plant)
+        self._targets, self._velocities, self._log = targets, velocities, log
+        qadr, ball_qadr = plant.record_inputs
+        entries = [
+            np.ascontiguousarray(targets), np.ascontiguousarray(velocities), self._wrench,
+            np.asarray(qadr, dtype=np.int64), (int(ball_qadr),), log.q, log.ball_position,
+            log.ball_quat, log.grip_force, log.q_vdm, log.wrist,
+        ]  # fmt: skip
+        try:
+            self._loop = ArrayTable(entries, LAYOUT)
+        except InputError:  # (columns of another type: the Python log)
+            self._loop = None
+        if not self._sense or np.shape(targets)[1:] != self._shape:
+            self._loop = None
+
+    def step(self, k: int, payload: float | None, log_row: bool) -> np.ndarray:
+        """``self(targets[k], velocities[k], payload)``, then (``log_row``) the log's
+        ``add_measured`` row; returns the wrench fed back (a buffer the next call overwrites).
+
+        Raises:
+            DivergenceError: as ``vdm_step`` (before the physics step).
+        """
+        log, data = self._log, self.data
+        if self._loop is None:
+            wrench = self(self._targets[k], self._velocities[k], payload)
+            if log_row:
+                log.add_measured(self.vdm, self.plant, data, wrench)
+            return wrench
+        if payload is None:
+            share = -1.0
+        elif self._payload and payload >= 0:  # (what plant.payload_share checks)
+            share = float(payload)
+        else:
+            share = self.plant.payload_share(payload)  # raises
+        model, dt, max_energy, table = self._fixed
+        energy, status, logged = _scheduled(
+            model, data.q, data.v, dt, data.k_p, data.k_d, data._fixed, data._q_new,
+            data._v_new, data.a, max_energy, table, self._loop.table, k, share,
+            log.i if log_row else -1,
+        )  # fmt: skip
+        finish_advanced(self.vdm, data, energy)
+        if status or self._noisy:
+            self.plant.after_step(status)
+        if logged:
+            log.added(self.vdm)
+            if logged == 2:  # an empty grip window (as Plant.record)
+                log.grip_force[log.i - 1] = self.plant.palm_normal_forces()
+        elif log_row:
+            log.add_measured(self.vdm, self.plant, data, self._wrench)
         return self._wrench

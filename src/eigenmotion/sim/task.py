@@ -84,7 +84,7 @@ from eigenmotion.generate.object_frame import (
 from eigenmotion.robot.model import RobotModel, rest_pose
 from eigenmotion.robot.reach import check_reachable
 from eigenmotion.robot.scene import BallParams
-from eigenmotion.sim.control_step import ControlStep
+from eigenmotion.sim.control_step import ScheduledStep
 from eigenmotion.sim.criteria import TaskCriteria, evaluate_task
 from eigenmotion.sim.grip import GripParams, grasp_hold_gains
 from eigenmotion.sim.observation import PerceptionParams
@@ -410,7 +410,7 @@ def run_task(
         schedule.phase,
         schedule.object_target,
     )
-    blending, step = True, ControlStep(vdm, data, plant)
+    blending, step = True, ScheduledStep(vdm, data, plant, p_all, v_all, log)
     # the held ball's weight per hand removed from the wrenches (N; None before the ramp)
     shares = [
         min(((k + 1) * dt - grasp_end) / ramp, 1.0) * payload
@@ -427,15 +427,16 @@ def run_task(
             blend.apply(data, s)
             blending = s < 1.0
         share = shares[k]
+        row = (k + 1) % log_every == 0  # (the scheduled columns of a row are filled in below)
         if encoder:  # the held ball's weight removed from the wrenches (share N per hand)
             wrench = plant.wrist_wrenches(share)
             q_enc, v_enc = plant.encoders()
             vdm_step(vdm, data, p_all[k], v_all[k], wrench, q_enc, v_enc)
             plant.step(data.q, data.v)
-        else:  # the same wrenches, vdm_step and plant.step in one compiled call
-            wrench = step(p_all[k], v_all[k], share)
-        if (k + 1) % log_every == 0:  # (the scheduled columns are filled in below)
-            log.add_measured(vdm, plant, data, wrench)
+            if row:
+                log.add_measured(vdm, plant, data, wrench)
+        else:  # the same wrenches, vdm_step, plant.step and the row in one compiled call
+            step.step(k, share, row)
     rows = keep[: log.i]
     log.fill_scheduled((rows + 1) * dt, phase_all[rows], p_all[rows], obj_all[rows])
     task_log = log.finish(names, plant.sides)
