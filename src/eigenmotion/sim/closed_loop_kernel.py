@@ -5,8 +5,10 @@ step around them.
 :func:`held_targets` and :func:`fed_wrench` do on a handful of 3-vectors what NumPy does with a
 dozen small-array calls per step; :func:`closed_loop_control` chains, in one call, the wrist
 wrenches, the grip period (:func:`~eigenmotion.sim.grip_kernel.grip_update`), the commanded
-points and velocities and the fed-back wrench; :func:`closed_loop_act` adds the VDM's RK4 step and
-the servo command (what :func:`~eigenmotion.sim.control_step.control_step` runs compiled). The
+points and velocities and the fed-back wrench; :func:`closed_loop_act` adds the VDM's RK4 step,
+the servo command and the physics step (what :func:`~eigenmotion.sim.control_step.control_step`
+runs compiled); :func:`closed_loop_table` runs it on the loop's fixed arrays passed as address
+tables (:mod:`eigenmotion.sim.array_table`) and writes the log row when one is due. The
 operations (and their order) are those the closed-loop module documents.
 """
 

@@ -11,10 +11,14 @@ caller takes the Python ``mujoco.mj_step``.
 
 Fatal errors: ``mujoco.mj_step`` turns a MuJoCo error (``mju_error``) into a Python
 exception; in a raw call it ends the process instead. For the task's scenes the only error
-``mj_step`` can raise is its stack running out of the preallocated arena (invalid states,
-too many contacts or constraints are warnings that MuJoCo handles itself); the arena is sized
-by MuJoCo's compiler for the scene's few contacts and the task uses a fraction of it
-(``Plant.arena_use``).
+``mj_step`` can raise is its stack running out of the preallocated arena: a non-finite state,
+too many contacts or constraints are warnings that MuJoCo handles itself, in the same way on
+both paths (a NaN velocity: the same warning and reset). The arena is sized by MuJoCo's
+compiler (14.7 MB for the default robot's scene), of which a whole task uses 28 kB
+(``MjData.maxuse_arena``; 5 contacts, 20 constraint rows at most).
+
+Caching: the address is an argument of the compiled code, not a global of it, so
+``cache=True`` keeps the compiled kernels across processes.
 """
 
 from __future__ import annotations
