@@ -8,9 +8,11 @@ of a 100-condition sweep on 2 processes (target < 180 s).
 ``mj_step`` is timed two ways: from the robot at rest with the ball falling free (no contact with
 the hands; ``*_mj_step_us``), and from the physics states the task itself visits, every 25th step
 of the same task recorded and stepped again (``*_mj_step_in_task_us``; the held ball's contacts
-make MuJoCo's step 1.5-3x dearer). ``*_step_ratio`` divides by the parts at rest (the target's
-definition), ``*_step_ratio_in_task`` by the parts in the task's states (what is left is the
-loop's own overhead: the plant's compiled servo and F/T work, the Python between the compiled
+make MuJoCo's step 1.2-1.5x dearer; the recording run takes the Python ``mujoco.mj_step``, the
+timed runs MuJoCo's C ``mj_step`` inside the compiled control step, the same states bit for
+bit). ``*_step_ratio`` divides by the parts at rest (the target's definition),
+``*_step_ratio_in_task`` by the parts in the task's states (what is left is the loop's own
+overhead: the plant's compiled servo, F/T and contact work, the Python between the compiled
 calls and the log). The task runs and the timings of its parts alternate ``--repeat`` times and
 the ratios compare best-of figures, since the machine is shared and timings are noisy
 (``*_step_ratio_median``: the median task step over the best parts).
@@ -29,6 +31,7 @@ import numpy as np
 from eigenmotion.control.vdm import VDMOptions, make_data, make_vdm, point_states, vdm_step
 from eigenmotion.robot.loader import default_robot
 from eigenmotion.robot.model import rest_pose
+from eigenmotion.sim import raw_step
 from eigenmotion.sim.plant import Plant
 from eigenmotion.sim.targets import minimum_jerk_targets
 from eigenmotion.sim.task import TaskParams, grasp_hold_gains, run_task
@@ -58,22 +61,25 @@ def _parts(robot, names, n: int = 2000) -> tuple[float, float]:
 
 
 def _task_states(robot, targets, params: TaskParams, every: int = 25) -> list[np.ndarray]:
-    """The physics states one run of the task visits (every ``every``-th step, ``mj_getState``)."""
+    """The physics states one run of the task visits (every ``every``-th step, ``mj_getState``;
+    the run takes the Python ``mujoco.mj_step`` so that each step passes through
+    ``Plant.after_step``)."""
     states, spec = [], mujoco.mjtState.mjSTATE_INTEGRATION
-    step = Plant.physics_step
+    after, address = Plant.after_step, raw_step.mj_step_address
 
-    def recording(plant: Plant) -> None:
-        if plant.data.time > 0 and round(plant.data.time / plant.model.opt.timestep) % every == 0:
+    def recording(plant: Plant, status: int) -> None:
+        t = plant.data.time
+        if status == 2 and t > 0 and round(t / plant.model.opt.timestep) % every == 0:
             state = np.empty(mujoco.mj_stateSize(plant.model, spec))
             mujoco.mj_getState(plant.model, plant.data, state, spec)
             states.append((plant.model, state))
-        step(plant)
+        after(plant, status)
 
-    Plant.physics_step = recording
+    Plant.after_step, raw_step.mj_step_address = recording, lambda: 0
     try:
         run_task(robot, targets, params)
     finally:
-        Plant.physics_step = step
+        Plant.after_step, raw_step.mj_step_address = after, address
     return states
 
 

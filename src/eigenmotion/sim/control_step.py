@@ -1,6 +1,6 @@
 """One control step of the task: the wrist wrenches (unless given), the VDM's RK4 step
-(docs/method.md §7) and the servo command on its new set-points in one compiled call, then the
-physics step.
+(docs/method.md §7), the servo command on its new set-points and the physics step
+(:func:`~eigenmotion.sim.raw_step.physics_step`) in one compiled call.
 
 :func:`control_step` gives the numbers of ``wrench = plant.wrist_wrenches(payload)``,
 ``vdm_step(vdm, data, p_d, v_d, wrench)`` and ``plant.step(data.q, data.v)``
@@ -18,25 +18,72 @@ from eigenmotion.control.vdm import VDMData, VDMModel, finish_step, kernel_input
 from eigenmotion.control.vdm_kernel import vdm_rk4
 from eigenmotion.errors import InputError
 from eigenmotion.robot.tree import njit
+from eigenmotion.sim.array_table import ArrayTable, f64, f64_2, f64_3, i64, ints
+from eigenmotion.sim.contact_kernel import record_row
 from eigenmotion.sim.plant import Plant
 from eigenmotion.sim.plant_kernel import environment, unpack
 from eigenmotion.sim.plant_kernel import servo as plant_servo
+from eigenmotion.sim.plant_table import plant_table, plant_views
+from eigenmotion.sim.raw_step import physics_step
 
 
 @njit(cache=True)
-def _act(model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, servo, sense):
+def advance(q_new, v_new, q, v):
+    """Make the new VDM state current by copying ``q_new``, ``v_new`` into ``q``, ``v`` (what
+    :func:`~eigenmotion.control.vdm.finish_step` does by swapping the arrays): the arrays a
+    compiled control step is given stay the same step after step."""
+    for i in range(q.shape[0]):
+        q[i] = q_new[i]
+    for i in range(v.shape[0]):
+        v[i] = v_new[i]
+
+
+def finish_advanced(vdm: VDMModel, data: VDMData, energy: float) -> None:
+    """:func:`~eigenmotion.control.vdm.finish_step` of a step whose compiled call has made the
+    new state current (:func:`advance`, unless it diverged).
+
+    Raises:
+        DivergenceError: as ``finish_step`` (``data.q`` is then the state before the step).
+    """
+    if not energy <= vdm.options.max_kinetic_energy:
+        finish_step(vdm, data, energy)  # raises
+    data.t += vdm.options.dt
+    data.kinetic_energy = energy
+
+
+@njit(cache=True)
+def _act(model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, servo, sense, physics, adv):
     """(When ``sense[0]``) the plant's wrist wrenches into the step's wrench
     (:func:`~eigenmotion.sim.plant_kernel.environment`), :func:`vdm_rk4`, then (unless it
-    diverged) the servo command on its new state (:func:`~eigenmotion.sim.plant_kernel.servo`)."""
+    diverged) the servo command on its new state (:func:`~eigenmotion.sim.plant_kernel.servo`),
+    the physics step (``physics``: :attr:`Plant.physics_inputs
+    <eigenmotion.sim.plant.Plant.physics_inputs>`) and, when ``adv``, the new state copied to
+    ``q``, ``v`` (:func:`advance`); returns the energy and the physics step's status (2: not
+    run)."""
     fdata, idata, mdata, mj = servo
     fixed = unpack(fdata, idata)
     on, sensordata, share = sense
     if on:
         environment(fixed, idata, mdata, sensordata, mj[0], share, inputs[6])
     energy = vdm_rk4(model, q, v, dt, inputs, q_out, v_out, a_out)
+    status = 2
     if energy <= max_energy:
         plant_servo(fixed, idata, mdata, mj, q_out, v_out, True)
-    return energy
+        status = physics_step(physics, mdata)
+        if adv:
+            advance(q_out, v_out, q, v)
+    return energy, status
+
+
+@njit(cache=True)
+def _act_table(model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, table, share):
+    """:func:`_act` sensing, advancing, on the plant's arrays in ``table``
+    (:func:`~eigenmotion.sim.plant_table.plant_table`)."""
+    servo, sensordata, physics = plant_views(table)
+    sense = (True, sensordata, share)
+    return _act(
+        model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, servo, sense, physics, True
+    )
 
 
 def fused(vdm: VDMModel, plant: Plant) -> bool:
@@ -84,12 +131,14 @@ def control_step(
         wrench, share = np.empty((len(plant.sides), 6)), plant.payload_share(payload)
     inputs = kernel_inputs(vdm, data, p_d, v_d, wrench)
     opts = vdm.options
-    energy = _act(
+    energy, status = _act(
         vdm.kernel_tuple, data.q, data.v, opts.dt, inputs, data._q_new, data._v_new, data.a,
         opts.max_kinetic_energy, plant.servo_inputs, (sense, plant.sensor_data, share),
+        plant.physics_inputs, False,
     )  # fmt: skip
     finish_step(vdm, data, energy)
-    plant.physics_step()
+    if status or plant.noisy:
+        plant.after_step(status)
     return wrench
 
 
@@ -107,8 +156,9 @@ class ControlStep:
         self._wrench = np.empty((len(plant.sides), 6))
         self._shape = (vdm.n_points, 3)
         opts = vdm.options
-        self._fixed = vdm.kernel_tuple, opts.dt, opts.max_kinetic_energy, plant.servo_inputs
-        self._sensors = plant.sensor_data
+        self._table = plant_table(plant)  # (its arrays in one argument)
+        self._fixed = vdm.kernel_tuple, opts.dt, opts.max_kinetic_energy, self._table.table
+        self._noisy = plant.noisy
         try:  # whether a payload can be removed (the robot has the palm levers' points)
             self._payload = plant.payload_share(0.0) == 0.0
         except InputError:
@@ -136,11 +186,115 @@ class ControlStep:
         else:
             share = plant.payload_share(payload)  # raises
         inputs = (p_d, v_d, data.k_p, data.k_d, False, data._fixed, self._wrench)
-        model, dt, max_energy, servo = self._fixed
-        energy = _act(
+        model, dt, max_energy, table = self._fixed
+        energy, status = _act_table(
             model, data.q, data.v, dt, inputs, data._q_new, data._v_new, data.a, max_energy,
-            servo, (True, self._sensors, share),
+            table, share,
         )  # fmt: skip
-        finish_step(vdm, data, energy)
-        plant.physics_step()
+        finish_advanced(vdm, data, energy)
+        if status or self._noisy:
+            plant.after_step(status)
+        return self._wrench
+
+
+#: The rows of :class:`ScheduledStep`'s table: the schedule's targets and velocities
+#: ``(N, P, 3)``, the wrench buffer ``(K, 6)``, the plant's qpos addresses of the joints and
+#: ``(ball,)``, then the log's columns q, ball position, ball orientation, grip forces, q of the
+#: VDM and wrist wrenches.
+LAYOUT = "f3 f3 f2 i1 n f2 f2 f2 f2 f2 f3"
+
+
+@njit(cache=True)
+def _scheduled(
+    model, q, v, dt, k_p, k_d, fixed, q_out, v_out, a_out, max_energy, plant, loop, k, share, row
+):
+    """:func:`_act_table` on row ``k`` of the schedule in ``loop`` (:data:`LAYOUT`), then, when
+    ``row >= 0`` and the physics step is done, log row ``row`` (the plant's
+    :func:`~eigenmotion.sim.contact_kernel.record_row`, the VDM's angles, the wrench); returns
+    the energy, the physics step's status and whether the row was logged (0: no, 1: yes, 2: all
+    but the grip forces, an empty window)."""
+    wrench = f64_2(loop, 2)
+    inputs = (f64_3(loop, 0)[k], f64_3(loop, 1)[k], k_p, k_d, False, fixed, wrench)
+    energy, status = _act_table(
+        model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, plant, share
+    )
+    logged = 0
+    if row >= 0 and status == 0:
+        ball_qadr, _, _ = ints(loop, 4)
+        full = record_row(
+            f64(plant, 3), i64(loop, 3), ball_qadr, f64(plant, 11), f64_2(loop, 5)[row],
+            f64_2(loop, 6)[row], f64_2(loop, 7)[row], f64_2(loop, 8)[row],
+        )  # fmt: skip
+        q_log, wrist = f64_2(loop, 9), f64_3(loop, 10)
+        for j in range(q.shape[0]):
+            q_log[row, j] = q[j]
+        for h in range(wrench.shape[0]):
+            for r in range(6):
+                wrist[row, h, r] = wrench[h, r]
+        logged = 1 if full else 2
+    return energy, status, logged
+
+
+class ScheduledStep(ControlStep):
+    """:class:`ControlStep` on the rows of a schedule, writing the measured columns of a log
+    row in the same compiled call when one is due (the task's paper mode).
+
+    Args:
+        vdm, data, plant: as :class:`ControlStep`.
+        targets, velocities: ``(N, P, 3)`` the schedule's target positions (m) and velocities
+            (m/s) of the spring points.
+        log: the task's log buffer (its ``q``, ``ball_position``, ``ball_quat``,
+            ``grip_force``, ``q_vdm`` and ``wrist`` columns, ``add_measured`` and ``added``).
+    """
+
+    def __init__(self, vdm, data, plant, targets, velocities, log) -> None:
+        super().__init__(vdm, data, plant)
+        self._targets, self._velocities, self._log = targets, velocities, log
+        qadr, ball_qadr = plant.record_inputs
+        entries = [
+            np.ascontiguousarray(targets), np.ascontiguousarray(velocities), self._wrench,
+            np.asarray(qadr, dtype=np.int64), (int(ball_qadr),), log.q, log.ball_position,
+            log.ball_quat, log.grip_force, log.q_vdm, log.wrist,
+        ]  # fmt: skip
+        try:
+            self._loop = ArrayTable(entries, LAYOUT)
+        except InputError:  # (columns of another type: the Python log)
+            self._loop = None
+        if not self._sense or np.shape(targets)[1:] != self._shape:
+            self._loop = None
+
+    def step(self, k: int, payload: float | None, log_row: bool) -> np.ndarray:
+        """``self(targets[k], velocities[k], payload)``, then (``log_row``) the log's
+        ``add_measured`` row; returns the wrench fed back (a buffer the next call overwrites).
+
+        Raises:
+            DivergenceError: as ``vdm_step`` (before the physics step).
+        """
+        log, data = self._log, self.data
+        if self._loop is None:
+            wrench = self(self._targets[k], self._velocities[k], payload)
+            if log_row:
+                log.add_measured(self.vdm, self.plant, data, wrench)
+            return wrench
+        if payload is None:
+            share = -1.0
+        elif self._payload and payload >= 0:  # (what plant.payload_share checks)
+            share = float(payload)
+        else:
+            share = self.plant.payload_share(payload)  # raises
+        model, dt, max_energy, table = self._fixed
+        energy, status, logged = _scheduled(
+            model, data.q, data.v, dt, data.k_p, data.k_d, data._fixed, data._q_new,
+            data._v_new, data.a, max_energy, table, self._loop.table, k, share,
+            log.i if log_row else -1,
+        )  # fmt: skip
+        finish_advanced(self.vdm, data, energy)
+        if status or self._noisy:
+            self.plant.after_step(status)
+        if logged:
+            log.added(self.vdm)
+            if logged == 2:  # an empty grip window (as Plant.record)
+                log.grip_force[log.i - 1] = self.plant.palm_normal_forces()
+        elif log_row:
+            log.add_measured(self.vdm, self.plant, data, self._wrench)
         return self._wrench
