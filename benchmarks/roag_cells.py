@@ -39,6 +39,27 @@ VARIANTS = {
     "EM-no-blend": EigenMotionOptions(blend="none"),
     "EM-linear": EigenMotionOptions(blend="kernel+linear"),
     "EM-kernel": EigenMotionOptions(conditioning="kernel"),
+    "EM-point": EigenMotionOptions(blend_group="point"),
+    "EM-linear-spread": EigenMotionOptions(blend="kernel+linear", linear_trust="spread"),
+    "EM-linear-spread-point": EigenMotionOptions(
+        blend="kernel+linear", linear_trust="spread", blend_group="point"
+    ),
+    "EM-linear-ridge": EigenMotionOptions(blend="kernel+linear", linear_ridge="parameter"),
+    "EM-linear-spread-ridge": EigenMotionOptions(
+        blend="kernel+linear", linear_trust="spread", linear_ridge="parameter"
+    ),
+    "EM-promp": EigenMotionOptions(blend="kernel+linear", linear_inputs="smoothed"),
+    "EM-promp-spread": EigenMotionOptions(
+        blend="kernel+linear", linear_inputs="smoothed", linear_trust="spread"
+    ),
+    "EM-promp-spread-local": EigenMotionOptions(
+        blend="kernel+linear", linear_inputs="smoothed", linear_trust="spread", blend_choice="local"
+    ),
+    "EM-local": EigenMotionOptions(blend_choice="local"),
+    "EM-linear-local": EigenMotionOptions(blend="kernel+linear", blend_choice="local"),
+    "EM-linear-spread-local": EigenMotionOptions(
+        blend="kernel+linear", linear_trust="spread", blend_choice="local"
+    ),
 }
 EDGES = (("row", 0), ("row", 6), ("column", 0), ("column", 6))
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from eigenmotion.errors import InputError
-from eigenmotion.generate.linear_residual import fit_linear_residual
+from eigenmotion.generate.linear_residual import fit_linear_residual, smoothed_boundaries
 
 
 def test_the_linear_regression_is_least_squares_and_its_loo_exact():
@@ -33,3 +33,52 @@ def test_a_larger_ridge_is_chosen_for_outputs_unrelated_to_the_inputs():
     assert np.isfinite(loo).all()
     with pytest.raises(InputError):
         fit_linear_residual(x[:2], np.zeros((2, 1)))
+
+
+def test_fitted_on_other_inputs_the_loo_is_each_trial_from_the_others_coefficients():
+    """With ``fit_inputs`` the coefficients come from those inputs, and each trial's
+    leave-one-out error is its output minus the other trials' fit read at its ``inputs``."""
+    rng = np.random.default_rng(7)
+    x = rng.normal(size=(14, 3))
+    x_fit = x + rng.normal(0, 0.1, x.shape)
+    y = rng.normal(size=(14, 2)) + x[:, :1]
+    model, loo = fit_linear_residual(x, y, ridges=(0.0,), fit_inputs=x_fit)
+    ref, _ = fit_linear_residual(x_fit, y, ridges=(0.0,))
+    np.testing.assert_allclose(model.predict(x), ref.predict(x), atol=1e-10)
+    for i in range(14):
+        keep = np.arange(14) != i
+        sub, _ = fit_linear_residual(x_fit[keep], y[keep], ridges=(0.0,))
+        np.testing.assert_allclose(loo[i], y[i] - sub.predict(x[i : i + 1])[0], atol=1e-9)
+    with pytest.raises(InputError):
+        fit_linear_residual(x, y, fit_inputs=x_fit[:, :2])
+
+
+def test_a_ridge_per_block_is_each_blocks_own_best():
+    """Outputs interleaved in two blocks: the related block gets a small ridge, the unrelated
+    one the largest, and each block's fit and errors are those of its own ridge alone."""
+    rng = np.random.default_rng(8)
+    x = rng.normal(size=(20, 4))
+    related = x @ rng.normal(size=(4, 3))
+    y = np.empty((20, 6))
+    y[:, 0::2], y[:, 1::2] = related, rng.normal(size=(20, 3))
+    model, loo = fit_linear_residual(x, y, blocks=2)
+    assert model.ridge == 1.0
+    for cols in (slice(0, None, 2), slice(1, None, 2)):
+        alone = [fit_linear_residual(x, y[:, cols], ridges=(r,)) for r in (1e-3, 1e-2, 1e-1, 1.0)]
+        best = min(alone, key=lambda m: np.linalg.norm(m[1], axis=1).mean())
+        np.testing.assert_allclose(model.predict(x)[:, cols], best[0].predict(x), atol=1e-10)
+        np.testing.assert_allclose(loo[:, cols], best[1], atol=1e-10)
+    with pytest.raises(InputError):
+        fit_linear_residual(x, y, blocks=4)
+
+
+def test_smoothed_boundaries_of_a_smooth_motion_are_its_ends_and_ignore_end_frame_noise():
+    tau = np.linspace(0.0, 1.0, 101)
+    smooth = np.stack([np.c_[0.3 * tau, 0.1 + 0.2 * tau**2, np.full(101, 0.5)]] * 2)  # (2, f, 3)
+    ends = smoothed_boundaries(smooth)
+    np.testing.assert_allclose(ends, np.c_[smooth[:, 0], smooth[:, -1]], atol=5e-3)
+    noisy = smooth.copy()
+    noisy[:, 0] += 0.05  # a 5 cm glitch on the first frame
+    moved = smoothed_boundaries(noisy) - ends
+    assert np.abs(moved).max() < 0.05 and np.abs(moved[:, 3:]).max() < 1e-3
+    np.testing.assert_array_equal(smoothed_boundaries(smooth), ends)  # deterministic

@@ -17,6 +17,7 @@ from eigenmotion.generate.mean_blend import (
     kernel_loo,
     kernel_trust,
     spacing,
+    spread,
     weight_grid,
 )
 from eigenmotion.generate.pca import fit_pca
@@ -169,3 +170,45 @@ def test_a_model_with_the_linear_regression_saves_and_meets_its_ends(tmp_path):
     loaded = EigenMotion.load(forced.save(tmp_path / "linear.npz"))
     assert loaded.coupled.linear_weights == (0.5,) * 6
     np.testing.assert_array_equal(loaded.generate(s, g).positions, out)
+
+
+def test_choose_blend_per_point_gives_one_weight_to_its_three_coordinates():
+    rng = np.random.default_rng(9)
+    good, bad = rng.normal(0, 0.01, (30, 5, 6)), rng.normal(0, 0.05, (30, 5, 6))
+    mixed = good.copy()
+    mixed[..., 2] = -bad[..., 2]  # x, y of the first point predicted; z: errors cancel at 0.5
+    per_coord = choose_blend(bad, [mixed], np.ones(30))
+    per_point = choose_blend(bad, [mixed], np.ones(30), group_size=3)
+    np.testing.assert_array_equal(per_coord, [[1, 1, 0.5, 1, 1, 1]])
+    assert np.all(per_point[0, :3] == per_point[0, 0]) and per_point[0, 0] in (0.5, 0.75, 1.0)
+    np.testing.assert_array_equal(per_point[:, 3:], 1.0)
+
+
+def test_blend_errors_with_one_trust_per_model_and_the_spread():
+    rng = np.random.default_rng(10)
+    e_gp, e_a, e_b = (rng.normal(size=(6, 4, 2)) for _ in range(3))
+    t = rng.uniform(size=(6, 2))
+    w = np.array([[0.25, 0.5], [0.5, 0.25]])
+    out = blend_errors(e_gp, [e_a, e_b], t, w)
+    g_a, g_b = t[:, :1, None] * w[0], t[:, 1:, None] * w[1]
+    np.testing.assert_allclose(out, (1 - g_a - g_b) * e_gp + g_a * e_a + g_b * e_b, atol=1e-14)
+    shared = blend_errors(e_gp, [e_a, e_b], t[:, 0], w)
+    np.testing.assert_allclose(shared, blend_errors(e_gp, [e_a, e_b], t[:, [0, 0]], w))
+    x = rng.normal(size=(50, 3))
+    assert spread(x) == pytest.approx(np.sqrt(((x - x.mean(0)) ** 2).sum(1).mean()))
+    assert spread(x) > spacing(x) / 2 and spread(x + 5.0) == pytest.approx(spread(x))
+
+
+def test_the_default_blend_keeps_exact_ends_and_the_prior_a_metre_away():
+    """The default model (kernel and linear regressions blended in, the linear one trusted over
+    the demonstrations' spread) meets its ends exactly and is minimum jerk 1 m outside."""
+    model = EigenMotion.fit(gp_reaches(0, 40))
+    train = gp_reaches(1, 40)
+    start, goal = train.positions[0, 0], train.positions[0, -1]
+    for g in (goal, goal + np.array([1.0, 0.0, 0.0])):
+        out = model.generate(start, g).positions
+        np.testing.assert_array_equal(out[[0, -1]], np.stack([start, g]))
+        assert np.all(np.isfinite(out))
+    np.testing.assert_allclose(out, minimum_jerk(start, g, F), atol=1e-3)
+    again = EigenMotion.fit(gp_reaches(0, 40)).generate(start, goal).positions
+    np.testing.assert_array_equal(again, model.generate(start, goal).positions)

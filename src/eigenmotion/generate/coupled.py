@@ -23,6 +23,7 @@ from eigenmotion.errors import InputError
 from eigenmotion.generate.eigenmotion_options import blend_profile
 from eigenmotion.generate.gp import SharedKernelGP, fit_shared_gp, recalibrated
 from eigenmotion.generate.linear_residual import LinearResidual
+from eigenmotion.generate.local_blend import LocalChoice
 
 #: Input sets of the GP, chosen by leave-one-out: start and goal values, or the goal only.
 INPUT_SETS = ("boundary", "goal")
@@ -35,6 +36,7 @@ SCALINGS = ("none", "distance")
 SHRINKAGE_BLOCKS = "parameter"
 _CHUNK = 1024
 LINEAR_ARRAYS = ("centre", "scale", "coef")
+LOCAL_ARRAYS = ("inputs", "errors", "grid")
 ARRAYS = ("inputs", "dual", "precision", "output_scale", "levels", "radii", "output_mean")
 
 
@@ -88,6 +90,11 @@ class CoupledResidualModel:
         linear: the linear regression of the residual on the boundary values
             (:mod:`~eigenmotion.generate.linear_residual`) blended in, or ``None``.
         linear_weights: ``(D,)`` its weight per parameter (empty without it).
+        linear_trust_scale: ``h`` of the linear regression's trust (0: :attr:`trust_scale`).
+        local: the per-motion choice of the blend weights
+            (:mod:`~eigenmotion.generate.local_blend`), or ``None``: :attr:`kernel_weights` and
+            :attr:`linear_weights` everywhere (with a local choice they only mark the parameters
+            it may blend).
     """
 
     n_frames: int
@@ -99,6 +106,8 @@ class CoupledResidualModel:
     trust_scale: float = 1.0
     linear: LinearResidual | None = None
     linear_weights: tuple[float, ...] = ()
+    linear_trust_scale: float = 0.0
+    local: LocalChoice | None = None
 
     def _scale(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
         """``(B,)`` factor of the GP output: 1, or the movement distance."""
@@ -157,9 +166,11 @@ class CoupledResidualModel:
         trust_scale: float = 1.0,
         linear: LinearResidual | None = None,
         linear_weights: np.ndarray | None = None,
+        linear_trust_scale: float = 0.0,
+        local: LocalChoice | None = None,
     ) -> CoupledResidualModel:
         """The model with :attr:`kernel_weights` ``weights`` ``(D,)``, :attr:`trust_scale`,
-        :attr:`linear` and :attr:`linear_weights`, its band re-calibrated on ``blend_errors``
+        :attr:`linear`, :attr:`linear_weights` and :attr:`linear_trust_scale`, its band re-calibrated on ``blend_errors``
         ``(N, f, D)``, the leave-one-out errors of the blended mean on the training ``values``
         (:func:`~eigenmotion.generate.mean_blend.blend_errors`)."""
         n, f, d = values.shape
@@ -175,6 +186,10 @@ class CoupledResidualModel:
             linear_weights=()
             if linear_weights is None or not np.any(linear_weights)
             else tuple(float(x) for x in linear_weights),
+            linear_trust_scale=float(linear_trust_scale)
+            if linear_weights is not None and np.any(linear_weights)
+            else 0.0,
+            local=local,
         )
 
     def linear_residual(self, x: np.ndarray) -> np.ndarray:
@@ -227,6 +242,9 @@ class CoupledResidualModel:
             "trust_scale": self.trust_scale,
             "linear_weights": list(self.linear_weights),
             "linear_ridge": None if self.linear is None else self.linear.ridge,
+            "linear_trust_scale": self.linear_trust_scale,
+            "local_locality": None if self.local is None else self.local.locality,
+            "local_group_size": None if self.local is None else self.local.group_size,
             **{
                 k: float(getattr(gp, k))
                 for k in (
@@ -253,6 +271,9 @@ class CoupledResidualModel:
         if self.linear is not None:
             for k in LINEAR_ARRAYS:
                 out[f"{prefix}linear_{k}"] = np.asarray(getattr(self.linear, k))
+        if self.local is not None:
+            for k in LOCAL_ARRAYS:
+                out[f"{prefix}local_{k}"] = np.asarray(getattr(self.local, k))
         return out
 
     @staticmethod
@@ -267,6 +288,12 @@ class CoupledResidualModel:
         trust = float(h.pop("trust_scale", 1.0))
         lin_weights = tuple(float(x) for x in h.pop("linear_weights", ()))
         ridge = h.pop("linear_ridge", None)
+        lin_trust = float(h.pop("linear_trust_scale", 0.0))
+        locality, local_group = h.pop("local_locality", None), h.pop("local_group_size", None)
+        local = None
+        if locality is not None:
+            parts = {k: arrays[f"{prefix}local_{k}"] for k in LOCAL_ARRAYS}
+            local = LocalChoice(**parts, group_size=int(local_group), locality=float(locality))
         linear = None
         if lin_weights:
             lin = {k: arrays[f"{prefix}linear_{k}"] for k in LINEAR_ARRAYS}
@@ -274,7 +301,17 @@ class CoupledResidualModel:
         names = ARRAYS
         gp = SharedKernelGP(**{k: arrays[f"{prefix}{k}"] for k in names}, **h)
         return CoupledResidualModel(
-            f, d, gp, scaling, floor, weights, trust, linear, lin_weights if linear else ()
+            f,
+            d,
+            gp,
+            scaling,
+            floor,
+            weights,
+            trust,
+            linear,
+            lin_weights if linear else (),
+            lin_trust if linear else 0.0,
+            local,
         )
 
     def summary(self) -> dict[str, Any]:

@@ -244,8 +244,7 @@ class EigenMotion:
             coupled = CoupledResidualModel.fit(values, group)
             if options.blend != "none":
                 inputs = boundary_features(values[:, 0], values[:, -1], options.condition_on)
-                linear = options.blend == "kernel+linear"
-                coupled, prior = fit_blend(coupled, values, data, pca, inputs, group, linear)
+                coupled, prior = fit_blend(coupled, values, data, pca, inputs, group, options)
         durations_model = fit_duration_model(
             movement_distance(values[:, 0], values[:, -1]), durations
         )

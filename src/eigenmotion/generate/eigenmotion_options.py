@@ -24,6 +24,11 @@ WEIGHTINGS = ("uniform", "eigenvalue")
 CONDITIONINGS = ("coupled", "kernel", "none")
 CONDITION_INPUTS = ("boundary", "goal")
 BLENDS = ("kernel", "kernel+linear", "none")
+LINEAR_TRUSTS = ("spacing", "spread")
+LINEAR_RIDGES = ("shared", "parameter")
+LINEAR_INPUTS = ("boundary", "smoothed")
+BLEND_GROUPS = ("parameter", "point")
+BLEND_CHOICES = ("global", "local")
 AXES = "xyz"
 
 
@@ -56,6 +61,21 @@ class EigenMotionOptions:
             the blend): ``"kernel"`` (the kernel regression of ``conditioning="kernel"``),
             ``"kernel+linear"`` (and a ridge regression linear in the boundary values,
             :mod:`eigenmotion.generate.linear_residual`) or ``"none"``.
+        linear_trust: how far from the demonstrations the linear regression's mean is kept
+            (:mod:`~eigenmotion.generate.mean_blend`): ``"spacing"`` (as the kernel
+            regression's, over the demonstrations' spacing) or ``"spread"`` (over their extent).
+        linear_ridge: the linear regression's ridge, chosen by leave-one-out: one
+            ``"shared"`` by every output or one per ``"parameter"``.
+        linear_inputs: what the linear regression is fitted on: the demonstrations' first and
+            last frames (``"boundary"``) or the ends of a smooth basis fit of each
+            (``"smoothed"``, as a ProMP conditions;
+            :func:`~eigenmotion.generate.linear_residual.smoothed_boundaries`); it is always
+            applied to the requested start and goal.
+        blend_group: what shares one blend weight: each ``"parameter"`` or each ``"point"``
+            (its x, y, z).
+        blend_choice: ``"global"`` (one set of weights for every motion) or ``"local"`` (per
+            motion, from the leave-one-out errors of the training trials near its boundary
+            values, :mod:`eigenmotion.generate.local_blend`).
     """
 
     npc: int = 4
@@ -65,7 +85,12 @@ class EigenMotionOptions:
     condition_on: str = "boundary"
     neighbours: int | None = None
     max_condition: float = 1e8
-    blend: str = "kernel"
+    blend: str = "kernel+linear"
+    linear_trust: str = "spread"
+    linear_ridge: str = "shared"
+    linear_inputs: str = "boundary"
+    blend_group: str = "parameter"
+    blend_choice: str = "global"
 
     def __post_init__(self) -> None:
         choices = {
@@ -74,6 +99,11 @@ class EigenMotionOptions:
             "conditioning": CONDITIONINGS,
             "condition_on": CONDITION_INPUTS,
             "blend": BLENDS,
+            "linear_trust": LINEAR_TRUSTS,
+            "linear_ridge": LINEAR_RIDGES,
+            "linear_inputs": LINEAR_INPUTS,
+            "blend_group": BLEND_GROUPS,
+            "blend_choice": BLEND_CHOICES,
         }
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:

@@ -47,12 +47,46 @@ class LinearResidual:
         return self.design(x) @ self.coef
 
 
+def smoothed_boundaries(values: np.ndarray, n_basis: int = 10, overlap: float = 0.7) -> np.ndarray:
+    """Start and goal ``(N, 2D)`` of ``(N, f, D)`` trajectories as a ProMP sees them.
+
+    Each trajectory is fitted by least squares with ``n_basis`` normalised Gaussian basis
+    functions of normalised time (centres evenly on [0, 1], width from ``overlap``, as the ProMP
+    baseline's), and the fit is read at τ = 0 and τ = 1: the ends of the smooth motion, without
+    the noise of the first and last frames.
+    """
+    v = np.asarray(values, dtype=float)
+    n, f, d = v.shape
+    width = -1.0 / (8.0 * n_basis**2 * np.log(overlap))
+    centres = np.linspace(0.0, 1.0, n_basis)
+
+    def basis(t: np.ndarray) -> np.ndarray:
+        a = np.exp(-((t[:, None] - centres[None]) ** 2) / (2.0 * width))
+        return a / a.sum(axis=1, keepdims=True)
+
+    a = basis(np.linspace(0.0, 1.0, f))  # (f, n_basis)
+    w = np.linalg.lstsq(a, v.transpose(1, 0, 2).reshape(f, n * d), rcond=None)[0]
+    ends = (basis(np.array([0.0, 1.0])) @ w).reshape(2, n, d)
+    return np.concatenate([ends[0], ends[1]], axis=1)
+
+
 def fit_linear_residual(
-    inputs: np.ndarray, outputs: np.ndarray, ridges: tuple[float, ...] = RIDGES
+    inputs: np.ndarray,
+    outputs: np.ndarray,
+    ridges: tuple[float, ...] = RIDGES,
+    blocks: int = 1,
+    fit_inputs: np.ndarray | None = None,
 ) -> tuple[LinearResidual, np.ndarray]:
     """Fit the regression of ``outputs`` ``(N, M)`` on ``inputs`` ``(N, q)``, the ridge of
     ``ridges`` by the smallest mean per-trial norm of the closed-form leave-one-out errors.
 
+    Args:
+        blocks: with ``blocks > 1`` each output ``m`` belongs to block ``m mod blocks`` (the
+            parameter of a flattened ``(f, D)`` motion, ``blocks = D``) and each block gets its
+            own ridge; :attr:`LinearResidual.ridge` is then the largest chosen.
+        fit_inputs: ``(N, q)`` inputs to fit the coefficients on in place of ``inputs`` (e.g.
+            :func:`smoothed_boundaries`); the leave-one-out errors are then those of each
+            trial predicted from ``inputs`` by the coefficients of the other trials.
     Returns:
         The model and its leave-one-out errors ``(N, M)`` on the training trials.
     Raises:
@@ -62,24 +96,39 @@ def fit_linear_residual(
     y = np.asarray(outputs, dtype=float)
     if x.ndim != 2 or y.ndim != 2 or x.shape[0] != y.shape[0] or x.shape[0] < 3:
         raise InputError(f"linear residual needs (N >= 3, q), (N, M); got {x.shape}, {y.shape}")
+    xf = x if fit_inputs is None else np.asarray(fit_inputs, dtype=float)
+    if xf.shape != x.shape:
+        raise InputError(f"linear residual: fit_inputs {xf.shape} must be {x.shape}")
     n, q = x.shape
-    sd = x.std(axis=0)
+    sd = xf.std(axis=0)
     scale = np.maximum(sd, 1e-9 * max(float(sd.max()), 1e-12))
-    probe = LinearResidual(x.mean(axis=0), scale, np.zeros((q + 1, y.shape[1])), 0.0)
-    z = probe.design(x)
+    probe = LinearResidual(xf.mean(axis=0), scale, np.zeros((q + 1, y.shape[1])), 0.0)
+    z, z_eval = probe.design(xf), probe.design(x)
     penalty = np.diag(np.r_[0.0, np.ones(q)])
-    best: tuple[float, float, np.ndarray, np.ndarray] | None = None
+    if y.shape[1] % blocks:
+        raise InputError(f"linear residual: {y.shape[1]} outputs are not {blocks} blocks")
+    block = np.arange(y.shape[1]) % blocks
+    fits = []
     for r in ridges:
         inv = np.linalg.inv(z.T @ z + r * n * penalty)
         coef = inv @ z.T @ y
         lever = np.einsum("ij,jk,ik->i", z, inv, z)
-        loo = (y - z @ coef) / (1.0 - lever)[:, None]
-        err = float(np.linalg.norm(loo, axis=1).mean())
-        if best is None or err < best[0]:
-            best = (err, float(r), coef, loo)
-    assert best is not None
-    _, r, coef, loo = best
-    return LinearResidual(probe.centre, scale, coef, r), loo
+        # the other trials' coefficients B - A z_i e_i / (1 - h_i), read at the trial's inputs
+        cross = np.einsum("ij,jk,ik->i", z_eval, inv, z)
+        e = (y - z @ coef) / (1.0 - lever)[:, None]
+        loo = y - z_eval @ coef + cross[:, None] * e
+        sq = np.stack([(loo[:, block == b] ** 2).sum(axis=1) for b in range(blocks)], axis=1)
+        fits.append((coef, loo, sq))
+    if blocks == 1:  # one ridge: by the mean per-trial norm of all outputs' errors
+        scores = np.array([[np.sqrt(sq[:, 0]).mean()] for _, _, sq in fits])
+    else:
+        scores = np.array([np.sqrt(sq).mean(axis=0) for _, _, sq in fits])  # (R, blocks)
+    pick = np.argmin(scores, axis=0)[block]  # the ridge of each output
+    cols = np.arange(y.shape[1])
+    coef = np.stack([f[0] for f in fits])[pick, :, cols].T
+    loo = np.stack([f[1] for f in fits])[pick, :, cols].T
+    ridge = float(max(ridges[i] for i in set(pick.tolist())))
+    return LinearResidual(probe.centre, scale, coef, ridge), loo
 
 
 __all__ = ["RIDGES", "LinearResidual", "fit_linear_residual"]

@@ -28,8 +28,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from eigenmotion.generate.eigenmotion_options import boundary_blend, boundary_features
-from eigenmotion.generate.linear_residual import fit_linear_residual
+from eigenmotion.generate.eigenmotion_options import (
+    EigenMotionOptions,
+    boundary_blend,
+    boundary_features,
+)
+from eigenmotion.generate.linear_residual import fit_linear_residual, smoothed_boundaries
+from eigenmotion.generate.local_blend import LocalChoice, fit_local_choice
 from eigenmotion.generate.pca import ParameterPCA
 from eigenmotion.generate.regression import KernelRidge, fit_kernel_ridge
 
@@ -53,13 +58,26 @@ def spacing(inputs: np.ndarray) -> float:
     return float(np.sqrt(d2.min(axis=1).max())) or 1.0
 
 
+def spread(inputs: np.ndarray) -> float:
+    """The demonstrations' spread: the root-mean-square distance of the training inputs
+    ``(N, q)`` from their centroid (the trust scale of a model that extrapolates, as a linear
+    regression does, over the extent of the demonstrations rather than their spacing)."""
+    x = np.asarray(inputs, dtype=float)
+    return float(np.sqrt(((x - x.mean(axis=0)) ** 2).sum(axis=1).mean())) or 1.0
+
+
+def nearest_sq_distance(inputs: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Squared distance ``(B,)`` of queries ``(B, q)`` from the nearest training input ``(N, q)``."""
+    x = np.asarray(x, dtype=float)
+    d2 = (x * x).sum(-1)[:, None] + (inputs * inputs).sum(-1)[None] - 2.0 * x @ inputs.T
+    return np.maximum(d2.min(axis=1), 0.0)
+
+
 def kernel_trust(inputs: np.ndarray, x: np.ndarray, scale: float) -> np.ndarray:
     """``t(x) = exp(-d²/2h²)`` ``(B,)`` for queries ``(B, q)``, ``d`` the distance from the
     nearest training input ``(N, q)`` and ``h`` = ``scale`` (:func:`spacing`): 1 on a training
     input, 0 far from every one."""
-    x = np.asarray(x, dtype=float)
-    d2 = (x * x).sum(-1)[:, None] + (inputs * inputs).sum(-1)[None] - 2.0 * x @ inputs.T
-    return np.exp(-0.5 * np.maximum(d2.min(axis=1), 0.0) / scale**2)
+    return np.exp(-0.5 * nearest_sq_distance(inputs, x) / scale**2)
 
 
 def kernel_loo(
@@ -96,11 +114,14 @@ def blend_errors(
     trust: np.ndarray,
     weights: np.ndarray,
 ) -> np.ndarray:
-    """Errors ``(N, f, D)`` of the blended mean ``(1 - t Σ_k γ_kd) e_GP + t Σ_k γ_kd e_k`` per
-    trial and parameter ``d`` (``others``: the other models' errors ``e_k``; ``weights``:
-    ``γ`` ``(K, D)`` or ``(K,)``)."""
+    """Errors ``(N, f, D)`` of the blended mean ``(1 - Σ_k t_k γ_kd) e_GP + Σ_k t_k γ_kd e_k``
+    per trial and parameter ``d`` (``others``: the other models' errors ``e_k``; ``trust``:
+    ``t`` ``(N,)`` shared by every model or ``(N, K)`` one per model; ``weights``: ``γ``
+    ``(K, D)`` or ``(K,)``)."""
     w = np.asarray(weights, dtype=float).reshape(len(others), -1)
-    g = trust[:, None, None, None] * w[None, :, None, :]  # (N, K, 1, D)
+    t = np.asarray(trust, dtype=float)
+    t = np.broadcast_to(t[:, None] if t.ndim == 1 else t, (t.shape[0], len(others)))
+    g = t[:, :, None, None] * w[None, :, None, :]  # (N, K, 1, D)
     out = (1.0 - g.sum(axis=1)) * coupled_errors
     for k, e in enumerate(others):
         out += g[:, k] * e
@@ -120,20 +141,25 @@ def weight_grid(k: int) -> list[tuple[float, ...]]:
 
 
 def choose_blend(
-    coupled_errors: np.ndarray, others: Sequence[np.ndarray], trust: np.ndarray
+    coupled_errors: np.ndarray,
+    others: Sequence[np.ndarray],
+    trust: np.ndarray,
+    group_size: int = 1,
 ) -> np.ndarray:
-    """Per parameter ``d`` the weights ``γ_·d`` of :func:`weight_grid` whose blended
-    leave-one-out errors (:func:`blend_errors`) of that parameter have the smallest
-    :func:`trial_error`; ``(K, D)``. Each coordinate is judged on its own, as the GP's shrinkage
-    is: where no other model predicts a coordinate better, it keeps the GP's (or minimum jerk's)
+    """Per group of ``group_size`` consecutive parameters (1: each coordinate; 3: the x, y, z of
+    a point) the weights ``γ`` of :func:`weight_grid` whose blended leave-one-out errors
+    (:func:`blend_errors`; ``trust`` as there) of that group have the smallest
+    :func:`trial_error`; ``(K, D)``. Each group is judged on its own, as the GP's shrinkage
+    is: where no other model predicts it better, it keeps the GP's (or minimum jerk's)
     motion."""
     grid = np.asarray(weight_grid(len(others)))
     out = np.zeros((len(others), coupled_errors.shape[-1]))
-    for d in range(out.shape[1]):
-        e_gp = coupled_errors[..., d : d + 1]
-        e_o = [e[..., d : d + 1] for e in others]
+    for lo in range(0, out.shape[1], group_size):
+        cols = slice(lo, lo + group_size)
+        e_gp = coupled_errors[..., cols]
+        e_o = [e[..., cols] for e in others]
         scores = [trial_error(blend_errors(e_gp, e_o, trust, w)) for w in grid]
-        out[:, d] = grid[int(np.argmin(scores))]
+        out[:, cols] = grid[int(np.argmin(scores))][:, None]
     return out
 
 
@@ -144,7 +170,7 @@ def fit_blend(
     pca: ParameterPCA,
     inputs: np.ndarray,
     group_size: int = 3,
-    linear: bool = False,
+    options: EigenMotionOptions | None = None,
 ) -> tuple[CoupledResidualModel, KernelRidge | None]:
     """The coupled model with the kernel regression's mean (and with ``linear`` the linear
     regression's, :mod:`~eigenmotion.generate.linear_residual`) blended in where leave-one-out
@@ -156,25 +182,65 @@ def fit_blend(
             blend, ``pca`` its per-parameter PCA.
         inputs: ``(N, q)`` the regressions' inputs (boundary values) of each trial.
         group_size: parameters per point (the band's calibration groups).
-        linear: also offer the linear regression.
+        options: ``blend`` (``"kernel+linear"``: also offer the linear regression),
+            ``linear_trust``, ``linear_ridge``, ``linear_inputs``, ``blend_group`` and ``blend_choice`` (default:
+            the defaults).
     """
+    opt = options or EigenMotionOptions()
+    linear = opt.blend == "kernel+linear"
+    choice_group = group_size if opt.blend_group == "point" else 1
     n = len(values)
     kernel = fit_kernel_ridge(inputs, pca.scores.reshape(n, -1))
     kernel_err, trust = kernel_loo(data, pca, kernel)
     others = [kernel_err]
+    trusts = [trust]
+    h = spacing(kernel.inputs)
+    h_lin = h if opt.linear_trust == "spacing" else spread(kernel.inputs)
     lin = None
     if linear:
-        lin, lin_err = fit_linear_residual(inputs, data.reshape(n, -1))
+        blocks = data.shape[-1] if opt.linear_ridge == "parameter" else 1
+        fit_x = None
+        if opt.linear_inputs == "smoothed":
+            fit_x = smoothed_boundaries(values)[:, -inputs.shape[1] :]  # goals only: last D
+        lin, lin_err = fit_linear_residual(
+            inputs, data.reshape(n, -1), blocks=blocks, fit_inputs=fit_x
+        )
         others.append(lin_err.reshape(data.shape))
+        d2 = _sq_distances(inputs) + np.diag(np.full(n, np.inf))  # the others only
+        trusts.append(np.exp(-0.5 * d2.min(axis=1) / h_lin**2))
     coupled_err = coupled.loo_errors(values)
-    weights = choose_blend(coupled_err, others, trust)
-    if not weights.any():
-        return coupled, None
-    errors = blend_errors(coupled_err, others, trust, weights)
-    h = spacing(kernel.inputs)
+    t = np.stack(trusts, axis=1)
+    local = None
+    if opt.blend_choice == "local":
+        local, errors = _local(coupled_err, others, t, inputs, h, choice_group)
+    if local is not None:
+        weights = np.ones((len(others), coupled_err.shape[-1]))  # what the choice may give
+    else:
+        weights = choose_blend(coupled_err, others, t, choice_group)
+        if not weights.any():
+            return coupled, None
+        errors = blend_errors(coupled_err, others, t, weights)
     lin_w = weights[1] if lin is not None else None
-    blended = coupled.blended(weights[0], errors, values, group_size, h, lin, lin_w)
+    blended = coupled.blended(weights[0], errors, values, group_size, h, lin, lin_w, h_lin, local)
     return blended, (kernel if weights[0].any() else None)
+
+
+def _local(
+    coupled_err: np.ndarray,
+    others: Sequence[np.ndarray],
+    trust: np.ndarray,
+    inputs: np.ndarray,
+    h: float,
+    group: int,
+) -> tuple[LocalChoice | None, np.ndarray]:
+    """The local choice of :mod:`~eigenmotion.generate.local_blend` and its nested errors, or
+    ``None`` when the global choice (``H = ∞``) predicts the training trials as well."""
+    grid = np.asarray(weight_grid(len(others)))
+    cand = np.stack([blend_errors(coupled_err, others, trust, w) for w in grid])
+    local, nested = fit_local_choice(inputs, cand, grid, h, group)
+    if not np.isfinite(local.locality):
+        return None, nested
+    return local, nested
 
 
 #: Motions blended per chunk (bounds the temporaries of a large batch).
@@ -201,6 +267,7 @@ class BlendPlan:
     linear_weights: np.ndarray
     trust_scale: float
     train_inputs: np.ndarray
+    linear_trust_scale: float = 0.0
 
     @staticmethod
     def make(
@@ -220,16 +287,31 @@ class BlendPlan:
             mean = prior.output_mean.reshape(d, -1)[ck].reshape(-1)
             restricted = replace(prior, dual=dual, output_mean=mean)
             sub = replace(kernel, basis=kernel.basis[ck], prior=restricted, bad=[])
-        return BlendPlan(ck, wk[ck], sub, prior, cl, wl[cl], coupled.trust_scale, train_inputs)
+        return BlendPlan(
+            ck,
+            wk[ck],
+            sub,
+            prior,
+            cl,
+            wl[cl],
+            coupled.trust_scale,
+            train_inputs,
+            coupled.linear_trust_scale or coupled.trust_scale,
+        )
 
-    def trust(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-        """:func:`kernel_trust` ``(B,)`` of inputs ``(B, q)``, and the regression's kernel
-        weights ``(B, N)`` (``None`` without it)."""
+    def trust(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """:func:`kernel_trust` ``(B,)`` of inputs ``(B, q)`` at the kernel regression's and at
+        the linear regression's scale, and the regression's kernel weights ``(B, N)`` (``None``
+        without it)."""
         if self.prior is None:
-            return kernel_trust(self.train_inputs, x, self.trust_scale), None
-        e = self.prior.exponents(x)  # -d²/2ℓ²: the trust exp(-d²/2h²) from the nearest
-        trust = np.exp(e.max(axis=1) * (self.prior.length_scale / self.trust_scale) ** 2)
-        return trust, np.exp(e, out=e)
+            d2 = nearest_sq_distance(self.train_inputs, x)
+            w = None
+        else:
+            e = self.prior.exponents(x)  # -d²/2ℓ²: the nearest demonstration's d²
+            d2 = -2.0 * self.prior.length_scale**2 * e.max(axis=1)
+            w = np.exp(e, out=e)
+        h_lin = self.linear_trust_scale or self.trust_scale
+        return np.exp(-0.5 * d2 / self.trust_scale**2), np.exp(-0.5 * d2 / h_lin**2), w
 
 
 def blend_into(
@@ -249,8 +331,9 @@ def blend_into(
         condition_on: the regression inputs (``"boundary"`` or ``"goal"``).
     """
     x = boundary_features(starts, goals, condition_on)
-    trust, w = plan.trust(x)
+    trust, trust_lin, w = plan.trust(x)
     ck, cl = plan.kernel_cols, plan.linear_cols
+    local = coupled.local.weights(x) if coupled.local is not None else None
     for lo in range(0, out.shape[0], CHUNK):
         sl = slice(lo, lo + CHUNK)
         s, g = starts[sl], goals[sl]
@@ -259,11 +342,13 @@ def blend_into(
         k = lin = None
         if plan.kernel is not None:
             ks = plan.kernel(s[:, ck], g[:, ck], condition_on, None if w is None else w[sl])
-            k = (t * plan.kernel_weights) * (ks.transpose(1, 2, 0) - gp[:, :, ck])
+            kw = plan.kernel_weights if local is None else local[sl, 0][:, None, ck]
+            k = (t * kw) * (ks.transpose(1, 2, 0) - gp[:, :, ck])
         if cl.size:
             lin = boundary_blend(s[:, cl], g[:, cl], out.shape[1])
             lin += coupled.linear_residual(x[sl])[:, :, cl]
-            lin = (t * plan.linear_weights) * (lin - gp[:, :, cl])
+            lw = plan.linear_weights if local is None else local[sl, -1][:, None, cl]
+            lin = (trust_lin[sl, None, None] * lw) * (lin - gp[:, :, cl])
         if k is not None:
             out[sl, :, ck] += k
         if lin is not None:
@@ -280,7 +365,9 @@ __all__ = [
     "fit_blend",
     "kernel_loo",
     "kernel_trust",
+    "nearest_sq_distance",
     "spacing",
+    "spread",
     "trial_error",
     "weight_grid",
 ]

@@ -278,6 +278,9 @@ def _check_coupled(
             raise DataFormatError(p, "array 'coupled_linear_scale' must be > 0")
     if "trust_scale" in header:
         _real(p, header["trust_scale"], "coupled.trust_scale", 0.0, 1e12, True)
+    if "linear_trust_scale" in header:
+        _real(p, header["linear_trust_scale"], "coupled.linear_trust_scale", 0.0, 1e12)
+    local = _local_arrays(p, header, arrays, n, d, big)
     rank = header.get("rank")
     if isinstance(rank, bool) or not isinstance(rank, int) or not 0 <= rank <= f * d:
         raise DataFormatError(p, f"header coupled.rank {str(rank)[:20]!r} is invalid")
@@ -297,6 +300,38 @@ def _check_coupled(
     if (out["coupled_output_scale"] < 0).any() or (out["coupled_radii"] < 0).any():
         raise DataFormatError(p, "coupled output scales and band radii must be >= 0")
     out.update(linear)
+    out.update(local)
+    return out
+
+
+def _local_arrays(
+    p: Path, header: dict[str, Any], arrays: Mapping[str, np.ndarray], n: int, d: int, big: float
+) -> dict[str, np.ndarray]:
+    """The local blend choice's arrays (prefix ``coupled_local_``), if the header has one."""
+    locality = header.get("local_locality")
+    if locality is None:
+        return {}
+    _real(p, locality, "coupled.local_locality", 0.0, 1e12, True)
+    group = header.get("local_group_size")
+    if isinstance(group, bool) or not isinstance(group, int) or group < 1 or d % group:
+        raise DataFormatError(p, f"header coupled.local_group_size must divide {d}")
+    errors = arrays.get("coupled_local_errors")
+    grid = arrays.get("coupled_local_grid")
+    inputs = arrays.get("coupled_local_inputs")
+    g = errors.shape[1] if errors is not None and errors.ndim == 3 else 0
+    k = grid.shape[1] if grid is not None and grid.ndim == 2 else 0
+    q = inputs.shape[1] if inputs is not None and inputs.ndim == 2 else 0
+    if g == 0 or k == 0 or q not in (d, 2 * d):
+        raise DataFormatError(p, "arrays 'coupled_local_*' have the wrong shapes")
+    out = {
+        "coupled_local_inputs": _array(p, arrays, "coupled_local_inputs", (n, q), big),
+        "coupled_local_errors": _array(p, arrays, "coupled_local_errors", (n, g, d // group), 1e12),
+        "coupled_local_grid": _array(p, arrays, "coupled_local_grid", (g, k), 1.0),
+    }
+    if (out["coupled_local_grid"] < 0).any() or (out["coupled_local_errors"] < 0).any():
+        raise DataFormatError(
+            p, "arrays 'coupled_local_grid' and 'coupled_local_errors' must be >= 0"
+        )
     return out
 
 
