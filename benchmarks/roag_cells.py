@@ -38,9 +38,9 @@ VARIANTS = {
     "EM": EigenMotionOptions(),
     "EM-no-blend": EigenMotionOptions(blend="none"),
     "EM-linear": EigenMotionOptions(blend="kernel+linear"),
+    "EM-linear-spread": EigenMotionOptions(blend="kernel+linear", linear_trust="spread"),
     "EM-kernel": EigenMotionOptions(conditioning="kernel"),
     "EM-point": EigenMotionOptions(blend_group="point"),
-    "EM-linear-spread": EigenMotionOptions(blend="kernel+linear", linear_trust="spread"),
     "EM-linear-spread-point": EigenMotionOptions(
         blend="kernel+linear", linear_trust="spread", blend_group="point"
     ),
@@ -51,9 +51,6 @@ VARIANTS = {
     "EM-promp": EigenMotionOptions(blend="kernel+linear", linear_inputs="smoothed"),
     "EM-promp-spread": EigenMotionOptions(
         blend="kernel+linear", linear_inputs="smoothed", linear_trust="spread"
-    ),
-    "EM-promp-spread-local": EigenMotionOptions(
-        blend="kernel+linear", linear_inputs="smoothed", linear_trust="spread", blend_choice="local"
     ),
     "EM-local": EigenMotionOptions(blend_choice="local"),
     "EM-linear-local": EigenMotionOptions(blend="kernel+linear", blend_choice="local"),

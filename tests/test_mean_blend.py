@@ -199,10 +199,14 @@ def test_blend_errors_with_one_trust_per_model_and_the_spread():
     assert spread(x) > spacing(x) / 2 and spread(x + 5.0) == pytest.approx(spread(x))
 
 
-def test_the_default_blend_keeps_exact_ends_and_the_prior_a_metre_away():
-    """The default model (kernel and linear regressions blended in, the linear one trusted over
-    the demonstrations' spread) meets its ends exactly and is minimum jerk 1 m outside."""
-    model = EigenMotion.fit(gp_reaches(0, 40))
+SPREAD = {"blend": "kernel+linear", "linear_trust": "spread"}
+
+
+def test_the_linear_blend_over_the_spread_keeps_exact_ends_and_the_prior_a_metre_away():
+    """Kernel and linear regressions blended in, the linear one trusted over the
+    demonstrations' spread: the ends are exact and 1 m outside the motion is minimum jerk."""
+    model = EigenMotion.fit(gp_reaches(0, 40), **SPREAD)
+    assert model.coupled.linear_weights and model.coupled.linear_trust_scale > 0
     train = gp_reaches(1, 40)
     start, goal = train.positions[0, 0], train.positions[0, -1]
     for g in (goal, goal + np.array([1.0, 0.0, 0.0])):
@@ -210,5 +214,27 @@ def test_the_default_blend_keeps_exact_ends_and_the_prior_a_metre_away():
         np.testing.assert_array_equal(out[[0, -1]], np.stack([start, g]))
         assert np.all(np.isfinite(out))
     np.testing.assert_allclose(out, minimum_jerk(start, g, F), atol=1e-3)
-    again = EigenMotion.fit(gp_reaches(0, 40)).generate(start, goal).positions
+    again = EigenMotion.fit(gp_reaches(0, 40), **SPREAD).generate(start, goal).positions
     np.testing.assert_array_equal(again, model.generate(start, goal).positions)
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        SPREAD,
+        {**SPREAD, "blend_group": "point"},
+        {**SPREAD, "linear_ridge": "parameter"},
+        {**SPREAD, "linear_inputs": "smoothed"},
+        {"blend": "kernel+linear", "condition_on": "goal"},
+    ],
+)
+def test_every_linear_blend_option_meets_its_ends_saves_and_matches_a_batch(tmp_path, options):
+    model = EigenMotion.fit(gp_reaches(0, 40), **options)
+    train = gp_reaches(1, 40)
+    s, g = train.positions[:3, 0], train.positions[:3, -1]
+    batch = model.generate_batch(s, g)
+    np.testing.assert_array_equal(batch[:, [0, -1]], np.stack([s, g], axis=1))
+    one = model.generate(s[1], g[1]).positions
+    np.testing.assert_allclose(one, batch[1], atol=1e-12)
+    loaded = EigenMotion.load(model.save(tmp_path / "m.npz"))
+    np.testing.assert_array_equal(loaded.generate_batch(s, g), batch)

@@ -85,8 +85,8 @@ class EigenMotionOptions:
     condition_on: str = "boundary"
     neighbours: int | None = None
     max_condition: float = 1e8
-    blend: str = "kernel+linear"
-    linear_trust: str = "spread"
+    blend: str = "kernel"
+    linear_trust: str = "spacing"
     linear_ridge: str = "shared"
     linear_inputs: str = "boundary"
     blend_group: str = "parameter"

@@ -23,17 +23,21 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from eigenmotion.generate.eigenmotion_options import (
     EigenMotionOptions,
-    boundary_blend,
+    blend_profile,
     boundary_features,
 )
-from eigenmotion.generate.linear_residual import fit_linear_residual, smoothed_boundaries
+from eigenmotion.generate.linear_residual import (
+    LinearResidual,
+    fit_linear_residual,
+    smoothed_boundaries,
+)
 from eigenmotion.generate.local_blend import LocalChoice, fit_local_choice
 from eigenmotion.generate.pca import ParameterPCA
 from eigenmotion.generate.regression import KernelRidge, fit_kernel_ridge
@@ -268,6 +272,8 @@ class BlendPlan:
     trust_scale: float
     train_inputs: np.ndarray
     linear_trust_scale: float = 0.0
+    linear: LinearResidual | None = None
+    linear_full_weights: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @staticmethod
     def make(
@@ -297,7 +303,16 @@ class BlendPlan:
             coupled.trust_scale,
             train_inputs,
             coupled.linear_trust_scale or coupled.trust_scale,
+            _weighted_linear(coupled, wl),
+            (wl > 0).astype(float) if coupled.local is not None else wl,
         )
+
+    def linear_residual(self, x: np.ndarray) -> np.ndarray:
+        """The linear regression's mean (its residual plus the boundary blend, which it holds
+        when its inputs are start and goal) times each parameter's weight (:attr:`linear`),
+        ``(B, f, D)``, for inputs ``(B, q)``."""
+        assert self.linear is not None
+        return self.linear.predict(x).reshape(x.shape[0], -1, self.linear_full_weights.size)
 
     def trust(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """:func:`kernel_trust` ``(B,)`` of inputs ``(B, q)`` at the kernel regression's and at
@@ -312,6 +327,25 @@ class BlendPlan:
             w = np.exp(e, out=e)
         h_lin = self.linear_trust_scale or self.trust_scale
         return np.exp(-0.5 * d2 / self.trust_scale**2), np.exp(-0.5 * d2 / h_lin**2), w
+
+
+def _weighted_linear(coupled: CoupledResidualModel, weights: np.ndarray) -> LinearResidual | None:
+    """``coupled``'s linear regression with the boundary blend folded in (when its inputs are
+    start and goal) and each parameter scaled by its weight ``(D,)`` (with a local choice: by 1
+    where it may blend, as the choice weighs per motion), or ``None``."""
+    lin = coupled.linear
+    if lin is None or not np.any(weights):
+        return None
+    w = (weights > 0).astype(float) if coupled.local is not None else weights
+    f, d = coupled.n_frames, coupled.n_parameters
+    coef = lin.coef.reshape(lin.coef.shape[0], f, d).copy()
+    if lin.centre.shape[0] == 2 * d:
+        m = blend_profile(f)[:, None]
+        c, sd, cols = lin.centre, lin.scale, np.arange(d)
+        coef[0] += (1.0 - m) * c[:d] + m * c[d:]
+        coef[1 + cols, :, cols] += ((1.0 - m) * sd[:d]).T
+        coef[1 + d + cols, :, cols] += (m * sd[d:]).T
+    return replace(lin, coef=(coef * w).reshape(lin.coef.shape[0], -1))
 
 
 def blend_into(
@@ -332,27 +366,30 @@ def blend_into(
     """
     x = boundary_features(starts, goals, condition_on)
     trust, trust_lin, w = plan.trust(x)
-    ck, cl = plan.kernel_cols, plan.linear_cols
+    ck = plan.kernel_cols
     local = coupled.local.weights(x) if coupled.local is not None else None
+    m = blend_profile(out.shape[1])[None, :, None]
     for lo in range(0, out.shape[0], CHUNK):
         sl = slice(lo, lo + CHUNK)
         s, g = starts[sl], goals[sl]
-        t = trust[sl, None, None]
         gp = out[sl]  # the GP's mean, read before any write below
         k = lin = None
         if plan.kernel is not None:
             ks = plan.kernel(s[:, ck], g[:, ck], condition_on, None if w is None else w[sl])
             kw = plan.kernel_weights if local is None else local[sl, 0][:, None, ck]
-            k = (t * kw) * (ks.transpose(1, 2, 0) - gp[:, :, ck])
-        if cl.size:
-            lin = boundary_blend(s[:, cl], g[:, cl], out.shape[1])
-            lin += coupled.linear_residual(x[sl])[:, :, cl]
-            lw = plan.linear_weights if local is None else local[sl, -1][:, None, cl]
-            lin = (trust_lin[sl, None, None] * lw) * (lin - gp[:, :, cl])
+            k = (trust[sl, None, None] * kw) * (ks.transpose(1, 2, 0) - gp[:, :, ck])
+        if plan.linear is not None:  # every parameter at once (contiguous; weight 0 off cl)
+            lin = plan.linear_residual(x[sl])  # (b, f, D), weighted, with the blend
+            if plan.linear.centre.shape[0] != 2 * out.shape[2]:  # goal inputs: blend not in
+                lin += plan.linear_full_weights * (s[:, None] + m * (g - s)[:, None])
+            lin -= plan.linear_full_weights * gp
+            lin *= trust_lin[sl, None, None]
+            if local is not None:
+                lin *= local[sl, -1][:, None]
+        if lin is not None:
+            out[sl] += lin
         if k is not None:
             out[sl, :, ck] += k
-        if lin is not None:
-            out[sl, :, cl] += lin
     return out
 
 
