@@ -192,14 +192,6 @@ class CoupledResidualModel:
             local=local,
         )
 
-    def linear_residual(self, x: np.ndarray) -> np.ndarray:
-        """The linear regression's residual ``(B, f, D)`` for its inputs ``(B, q)`` (the
-        boundary values it was fitted on; zeros without one)."""
-        b = x.shape[0]
-        if self.linear is None:
-            return np.zeros((b, self.n_frames, self.n_parameters))
-        return self.linear.predict(x).reshape(b, self.n_frames, self.n_parameters)
-
     def mean(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
         """Mean motions ``(B, f, D)`` for flat ``(B, D)`` starts and goals (ends exact)."""
         b = starts.shape[0]

@@ -259,21 +259,23 @@ class BlendPlan:
         kernel_cols, kernel_weights: the parameters with a kernel weight and their ``γ_d``.
         kernel: the kernel-conditioned generator restricted to ``kernel_cols`` (or ``None``).
         prior: the kernel regression (its exponents give the trust), or ``None``.
-        linear_cols, linear_weights: the same for the linear regression.
         trust_scale: ``h``; train_inputs: ``(N, q)`` the training trials' regression inputs.
+        linear_trust_scale: ``h`` of the linear regression's trust.
+        linear: the linear regression with the boundary blend folded in and each parameter's
+            output scaled by its weight (:func:`_weighted_linear`), or ``None``.
+        linear_weights: ``(D,)`` the weight of each parameter's linear mean (0 where it is not
+            blended; with a local choice 1 where it may be, the choice weighs per motion).
     """
 
     kernel_cols: np.ndarray
     kernel_weights: np.ndarray
     kernel: LinearGenerator | None
     prior: KernelRidge | None
-    linear_cols: np.ndarray
-    linear_weights: np.ndarray
     trust_scale: float
     train_inputs: np.ndarray
     linear_trust_scale: float = 0.0
     linear: LinearResidual | None = None
-    linear_full_weights: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    linear_weights: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @staticmethod
     def make(
@@ -284,7 +286,7 @@ class BlendPlan:
         """The plan of ``coupled``'s weights with the model's kernel generator ``kernel``."""
         wk = np.asarray(coupled.kernel_weights if kernel is not None else (), dtype=float)
         wl = np.asarray(coupled.linear_weights, dtype=float)
-        ck, cl = np.flatnonzero(wk), np.flatnonzero(wl)
+        ck = np.flatnonzero(wk)
         sub = None
         prior = kernel.prior if kernel is not None else None
         if ck.size and kernel is not None and prior is not None:
@@ -298,8 +300,6 @@ class BlendPlan:
             wk[ck],
             sub,
             prior,
-            cl,
-            wl[cl],
             coupled.trust_scale,
             train_inputs,
             coupled.linear_trust_scale or coupled.trust_scale,
@@ -312,7 +312,7 @@ class BlendPlan:
         when its inputs are start and goal) times each parameter's weight (:attr:`linear`),
         ``(B, f, D)``, for inputs ``(B, q)``."""
         assert self.linear is not None
-        return self.linear.predict(x).reshape(x.shape[0], -1, self.linear_full_weights.size)
+        return self.linear.predict(x).reshape(x.shape[0], -1, self.linear_weights.size)
 
     def trust(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """:func:`kernel_trust` ``(B,)`` of inputs ``(B, q)`` at the kernel regression's and at
@@ -378,11 +378,11 @@ def blend_into(
             ks = plan.kernel(s[:, ck], g[:, ck], condition_on, None if w is None else w[sl])
             kw = plan.kernel_weights if local is None else local[sl, 0][:, None, ck]
             k = (trust[sl, None, None] * kw) * (ks.transpose(1, 2, 0) - gp[:, :, ck])
-        if plan.linear is not None:  # every parameter at once (contiguous; weight 0 off cl)
+        if plan.linear is not None:  # every parameter at once (weight 0 where not blended)
             lin = plan.linear_residual(x[sl])  # (b, f, D), weighted, with the blend
             if plan.linear.centre.shape[0] != 2 * out.shape[2]:  # goal inputs: blend not in
-                lin += plan.linear_full_weights * (s[:, None] + m * (g - s)[:, None])
-            lin -= plan.linear_full_weights * gp
+                lin += plan.linear_weights * (s[:, None] + m * (g - s)[:, None])
+            lin -= plan.linear_weights * gp
             lin *= trust_lin[sl, None, None]
             if local is not None:
                 lin *= local[sl, -1][:, None]
