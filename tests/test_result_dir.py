@@ -161,9 +161,12 @@ def test_full_disk_is_one_line_and_leaves_nothing(tmp_path):
 # ---------------------------------------------------------------------------------------------
 # Signals: SIGKILL leaves a marked folder that later runs clean; SIGINT is one line, exit 130
 
+# (Ctrl-C raises KeyboardInterrupt even where the suite runs with SIGINT ignored, as a shell's
+# background job does: the CLI installs its own handler likewise.)
 _WRITER = """
-import sys, time
+import signal, sys, time
 from eigenmotion.result_dir import ResultDir
+signal.signal(signal.SIGINT, signal.default_int_handler)
 with ResultDir(sys.argv[1]) as r:
     (r.path / "part.txt").write_text("half")
     print("ready", flush=True)
