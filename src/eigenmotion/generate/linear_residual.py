@@ -47,6 +47,55 @@ class LinearResidual:
         return self.design(x) @ self.coef
 
 
+@dataclass(frozen=True, eq=False)
+class FactoredLinear:
+    """The weighted prediction of a :class:`LinearResidual` of ``(f, D)`` motions in low rank,
+    for the columns it is blended into (the fast form of generation).
+
+    The coefficients of a ridge regression are ``B = A Y`` with ``Y`` ``(N, M)`` the training
+    outputs, so ``B`` has rank at most ``N``: with ``B_w`` the coefficients of the blended
+    parameters ``K`` scaled by their weights and ``B_w = U S Vᵀ`` its thin SVD truncated at its
+    rank, ``[1, (x - c)/s] B_w = (x G + o) Vᵀ`` with ``G = (U S)[1:] / s`` and
+    ``o = (U S)[0] - (c/s)(U S)[1:]``: ``r·(q + f·K)`` multiplications per motion in place of
+    ``(q + 1)·f·D``, the same numbers up to rounding.
+
+    Attributes:
+        gain: ``(q, r)`` ``G``.
+        offset: ``(r,)`` ``o``.
+        basis: ``(r, f·K)`` ``Vᵀ`` (orthonormal rows).
+        columns: ``(K,)`` the parameters ``d`` with a non-zero weight.
+        weights: ``(K,)`` their weights.
+    """
+
+    gain: np.ndarray
+    offset: np.ndarray
+    basis: np.ndarray
+    columns: np.ndarray
+    weights: np.ndarray
+
+    @staticmethod
+    def make(linear: LinearResidual, weights: np.ndarray, n_frames: int) -> FactoredLinear:
+        """The factored form of ``linear`` (outputs: flattened ``(f, D)`` motions) with each
+        parameter's output scaled by ``weights`` ``(D,)`` (its columns: the non-zero ones)."""
+        w = np.asarray(weights, dtype=float)
+        cols = np.flatnonzero(w)
+        coef = linear.coef.reshape(linear.coef.shape[0], n_frames, w.size)[:, :, cols]
+        u, sv, vt = np.linalg.svd((coef * w[cols]).reshape(coef.shape[0], -1), False)
+        rank = int((sv > sv[0] * max(u.shape[0], vt.shape[1]) * np.finfo(float).eps).sum())
+        us = u[:, :rank] * sv[:rank]
+        gain = us[1:] / linear.scale[:, None]
+        offset = us[0] - (linear.centre / linear.scale) @ us[1:]
+        return FactoredLinear(gain, offset, np.ascontiguousarray(vt[:rank]), cols, w[cols])
+
+    def predict(self, x: np.ndarray, factor: np.ndarray) -> np.ndarray:
+        """The weighted predictions ``(B, f, K)`` of the blended parameters for inputs
+        ``(B, q)``, each motion's times ``factor`` ``(B,)``."""
+        z = x @ self.gain
+        z += self.offset
+        z *= factor[:, None]
+        return (z @ self.basis).reshape(x.shape[0], -1, self.columns.size)
+
+
 def smoothed_boundaries(values: np.ndarray, n_basis: int = 10, overlap: float = 0.7) -> np.ndarray:
     """Start and goal ``(N, 2D)`` of ``(N, f, D)`` trajectories as a ProMP sees them.
 
@@ -131,4 +180,4 @@ def fit_linear_residual(
     return LinearResidual(probe.centre, scale, coef, ridge), loo
 
 
-__all__ = ["RIDGES", "LinearResidual", "fit_linear_residual"]
+__all__ = ["RIDGES", "FactoredLinear", "LinearResidual", "fit_linear_residual"]

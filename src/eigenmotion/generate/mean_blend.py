@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -34,7 +34,7 @@ from eigenmotion.generate.eigenmotion_options import (
     boundary_features,
 )
 from eigenmotion.generate.linear_residual import (
-    LinearResidual,
+    FactoredLinear,
     fit_linear_residual,
     smoothed_boundaries,
 )
@@ -261,10 +261,10 @@ class BlendPlan:
         prior: the kernel regression (its exponents give the trust), or ``None``.
         trust_scale: ``h``; train_inputs: ``(N, q)`` the training trials' regression inputs.
         linear_trust_scale: ``h`` of the linear regression's trust.
-        linear: the linear regression with the boundary blend folded in and each parameter's
-            output scaled by its weight (:func:`_weighted_linear`), or ``None``.
-        linear_weights: ``(D,)`` the weight of each parameter's linear mean (0 where it is not
-            blended; with a local choice 1 where it may be, the choice weighs per motion).
+        linear: the linear regression's residual of the parameters it is blended into, each
+            scaled by its weight (with a local choice by 1, as the choice weighs per motion),
+            in low rank (:class:`~eigenmotion.generate.linear_residual.FactoredLinear`), or
+            ``None``.
     """
 
     kernel_cols: np.ndarray
@@ -274,8 +274,7 @@ class BlendPlan:
     trust_scale: float
     train_inputs: np.ndarray
     linear_trust_scale: float = 0.0
-    linear: LinearResidual | None = None
-    linear_weights: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    linear: FactoredLinear | None = None
 
     @staticmethod
     def make(
@@ -303,16 +302,8 @@ class BlendPlan:
             coupled.trust_scale,
             train_inputs,
             coupled.linear_trust_scale or coupled.trust_scale,
-            _weighted_linear(coupled, wl),
-            (wl > 0).astype(float) if coupled.local is not None else wl,
+            _factored_linear(coupled, wl),
         )
-
-    def linear_residual(self, x: np.ndarray) -> np.ndarray:
-        """The linear regression's mean (its residual plus the boundary blend, which it holds
-        when its inputs are start and goal) times each parameter's weight (:attr:`linear`),
-        ``(B, f, D)``, for inputs ``(B, q)``."""
-        assert self.linear is not None
-        return self.linear.predict(x).reshape(x.shape[0], -1, self.linear_weights.size)
 
     def trust(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """:func:`kernel_trust` ``(B,)`` of inputs ``(B, q)`` at the kernel regression's and at
@@ -329,23 +320,15 @@ class BlendPlan:
         return np.exp(-0.5 * d2 / self.trust_scale**2), np.exp(-0.5 * d2 / h_lin**2), w
 
 
-def _weighted_linear(coupled: CoupledResidualModel, weights: np.ndarray) -> LinearResidual | None:
-    """``coupled``'s linear regression with the boundary blend folded in (when its inputs are
-    start and goal) and each parameter scaled by its weight ``(D,)`` (with a local choice: by 1
-    where it may blend, as the choice weighs per motion), or ``None``."""
+def _factored_linear(coupled: CoupledResidualModel, weights: np.ndarray) -> FactoredLinear | None:
+    """``coupled``'s linear regression of the parameters with a weight in ``weights`` ``(D,)``,
+    each scaled by it (with a local choice: by 1, as the choice weighs per motion), in low rank,
+    or ``None``."""
     lin = coupled.linear
     if lin is None or not np.any(weights):
         return None
     w = (weights > 0).astype(float) if coupled.local is not None else weights
-    f, d = coupled.n_frames, coupled.n_parameters
-    coef = lin.coef.reshape(lin.coef.shape[0], f, d).copy()
-    if lin.centre.shape[0] == 2 * d:
-        m = blend_profile(f)[:, None]
-        c, sd, cols = lin.centre, lin.scale, np.arange(d)
-        coef[0] += (1.0 - m) * c[:d] + m * c[d:]
-        coef[1 + cols, :, cols] += ((1.0 - m) * sd[:d]).T
-        coef[1 + d + cols, :, cols] += (m * sd[d:]).T
-    return replace(lin, coef=(coef * w).reshape(lin.coef.shape[0], -1))
+    return FactoredLinear.make(lin, w, coupled.n_frames)
 
 
 def blend_into(
@@ -373,24 +356,58 @@ def blend_into(
         sl = slice(lo, lo + CHUNK)
         s, g = starts[sl], goals[sl]
         gp = out[sl]  # the GP's mean, read before any write below
-        k = lin = None
+        k = None
         if plan.kernel is not None:
             ks = plan.kernel(s[:, ck], g[:, ck], condition_on, None if w is None else w[sl])
             kw = plan.kernel_weights if local is None else local[sl, 0][:, None, ck]
             k = (trust[sl, None, None] * kw) * (ks.transpose(1, 2, 0) - gp[:, :, ck])
-        if plan.linear is not None:  # every parameter at once (weight 0 where not blended)
-            lin = plan.linear_residual(x[sl])  # (b, f, D), weighted, with the blend
-            if plan.linear.centre.shape[0] != 2 * out.shape[2]:  # goal inputs: blend not in
-                lin += plan.linear_weights * (s[:, None] + m * (g - s)[:, None])
-            lin -= plan.linear_weights * gp
-            lin *= trust_lin[sl, None, None]
-            if local is not None:
-                lin *= local[sl, -1][:, None]
-        if lin is not None:
-            out[sl] += lin
+        if plan.linear is not None:
+            _add_linear(
+                out[sl],
+                s,
+                g,
+                x[sl],
+                trust_lin[sl],
+                plan.linear,
+                m,
+                None if local is None else local[sl, -1],
+            )
         if k is not None:
             out[sl, :, ck] += k
     return out
+
+
+def _add_linear(
+    out: np.ndarray,
+    starts: np.ndarray,
+    goals: np.ndarray,
+    x: np.ndarray,
+    trust: np.ndarray,
+    linear: FactoredLinear,
+    profile: np.ndarray,
+    local: np.ndarray | None,
+) -> None:
+    """Blend the linear regression's mean into the GP's motions ``out`` ``(b, f, D)`` in place:
+    ``out_d += t(x) γ_d (b_d + r_d(x) - out_d)`` on its columns ``d``, ``b`` the boundary blend
+    of ``starts`` and ``goals`` ``(b, D)``, ``r`` the regression's residual for inputs ``x``
+    ``(b, q)``, ``t`` its ``trust`` ``(b,)``, ``profile`` ``m(τ)`` ``(1, f, 1)`` and ``local``
+    the local choice's ``(b, D)`` weights (or ``None``)."""
+    c = linear.columns
+    gp, s, g = out[:, :, c], starts[:, None, c], goals[:, None, c]
+    weight = trust[:, None, None] * linear.weights  # (b, 1, K)
+    if local is not None:
+        weight = weight * local[:, None, c]
+    lin = linear.predict(x, trust)  # t γ r, (b, f, K)
+    if local is not None:
+        lin *= local[:, None, c]
+    g = g - s
+    g = g * profile
+    g += s
+    g -= gp
+    g *= weight
+    lin += g
+    lin += gp
+    out[:, :, c] = lin
 
 
 __all__ = [
