@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from eigenmotion.errors import InputError
+from eigenmotion.generate.eigenmotion_options import blend_profile
 
 #: Candidate ridges, relative to the number of training trials (the standardised design's
 #: diagonal).
@@ -63,29 +64,31 @@ class FactoredLinear:
         gain: ``(q, r)`` ``G``.
         offset: ``(r,)`` ``o``.
         basis: ``(r, f·K)`` ``Vᵀ`` (orthonormal rows).
-        columns: ``(K,)`` the parameters ``d`` with a non-zero weight.
-        weights: ``(K,)`` their weights.
+        weights: ``(D,)`` the weights.
+        ends: ``(f, 2)`` ``[1 - m(τ), m(τ)]``, the minimum-jerk profile's weights of start and
+            goal in the boundary blend.
     """
 
     gain: np.ndarray
     offset: np.ndarray
     basis: np.ndarray
-    columns: np.ndarray
     weights: np.ndarray
+    ends: np.ndarray
 
     @staticmethod
     def make(linear: LinearResidual, weights: np.ndarray, n_frames: int) -> FactoredLinear:
         """The factored form of ``linear`` (outputs: flattened ``(f, D)`` motions) with each
         parameter's output scaled by ``weights`` ``(D,)`` (its columns: the non-zero ones)."""
         w = np.asarray(weights, dtype=float)
-        cols = np.flatnonzero(w)
-        coef = linear.coef.reshape(linear.coef.shape[0], n_frames, w.size)[:, :, cols]
-        u, sv, vt = np.linalg.svd((coef * w[cols]).reshape(coef.shape[0], -1), False)
+        coef = linear.coef.reshape(linear.coef.shape[0], n_frames, w.size) * w
+        u, sv, vt = np.linalg.svd(coef.reshape(coef.shape[0], -1), False)
         rank = int((sv > sv[0] * max(u.shape[0], vt.shape[1]) * np.finfo(float).eps).sum())
         us = u[:, :rank] * sv[:rank]
         gain = us[1:] / linear.scale[:, None]
         offset = us[0] - (linear.centre / linear.scale) @ us[1:]
-        return FactoredLinear(gain, offset, np.ascontiguousarray(vt[:rank]), cols, w[cols])
+        m = blend_profile(n_frames)
+        ends = np.stack((1.0 - m, m), axis=1)
+        return FactoredLinear(gain, offset, np.ascontiguousarray(vt[:rank]), w, ends)
 
     def predict(self, x: np.ndarray, factor: np.ndarray) -> np.ndarray:
         """The weighted predictions ``(B, f, K)`` of the blended parameters for inputs
@@ -93,7 +96,7 @@ class FactoredLinear:
         z = x @ self.gain
         z += self.offset
         z *= factor[:, None]
-        return (z @ self.basis).reshape(x.shape[0], -1, self.columns.size)
+        return (z @ self.basis).reshape(x.shape[0], -1, self.weights.size)
 
 
 def smoothed_boundaries(values: np.ndarray, n_basis: int = 10, overlap: float = 0.7) -> np.ndarray:

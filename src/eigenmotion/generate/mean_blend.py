@@ -30,7 +30,6 @@ import numpy as np
 
 from eigenmotion.generate.eigenmotion_options import (
     EigenMotionOptions,
-    blend_profile,
     boundary_features,
 )
 from eigenmotion.generate.linear_residual import (
@@ -351,7 +350,6 @@ def blend_into(
     trust, trust_lin, w = plan.trust(x)
     ck = plan.kernel_cols
     local = coupled.local.weights(x) if coupled.local is not None else None
-    m = blend_profile(out.shape[1])[None, :, None]
     for lo in range(0, out.shape[0], CHUNK):
         sl = slice(lo, lo + CHUNK)
         s, g = starts[sl], goals[sl]
@@ -362,16 +360,11 @@ def blend_into(
             kw = plan.kernel_weights if local is None else local[sl, 0][:, None, ck]
             k = (trust[sl, None, None] * kw) * (ks.transpose(1, 2, 0) - gp[:, :, ck])
         if plan.linear is not None:
-            _add_linear(
-                out[sl],
-                s,
-                g,
-                x[sl],
-                trust_lin[sl],
-                plan.linear,
-                m,
-                None if local is None else local[sl, -1],
-            )
+            # [s; g] (b, 2, D): the inputs themselves when they are start and goal
+            pair = x[sl].reshape(-1, 2, s.shape[1]) if x.shape[1] == 2 * s.shape[1] else None
+            pair = np.stack((s, g), axis=1) if pair is None else pair
+            loc = None if local is None else local[sl, -1]
+            _add_linear(out[sl], pair, x[sl], trust_lin[sl], plan.linear, loc)
         if k is not None:
             out[sl, :, ck] += k
     return out
@@ -379,35 +372,28 @@ def blend_into(
 
 def _add_linear(
     out: np.ndarray,
-    starts: np.ndarray,
-    goals: np.ndarray,
+    pair: np.ndarray,
     x: np.ndarray,
     trust: np.ndarray,
     linear: FactoredLinear,
-    profile: np.ndarray,
     local: np.ndarray | None,
 ) -> None:
-    """Blend the linear regression's mean into the GP's motions ``out`` ``(b, f, D)`` in place:
-    ``out_d += t(x) γ_d (b_d + r_d(x) - out_d)`` on its columns ``d``, ``b`` the boundary blend
-    of ``starts`` and ``goals`` ``(b, D)``, ``r`` the regression's residual for inputs ``x``
-    ``(b, q)``, ``t`` its ``trust`` ``(b,)``, ``profile`` ``m(τ)`` ``(1, f, 1)`` and ``local``
-    the local choice's ``(b, D)`` weights (or ``None``)."""
-    c = linear.columns
-    gp, s, g = out[:, :, c], starts[:, None, c], goals[:, None, c]
-    weight = trust[:, None, None] * linear.weights  # (b, 1, K)
+    """Blend the linear regression's mean into the GP's motions ``out`` ``(b, f, D)`` in place.
+
+    With ``a_d = t(x) γ_d`` (``t`` the ``trust`` ``(b,)``, times the ``local`` choice's
+    ``(b, D)`` weight if any) the motion is ``out + a (s + m (g - s) + r(x) - out)`` =
+    ``(1 - a) out + t γ r(x) + [1 - m, m] [a s; a g]``: ``s + m (g - s)`` the boundary blend
+    of the starts and goals ``pair`` ``(b, 2, D)`` (:attr:`FactoredLinear.ends`), ``r`` the
+    regression's residual for inputs ``x`` ``(b, q)``.
+    """
+    a = trust[:, None, None] * linear.weights  # (b, 1, D)
+    lin = linear.predict(x, trust)  # t γ r, (b, f, D)
     if local is not None:
-        weight = weight * local[:, None, c]
-    lin = linear.predict(x, trust)  # t γ r, (b, f, K)
-    if local is not None:
-        lin *= local[:, None, c]
-    g = g - s
-    g = g * profile
-    g += s
-    g -= gp
-    g *= weight
-    lin += g
-    lin += gp
-    out[:, :, c] = lin
+        a = a * local[:, None]
+        lin *= local[:, None]
+    lin += linear.ends @ (pair * a)  # (f, 2) @ (b, 2, D)
+    out *= 1.0 - a
+    out += lin
 
 
 __all__ = [
