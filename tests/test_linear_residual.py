@@ -4,7 +4,11 @@ import numpy as np
 import pytest
 
 from eigenmotion.errors import InputError
-from eigenmotion.generate.linear_residual import fit_linear_residual, smoothed_boundaries
+from eigenmotion.generate.linear_residual import (
+    FactoredLinear,
+    fit_linear_residual,
+    smoothed_boundaries,
+)
 
 
 def test_the_linear_regression_is_least_squares_and_its_loo_exact():
@@ -82,3 +86,28 @@ def test_smoothed_boundaries_of_a_smooth_motion_are_its_ends_and_ignore_end_fram
     moved = smoothed_boundaries(noisy) - ends
     assert np.abs(moved).max() < 0.05 and np.abs(moved[:, 3:]).max() < 1e-3
     np.testing.assert_array_equal(smoothed_boundaries(smooth), ends)  # deterministic
+
+
+@pytest.mark.parametrize("blocks", [1, 3])
+def test_the_factored_prediction_is_the_weighted_matrix_product(blocks):
+    """``(x G + o) Vᵀ`` times the factor equals ``[1, (x - c)/s] (B ⊙ w)`` within 1e-12, near
+    and far (10 spreads) from the training inputs, with one ridge (rank: the number of trials)
+    and one per block."""
+    rng = np.random.default_rng(11)
+    n, q, f, d = 6, 8, 7, 3  # more inputs than trials, as start and goal of 8 points are
+    x = rng.normal(0.3, 0.05, (n, q))
+    y = rng.normal(size=(n, f * d))
+    model, _ = fit_linear_residual(x, y, blocks=blocks)
+    w = np.array([0.5, 0.0, 1.0])
+    fast = FactoredLinear.make(model, w, f)
+    assert fast.basis.shape[0] == n if blocks == 1 else n <= fast.basis.shape[0] <= q + 1
+    queries = np.concatenate([x, x + rng.normal(0.0, 0.5, (n, q))])  # the second half far away
+    factor = rng.uniform(0.0, 1.0, 2 * n)
+    ref = (model.predict(queries).reshape(-1, f, d) * w) * factor[:, None, None]
+    got = fast.predict(queries, factor)
+    assert got.shape == (2 * n, f, d)
+    np.testing.assert_allclose(got, ref, rtol=0.0, atol=1e-12)
+    np.testing.assert_array_equal(got[..., 1], 0.0)  # weight 0: nothing
+    m = fast.ends[:, 1]
+    np.testing.assert_array_equal(fast.ends[[0, -1]], [[1.0, 0.0], [0.0, 1.0]])
+    np.testing.assert_allclose(fast.ends[:, 0], 1.0 - m, atol=0.0)

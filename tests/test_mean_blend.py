@@ -8,11 +8,16 @@ import pytest
 
 from eigenmotion.errors import DataFormatError, InputError
 from eigenmotion.generate import EigenMotion, minimum_jerk
-from eigenmotion.generate.eigenmotion_options import boundary_blend, boundary_features
+from eigenmotion.generate.eigenmotion_options import (
+    blend_profile,
+    boundary_blend,
+    boundary_features,
+)
 from eigenmotion.generate.linear_residual import fit_linear_residual
 from eigenmotion.generate.mean_blend import (
     BLEND_WEIGHTS,
     blend_errors,
+    blend_into,
     choose_blend,
     kernel_loo,
     kernel_trust,
@@ -238,3 +243,47 @@ def test_every_linear_blend_option_meets_its_ends_saves_and_matches_a_batch(tmp_
     np.testing.assert_allclose(one, batch[1], atol=1e-12)
     loaded = EigenMotion.load(model.save(tmp_path / "m.npz"))
     np.testing.assert_array_equal(loaded.generate_batch(s, g), batch)
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        SPREAD,
+        {**SPREAD, "linear_ridge": "parameter"},
+        {"blend": "kernel+linear", "condition_on": "goal"},
+        {**SPREAD, "blend_choice": "local"},
+    ],
+)
+def test_the_fast_linear_blend_is_the_reference_formula(options):
+    """The generated mean is ``gp + kernel term + t γ (b + r(x) - gp)``, ``b`` the boundary
+    blend and ``r`` the regression's prediction ``[1, (x - c)/s] B`` (times the local choice's
+    weight): the factored form of :class:`BlendPlan` gives it within 1e-12, for a batch with
+    goals near and a metre away from the demonstrations."""
+    model = EigenMotion.fit(gp_reaches(0, 40), **options)
+    coupled, cond = model.coupled, model.options.condition_on
+    assert coupled.linear is not None
+    train = gp_reaches(1, 40)
+    rng = np.random.default_rng(3)
+    s = train.positions[:8, 0].reshape(8, -1)
+    g = (
+        train.positions[:8, -1].reshape(8, -1)
+        + rng.normal(0.0, 0.3, (8, 6)) * (np.arange(8) > 4)[:, None]
+    )
+    plan = model._blend_plan(model.options.weighting)
+    gp = coupled.mean(s, g)
+    ref = blend_into(gp.copy(), s, g, coupled, replace(plan, linear=None), cond)  # kernel only
+    x = boundary_features(s, g, cond)
+    t_lin = plan.trust(x)[1][:, None, None]
+    w = np.asarray(coupled.linear_weights)
+    if coupled.local is not None:
+        w = (w > 0) * coupled.local.weights(x)[:, -1][:, None]
+    m = blend_profile(F)[None, :, None]
+    blend = s[:, None] + m * (g - s)[:, None]
+    r = coupled.linear.predict(x).reshape(gp.shape)
+    ref += t_lin * w * (blend + r - gp)
+    got = blend_into(gp.copy(), s, g, coupled, plan, cond)
+    np.testing.assert_allclose(got, ref, rtol=0.0, atol=1e-12)
+    assert (
+        np.abs(got - blend_into(gp.copy(), s, g, coupled, replace(plan, linear=None), cond)).max()
+        > 1e-6
+    )

@@ -50,21 +50,24 @@ class LinearResidual:
 
 @dataclass(frozen=True, eq=False)
 class FactoredLinear:
-    """The weighted prediction of a :class:`LinearResidual` of ``(f, D)`` motions in low rank,
-    for the columns it is blended into (the fast form of generation).
+    """The weighted prediction of a :class:`LinearResidual` of ``(f, D)`` motions in low rank
+    (the fast form of generation, derived from the fitted coefficients when a model is built or
+    loaded).
 
-    The coefficients of a ridge regression are ``B = A Y`` with ``Y`` ``(N, M)`` the training
-    outputs, so ``B`` has rank at most ``N``: with ``B_w`` the coefficients of the blended
-    parameters ``K`` scaled by their weights and ``B_w = U S Vᵀ`` its thin SVD truncated at its
-    rank, ``[1, (x - c)/s] B_w = (x G + o) Vᵀ`` with ``G = (U S)[1:] / s`` and
-    ``o = (U S)[0] - (c/s)(U S)[1:]``: ``r·(q + f·K)`` multiplications per motion in place of
-    ``(q + 1)·f·D``, the same numbers up to rounding.
+    The coefficients of a ridge regression with one ridge are ``B = A Y`` with ``Y`` ``(N, M)``
+    the training outputs, so ``B`` has rank ``r <= min(N, q + 1)``: with ``B_w`` the
+    coefficients with each parameter's outputs scaled by its weight ``w_d`` and
+    ``B_w = U S Vᵀ`` its thin SVD truncated at its rank,
+    ``[1, (x - c)/s] B_w = (x G + o) Vᵀ`` with ``G = (U S)[1:] / s`` and
+    ``o = (U S)[0] - (c/s)(U S)[1:]``: ``r·(q + f·D)`` multiplications per motion in place of
+    ``(q + 1)·f·D``, and half the memory read for 27 trials and 48 inputs, the same numbers up
+    to rounding.
 
     Attributes:
         gain: ``(q, r)`` ``G``.
         offset: ``(r,)`` ``o``.
-        basis: ``(r, f·K)`` ``Vᵀ`` (orthonormal rows).
-        weights: ``(D,)`` the weights.
+        basis: ``(r, f·D)`` ``Vᵀ`` (orthonormal rows; exactly 0 in the parameters of weight 0).
+        weights: ``(D,)`` the weights ``w``.
         ends: ``(f, 2)`` ``[1 - m(τ), m(τ)]``, the minimum-jerk profile's weights of start and
             goal in the boundary blend.
     """
@@ -77,8 +80,8 @@ class FactoredLinear:
 
     @staticmethod
     def make(linear: LinearResidual, weights: np.ndarray, n_frames: int) -> FactoredLinear:
-        """The factored form of ``linear`` (outputs: flattened ``(f, D)`` motions) with each
-        parameter's output scaled by ``weights`` ``(D,)`` (its columns: the non-zero ones)."""
+        """The factored form of ``linear`` (outputs: flattened ``(f, D)`` motions on
+        ``n_frames`` frames) with each parameter's outputs scaled by ``weights`` ``(D,)``."""
         w = np.asarray(weights, dtype=float)
         coef = linear.coef.reshape(linear.coef.shape[0], n_frames, w.size) * w
         u, sv, vt = np.linalg.svd(coef.reshape(coef.shape[0], -1), False)
@@ -88,11 +91,13 @@ class FactoredLinear:
         offset = us[0] - (linear.centre / linear.scale) @ us[1:]
         m = blend_profile(n_frames)
         ends = np.stack((1.0 - m, m), axis=1)
-        return FactoredLinear(gain, offset, np.ascontiguousarray(vt[:rank]), w, ends)
+        basis = vt[:rank].reshape(rank, n_frames, w.size)
+        basis[:, :, w == 0.0] = 0.0  # rounding of the SVD: parameters not blended stay exact
+        return FactoredLinear(gain, offset, basis.reshape(rank, -1), w, ends)
 
     def predict(self, x: np.ndarray, factor: np.ndarray) -> np.ndarray:
-        """The weighted predictions ``(B, f, K)`` of the blended parameters for inputs
-        ``(B, q)``, each motion's times ``factor`` ``(B,)``."""
+        """The weighted predictions ``w ⊙ r(x)`` ``(B, f, D)`` for inputs ``x`` ``(B, q)``, each
+        motion's times ``factor`` ``(B,)``."""
         z = x @ self.gain
         z += self.offset
         z *= factor[:, None]
