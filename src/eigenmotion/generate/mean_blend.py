@@ -360,9 +360,11 @@ def blend_into(
             kw = plan.kernel_weights if local is None else local[sl, 0][:, None, ck]
             k = (trust[sl, None, None] * kw) * (ks.transpose(1, 2, 0) - gp[:, :, ck])
         if plan.linear is not None:
-            # [s; g] (b, 2, D): the inputs themselves when they are start and goal
-            pair = x[sl].reshape(-1, 2, s.shape[1]) if x.shape[1] == 2 * s.shape[1] else None
-            pair = np.stack((s, g), axis=1) if pair is None else pair
+            # [s; g] (b, 2, D): a view of the inputs when they are start and goal
+            if condition_on == "goal":
+                pair = np.stack((s, g), axis=1)
+            else:
+                pair = x[sl].reshape(-1, 2, s.shape[1])
             loc = None if local is None else local[sl, -1]
             _add_linear(out[sl], pair, x[sl], trust_lin[sl], plan.linear, loc)
         if k is not None:
