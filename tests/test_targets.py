@@ -17,6 +17,7 @@ from eigenmotion.sim.targets import (
     GRASP_PITCHES,
     fit_task_models,
     grasp_pose,
+    grasp_shoulders,
     minimum_jerk_targets,
     task_targets,
 )
@@ -62,7 +63,8 @@ def test_grasp_pose_pitch_turns_the_hands_about_the_grip_axis(robot, pitch: floa
         # negative pitch tilts the fingers up, positive down
         i = names.index(f"{side}_middle")
         assert np.sign(turned[i, 2] - flat[i, 2]) == -np.sign(pitch)
-    np.testing.assert_allclose(turned[-2:], grasp_pose(robot, centre, 0.2, pitch=pitch)[0][-2:])
+    # the shoulders are those of the grasp posture at that pitch
+    np.testing.assert_allclose(turned[-2:], grasp_shoulders(robot, centre, 0.2, pitch))
 
 
 @pytest.mark.parametrize("ball", [BallParams(), BALL])

@@ -170,8 +170,9 @@ class CoupledResidualModel:
         local: LocalChoice | None = None,
     ) -> CoupledResidualModel:
         """The model with :attr:`kernel_weights` ``weights`` ``(D,)``, :attr:`trust_scale`,
-        :attr:`linear`, :attr:`linear_weights` and :attr:`linear_trust_scale`, its band re-calibrated on ``blend_errors``
-        ``(N, f, D)``, the leave-one-out errors of the blended mean on the training ``values``
+        :attr:`linear`, :attr:`linear_weights`, :attr:`linear_trust_scale` and :attr:`local`,
+        its band re-calibrated on ``blend_errors`` ``(N, f, D)``, the leave-one-out errors of
+        the blended mean on the training ``values``
         (:func:`~eigenmotion.generate.mean_blend.blend_errors`)."""
         n, f, d = values.shape
         w = self._scale(values[:, 0], values[:, -1])

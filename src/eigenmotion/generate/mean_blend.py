@@ -70,7 +70,8 @@ def spread(inputs: np.ndarray) -> float:
 
 
 def nearest_sq_distance(inputs: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Squared distance ``(B,)`` of queries ``(B, q)`` from the nearest training input ``(N, q)``."""
+    """Squared distance ``(B,)`` of queries ``(B, q)`` from the nearest training input
+    ``(N, q)``."""
     x = np.asarray(x, dtype=float)
     d2 = (x * x).sum(-1)[:, None] + (inputs * inputs).sum(-1)[None] - 2.0 * x @ inputs.T
     return np.maximum(d2.min(axis=1), 0.0)

@@ -215,9 +215,7 @@ def run_closed_loop(robot: RobotModel, targets, params, kit: TaskKit):
             else:
                 index += rate
             if logged:
-                log.added(vdm)
-                if logged == 2:  # an empty grip window (as Plant.record)
-                    log.grip_force[log.i - 1] = plant.palm_normal_forces()
+                log.added(vdm, plant, logged)
             elif row is not _NO_ROW:
                 i = log.i
                 if phase >= _HOLD:

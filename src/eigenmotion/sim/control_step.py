@@ -177,24 +177,36 @@ class ControlStep:
         """
         if not self._sense or p_d.shape != self._shape:
             return control_step(self.vdm, self.data, self.plant, p_d, v_d, payload=payload)
-        vdm, data, plant = self.vdm, self.data, self.plant
+        data = self.data
         v_d = data._zero_targets if v_d is None else v_d
-        if payload is None:
-            share = -1.0
-        elif self._payload and payload >= 0:  # (what plant.payload_share checks)
-            share = float(payload)
-        else:
-            share = plant.payload_share(payload)  # raises
         inputs = (p_d, v_d, data.k_p, data.k_d, False, data._fixed, self._wrench)
         model, dt, max_energy, table = self._fixed
         energy, status = _act_table(
             model, data.q, data.v, dt, inputs, data._q_new, data._v_new, data.a, max_energy,
-            table, share,
+            table, self._share(payload),
         )  # fmt: skip
-        finish_advanced(vdm, data, energy)
-        if status or self._noisy:
-            plant.after_step(status)
+        self._finish(energy, status)
         return self._wrench
+
+    def _share(self, payload: float | None) -> float:
+        """The payload per hand removed from the sensed wrenches, N, as the compiled call takes
+        it (-1: none).
+
+        Raises:
+            InputError: as :meth:`Plant.payload_share <eigenmotion.sim.plant.Plant.payload_share>`.
+        """
+        if payload is None:
+            return -1.0
+        if self._payload and payload >= 0:  # (what plant.payload_share checks)
+            return float(payload)
+        return self.plant.payload_share(payload)  # raises
+
+    def _finish(self, energy: float, status: int) -> None:
+        """Close the step the compiled call ran (:func:`finish_advanced`, then the plant's
+        :meth:`~eigenmotion.sim.plant.Plant.after_step` where it has work left)."""
+        finish_advanced(self.vdm, self.data, energy)
+        if status or self._noisy:
+            self.plant.after_step(status)
 
 
 #: The rows of :class:`ScheduledStep`'s table: the schedule's targets and velocities
@@ -276,25 +288,15 @@ class ScheduledStep(ControlStep):
             if log_row:
                 log.add_measured(self.vdm, self.plant, data, wrench)
             return wrench
-        if payload is None:
-            share = -1.0
-        elif self._payload and payload >= 0:  # (what plant.payload_share checks)
-            share = float(payload)
-        else:
-            share = self.plant.payload_share(payload)  # raises
         model, dt, max_energy, table = self._fixed
         energy, status, logged = _scheduled(
             model, data.q, data.v, dt, data.k_p, data.k_d, data._fixed, data._q_new,
-            data._v_new, data.a, max_energy, table, self._loop.table, k, share,
+            data._v_new, data.a, max_energy, table, self._loop.table, k, self._share(payload),
             log.i if log_row else -1,
         )  # fmt: skip
-        finish_advanced(self.vdm, data, energy)
-        if status or self._noisy:
-            self.plant.after_step(status)
+        self._finish(energy, status)
         if logged:
-            log.added(self.vdm)
-            if logged == 2:  # an empty grip window (as Plant.record)
-                log.grip_force[log.i - 1] = self.plant.palm_normal_forces()
+            log.added(self.vdm, self.plant, logged)
         elif log_row:
             log.add_measured(self.vdm, self.plant, data, self._wrench)
         return self._wrench

@@ -491,9 +491,13 @@ class _LogBuffer:
         self.object_target[i] = object_target
         self.i += 1
 
-    def added(self, vdm) -> None:
-        """Count a row that compiled code wrote (the columns :meth:`add` writes)."""
+    def added(self, vdm, plant: Plant, logged: int) -> None:
+        """Count a row that compiled code wrote (the columns :meth:`add` writes): ``logged``
+        1, or 2 when the plant's grip window was empty (its forces then read now, as
+        :meth:`Plant.record <eigenmotion.sim.plant.Plant.record>` does)."""
         self._vdm = vdm
+        if logged == 2:
+            self.grip_force[self.i] = plant.palm_normal_forces()
         self.i += 1
 
     def _robot_points(self, n: int) -> None:
