@@ -18,7 +18,13 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from eigenmotion.errors import InputError
-from eigenmotion.validate import MAX_COORDINATE, MAX_DURATION, check_frame_rate, max_abs
+from eigenmotion.validate import (
+    MAX_COORDINATE,
+    MAX_DURATION,
+    check_frame_rate,
+    finite_within,
+    max_abs,
+)
 from eigenmotion.validate import duration as check_duration
 
 SIDES = ("l", "r")
@@ -177,7 +183,7 @@ class Trajectory:
                 f"trajectory positions must be (f >= 2, {len(self.point_names)}, 3), got {pos.shape}"
             )
         object.__setattr__(self, "duration", check_duration(self.duration, "trajectory duration"))
-        if not np.isfinite(pos).all() or max_abs(pos) > MAX_COORDINATE:
+        if not finite_within(pos, MAX_COORDINATE):
             raise InputError(
                 f"trajectory {self.dataset or ''} positions must be finite and within "
                 f"{MAX_COORDINATE:g} m of the origin".replace("  ", " ")
@@ -269,7 +275,7 @@ class TrialSet:
                 f"trial positions must be (N, f, {len(self.point_names)}, 3), got {pos.shape}"
             )
         n = pos.shape[0]
-        if not np.isfinite(pos).all() or max_abs(pos) > MAX_COORDINATE:
+        if not finite_within(pos, MAX_COORDINATE):
             raise InputError(
                 f"{self.dataset or 'trials'}: positions must be finite (fill gaps first) and "
                 f"within {MAX_COORDINATE:g} m of the origin"

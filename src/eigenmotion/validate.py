@@ -36,6 +36,11 @@ def max_abs(a: np.ndarray) -> float:
     return 0.0 if math.isnan(m) else m
 
 
+def finite_within(a: np.ndarray, limit: float) -> bool:
+    """Whether every element of ``a`` is finite and at most ``limit`` in magnitude (one pass)."""
+    return a.size == 0 or bool(np.abs(a).max() <= limit)  # NaN compares False
+
+
 def number(
     value: Any,
     name: str,
@@ -131,11 +136,16 @@ def array(
         want = "(" + ", ".join("n" if w is None else str(w) for w in shape)
         want += ",)" if len(shape) == 1 else ")"
         raise InputError(f"{name} must have shape {want}, got {a.shape}")
-    bad = np.isinf(a) if allow_nan else ~np.isfinite(a)
-    if bad.any():
-        raise InputError(f"{name} must be finite{' or NaN' if allow_nan else ''}")
-    if limit is not None and max_abs(a) > limit:
-        raise InputError(f"{name}: values beyond {limit:g} (got {max_abs(a):.3g})")
+    if allow_nan:
+        if np.isinf(a).any():
+            raise InputError(f"{name} must be finite or NaN")
+        big = max_abs(a)
+    else:
+        big = float(np.abs(a).max()) if a.size else 0.0  # one pass: NaN and inf show here
+        if not math.isfinite(big):
+            raise InputError(f"{name} must be finite")
+    if limit is not None and big > limit:
+        raise InputError(f"{name}: values beyond {limit:g} (got {big:.3g})")
     return a
 
 
@@ -152,6 +162,7 @@ __all__ = [
     "array",
     "check_frame_rate",
     "duration",
+    "finite_within",
     "integer",
     "max_abs",
     "motion_duration",

@@ -2,7 +2,7 @@
 
 A motion of ``D`` scalar parameters (``P`` points x 3) on ``f`` frames is written
 ``p(τ) = b(τ) + r(τ)`` with ``b`` the minimum-jerk blend from the requested start to the requested
-goal (:func:`~eigenmotion.generate.eigenmotion.boundary_blend`) and ``r`` the residual, which
+goal (:func:`~eigenmotion.generate.eigenmotion_options.boundary_blend`) and ``r`` the residual, which
 vanishes at both ends. The residuals of all coordinates and frames are one output vector of a
 multi-output GP with a shared kernel over the boundary values
 (:func:`~eigenmotion.generate.gp.fit_shared_gp`): x, y, z of every point are predicted jointly,
@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from eigenmotion.errors import InputError
-from eigenmotion.generate.eigenmotion_options import blend_profile
+from eigenmotion.generate.eigenmotion_options import boundary_blend
 from eigenmotion.generate.gp import SharedKernelGP, fit_shared_gp, recalibrated
 from eigenmotion.generate.linear_residual import LinearResidual
 from eigenmotion.generate.local_blend import LocalChoice
@@ -64,11 +64,6 @@ def _groups(n_frames: int, d: int, group_size: int) -> list[np.ndarray]:
     """Output columns of each point at each interior frame (the band's calibration groups)."""
     cols = np.arange(n_frames * d).reshape(n_frames, d // group_size, group_size)
     return list(cols[1:-1].reshape(-1, group_size))
-
-
-def _blend(starts: np.ndarray, goals: np.ndarray, n_frames: int) -> np.ndarray:
-    m = blend_profile(n_frames)[:, None]
-    return (1.0 - m) * starts[:, None, :] + m * goals[:, None, :]
 
 
 @dataclass(frozen=True, eq=False)
@@ -129,7 +124,7 @@ class CoupledResidualModel:
         if d % group_size:
             raise InputError(f"{d} parameters are not a whole number of {group_size}-groups")
         s, g = values[:, 0], values[:, -1]
-        resid = (values - _blend(s, g, f)).reshape(n, f * d)
+        resid = (values - boundary_blend(s, g, f)).reshape(n, f * d)
         groups = _groups(f, d, group_size)
         blocks = _blocks(f, d, group_size, SHRINKAGE_BLOCKS)
         inputs = {k: motion_inputs(s, g, k) for k in INPUT_SETS}
@@ -196,16 +191,25 @@ class CoupledResidualModel:
     def mean(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
         """Mean motions ``(B, f, D)`` for flat ``(B, D)`` starts and goals (ends exact)."""
         b = starts.shape[0]
-        out = np.empty((b, self.n_frames, self.n_parameters))
-        for lo in range(0, b, _CHUNK):
-            hi = min(lo + _CHUNK, b)
-            s, g = starts[lo:hi], goals[lo:hi]
-            x = motion_inputs(s, g, self.gp.input_set)
-            out[lo:hi] = _blend(s, g, self.n_frames)
-            r = self.gp.mean(x) * self._scale(s, g)[:, None]
-            out[lo:hi] += r.reshape(hi - lo, self.n_frames, self.n_parameters)
+        if b <= _CHUNK:
+            out = self._mean_chunk(starts, goals)
+        else:
+            out = np.empty((b, self.n_frames, self.n_parameters))
+            for lo in range(0, b, _CHUNK):
+                out[lo : lo + _CHUNK] = self._mean_chunk(
+                    starts[lo : lo + _CHUNK], goals[lo : lo + _CHUNK]
+                )
         out[:, 0] = starts
         out[:, -1] = goals
+        return out
+
+    def _mean_chunk(self, s: np.ndarray, g: np.ndarray) -> np.ndarray:
+        """:meth:`mean` of one chunk ``(b, D)``, before the ends are set."""
+        r = self.gp.mean(motion_inputs(s, g, self.gp.input_set))
+        if self.scaling != "none":
+            r *= self._scale(s, g)[:, None]
+        out = boundary_blend(s, g, self.n_frames)
+        out += r.reshape(s.shape[0], self.n_frames, self.n_parameters)
         return out
 
     def std(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:

@@ -35,6 +35,9 @@ class DurationModel:
 
     def __call__(self, distance: np.ndarray | float) -> np.ndarray:
         """Duration(s) in s for movement distance(s) in m."""
+        if np.ndim(distance) == 0:  # one motion: the same numbers without array overhead
+            t1 = self.intercept + self.slope * float(distance)
+            return np.float64(min(max(t1, self.min_duration), self.max_duration))
         t = self.intercept + self.slope * np.asarray(distance, dtype=float)
         return np.clip(t, self.min_duration, self.max_duration)
 

@@ -104,6 +104,10 @@ class SharedKernelGP:
     min_variance_factor: float = 0.0
     loo_residuals: np.ndarray | None = None
 
+    def __post_init__(self) -> None:
+        # |X_n|² of the training inputs, for the distances of every query
+        object.__setattr__(self, "_input_norms", (self.inputs * self.inputs).sum(-1))
+
     @staticmethod
     def empty() -> SharedKernelGP:
         """A placeholder prior model without data (used before fitting)."""
@@ -120,7 +124,7 @@ class SharedKernelGP:
     def weights(self, x: np.ndarray) -> np.ndarray:
         """Kernel weights ``k(x, X)`` ``(B, N)`` for queries ``(B, q)``."""
         return _kernel(
-            _sq_dist(x, self.inputs),
+            _sq_dist(x, self.inputs, self._input_norms),
             self.length_scale,
             self.broad_length_scale,
             self.broad_weight,
@@ -157,9 +161,11 @@ class SharedKernelGP:
         return float(np.interp(level, self.levels, self.radii))
 
 
-def _sq_dist(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    d = (a * a).sum(-1)[:, None] + (b * b).sum(-1)[None] - 2.0 * a @ b.T
-    return np.maximum(d, 0.0)
+def _sq_dist(a: np.ndarray, b: np.ndarray, b_norms: np.ndarray | None = None) -> np.ndarray:
+    """``|a_i - b_j|²`` ``(A, B)`` (``b_norms``: ``|b_j|²`` if already known)."""
+    nb = (b * b).sum(-1) if b_norms is None else b_norms
+    d = (a * a).sum(-1)[:, None] + nb[None] - 2.0 * a @ b.T
+    return np.maximum(d, 0.0, out=d)
 
 
 def _kernel(d2: np.ndarray, ell: float, ell_b: float, rho: float) -> np.ndarray:
