@@ -1,7 +1,9 @@
 """Speed of eigenmotion generation next to movement_primitives' ProMP, on the same data.
 
 Models: the paper's closed form, the library default (the coupled, calibrated GP of all
-coordinates' residuals) and the previous default (per-coordinate kernel ridge).
+coordinates' residuals, blended with a kernel and a linear regression), the coupled GP blended
+with the kernel regression only (``blend="kernel"``, the default until the linear blend) and
+per-coordinate kernel ridge (``conditioning="kernel"``).
 
 Data: 27 smooth random two-arm reaches (path bumps partly predicted by the goal) of 8 points (thumb, middle, pinky, shoulder x 2) = 24
 scalar parameters, f = 101 frames (seeded). Timings are the best of 5 repeats of many calls
@@ -85,6 +87,7 @@ def main() -> None:
     paper = EigenMotion.fit(trials, options=EigenMotionOptions.paper())
     default = EigenMotion.fit(trials)  # coupled, calibrated GP of all coordinates
     kernel = EigenMotion.fit(trials, conditioning="kernel")  # per-coordinate kernel ridge
+    kernel_blend = EigenMotion.fit(trials, blend="kernel")
     t = time.perf_counter()
     EigenMotion.fit(trials)
     print(f"em_default_fit_ms: {1e3 * (time.perf_counter() - t):.1f}")
@@ -98,6 +101,7 @@ def main() -> None:
             s, g, 1.0, constraints=ConstraintSpec(True, True)
         ),
         "em_default_band_us": lambda: default.predictive_std(s[None], g[None]),
+        "em_kernel_blend_generate_us": lambda: kernel_blend.generate(s, g, 1.0),
         "em_kernel_generate_us": lambda: kernel.generate(s, g, 1.0),
     }
     timing = {name: per_call_us(fn, 3000) for name, fn in em.items()}

@@ -36,24 +36,31 @@ MEASURES = ("wrist_position_rms_m", "elbow_position_rms_m")
 #: The variants this script knows, by name.
 VARIANTS = {
     "EM": EigenMotionOptions(),
+    "EM-kernel-blend": EigenMotionOptions(blend="kernel"),
     "EM-no-blend": EigenMotionOptions(blend="none"),
-    "EM-linear": EigenMotionOptions(blend="kernel+linear"),
+    "EM-linear": EigenMotionOptions(blend="kernel+linear", linear_trust="spacing"),
     "EM-linear-spread": EigenMotionOptions(blend="kernel+linear", linear_trust="spread"),
     "EM-kernel": EigenMotionOptions(conditioning="kernel"),
-    "EM-point": EigenMotionOptions(blend_group="point"),
+    "EM-point": EigenMotionOptions(blend="kernel", blend_group="point"),
     "EM-linear-spread-point": EigenMotionOptions(
         blend="kernel+linear", linear_trust="spread", blend_group="point"
     ),
-    "EM-linear-ridge": EigenMotionOptions(blend="kernel+linear", linear_ridge="parameter"),
+    "EM-linear-ridge": EigenMotionOptions(
+        blend="kernel+linear", linear_trust="spacing", linear_ridge="parameter"
+    ),
     "EM-linear-spread-ridge": EigenMotionOptions(
         blend="kernel+linear", linear_trust="spread", linear_ridge="parameter"
     ),
-    "EM-promp": EigenMotionOptions(blend="kernel+linear", linear_inputs="smoothed"),
+    "EM-promp": EigenMotionOptions(
+        blend="kernel+linear", linear_inputs="smoothed", linear_trust="spacing"
+    ),
     "EM-promp-spread": EigenMotionOptions(
         blend="kernel+linear", linear_inputs="smoothed", linear_trust="spread"
     ),
-    "EM-local": EigenMotionOptions(blend_choice="local"),
-    "EM-linear-local": EigenMotionOptions(blend="kernel+linear", blend_choice="local"),
+    "EM-local": EigenMotionOptions(blend="kernel", blend_choice="local"),
+    "EM-linear-local": EigenMotionOptions(
+        blend="kernel+linear", linear_trust="spacing", blend_choice="local"
+    ),
     "EM-linear-spread-local": EigenMotionOptions(
         blend="kernel+linear", linear_trust="spread", blend_choice="local"
     ),

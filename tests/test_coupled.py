@@ -97,17 +97,26 @@ def noise_reaches(rng: np.random.Generator, n: int) -> TrialSet:
 
 
 def test_unpredictable_demonstrations_give_minimum_jerk():
-    """Residuals unrelated to the goals: held-out motions are no worse than minimum jerk."""
+    """Residuals unrelated to the goals: held-out motions are about as good as minimum jerk.
+
+    The GP alone (``blend="none"``) shrinks to the prior; each blended mean, chosen per
+    coordinate by leave-one-out among several weights, adds about 1 % on such data (mean
+    squared error over 40 such fits: 2.5 % above minimum jerk for the GP alone, 3.5 % with
+    the kernel blend, 4.4 % with the default's kernel and linear blend).
+    """
     rng = np.random.default_rng(3)
-    ratios = []
+    ratios: dict[str, list[float]] = {"none": [], "kernel+linear": []}
     for _ in range(4):
-        model = EigenMotion.fit(noise_reaches(rng, 30))
+        train = noise_reaches(rng, 30)
         test = noise_reaches(rng, 100).positions
-        out = model.generate_batch(test[:, 0], test[:, -1])
         mj = minimum_jerk(test[:, 0], test[:, -1], F)
-        ratios.append(np.mean((out - test) ** 2) / np.mean((mj - test) ** 2))
-        assert model.coupled.gp.loo_error <= model.coupled.gp.prior_error
-    assert np.mean(ratios) < 1.03
+        for blend, r in ratios.items():
+            model = EigenMotion.fit(train, blend=blend)
+            out = model.generate_batch(test[:, 0], test[:, -1])
+            r.append(np.mean((out - test) ** 2) / np.mean((mj - test) ** 2))
+            assert model.coupled.gp.loo_error <= model.coupled.gp.prior_error
+    assert np.mean(ratios["none"]) < 1.03
+    assert np.mean(ratios["kernel+linear"]) < 1.05
 
 
 def test_save_load_keeps_the_band(tmp_path):

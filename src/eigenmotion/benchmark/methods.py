@@ -393,8 +393,8 @@ METHODS: dict[str, tuple[Callable[[], Method], str]] = {
         "eigenmotion, library default: the residual from a minimum-jerk blend of all "
         "coordinates from one GP over start and goal (shared kernel), shrunk towards minimum "
         "jerk by leave-one-out on the training trials, each coordinate blended with the kernel "
-        "regression's mean where leave-one-out on the training trials says it predicts "
-        "better, with a calibrated band",
+        "regression's and a linear regression's means where leave-one-out on the training "
+        "trials says they predict better, with a calibrated band",
     ),
     "EM-kernel": (
         lambda: EigenMotionMethod("EM-kernel", EigenMotionOptions(conditioning="kernel")),

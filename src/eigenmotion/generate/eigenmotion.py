@@ -112,6 +112,7 @@ __all__ = [
 ]
 
 _CHUNK = 512
+_NO_CONSTRAINTS = ConstraintSpec()  # start and goal only (frozen, shared)
 
 
 @dataclass(frozen=True, eq=False)
@@ -316,7 +317,7 @@ class EigenMotion:
         p = len(names)
         s = as_points(start, p, "start").reshape(1, -1)
         g = as_points(goal, p, "goal").reshape(1, -1)
-        spec = constraints or ConstraintSpec()
+        spec = constraints or _NO_CONSTRAINTS
         if via_points is None and not spec.via_times and self.options.neighbours is None:
             positions = self._single(s, g, weighting, spec)
         else:
@@ -350,7 +351,7 @@ class EigenMotion:
             :meth:`predict_duration`.
         """
         s, g, shape = flat_boundaries(starts, goals, self.point_names, self.parameter_names)
-        spec = constraints or ConstraintSpec()
+        spec = constraints or _NO_CONSTRAINTS
         via = None
         if via_points is not None:
             via = as_batch_via(via_points, s.shape[0], len(spec.via_times), self.n_parameters)
@@ -372,7 +373,7 @@ class EigenMotion:
         ``(len(constraints.via_times), D)``.
         """
         s, g = as_parameter_boundaries(start, goal, self.n_parameters)
-        spec = constraints or ConstraintSpec()
+        spec = constraints or _NO_CONSTRAINTS
         if via_points is None and not spec.via_times and self.options.neighbours is None:
             return self._single(s, g, weighting, spec)
         via = None
@@ -457,7 +458,7 @@ class EigenMotion:
         """The cached :class:`~eigenmotion.generate.mean_blend.BlendPlan` of ``weighting``."""
         plan = self._cache.get(("blend", weighting))
         if plan is None:
-            kernel = self._linear(weighting, ConstraintSpec()) if self.prior is not None else None
+            kernel = self._linear(weighting, _NO_CONSTRAINTS) if self.prior is not None else None
             v = self.values
             inputs = boundary_features(v[:, 0], v[:, -1], self.options.condition_on)
             plan = BlendPlan.make(self._coupled_model(), kernel, inputs)

@@ -59,11 +59,12 @@ class EigenMotionOptions:
             trials (0, the GP alone, included) and tapered to zero away from the training
             boundaries (:mod:`eigenmotion.generate.mean_blend`; the band is re-calibrated for
             the blend): ``"kernel"`` (the kernel regression of ``conditioning="kernel"``),
-            ``"kernel+linear"`` (and a ridge regression linear in the boundary values,
+            ``"kernel+linear"`` (default: and a ridge regression linear in the boundary values,
             :mod:`eigenmotion.generate.linear_residual`) or ``"none"``.
         linear_trust: how far from the demonstrations the linear regression's mean is kept
             (:mod:`~eigenmotion.generate.mean_blend`): ``"spacing"`` (as the kernel
-            regression's, over the demonstrations' spacing) or ``"spread"`` (over their extent).
+            regression's, over the demonstrations' spacing) or ``"spread"`` (default: over
+            their extent).
         linear_ridge: the linear regression's ridge, chosen by leave-one-out: one
             ``"shared"`` by every output or one per ``"parameter"``.
         linear_inputs: what the linear regression is fitted on: the demonstrations' first and
@@ -85,8 +86,8 @@ class EigenMotionOptions:
     condition_on: str = "boundary"
     neighbours: int | None = None
     max_condition: float = 1e8
-    blend: str = "kernel"
-    linear_trust: str = "spacing"
+    blend: str = "kernel+linear"
+    linear_trust: str = "spread"
     linear_ridge: str = "shared"
     linear_inputs: str = "boundary"
     blend_group: str = "parameter"

@@ -40,6 +40,7 @@ import numpy as np
 from scipy.stats import f as f_dist
 
 from eigenmotion.errors import InputError
+from eigenmotion.generate.distances import sq_distances
 
 #: Candidate local length scales, as multiples of the median pairwise input distance.
 LOCAL_SCALES = (0.25, 0.5, 1.0, 2.0)
@@ -124,7 +125,7 @@ class SharedKernelGP:
     def weights(self, x: np.ndarray) -> np.ndarray:
         """Kernel weights ``k(x, X)`` ``(B, N)`` for queries ``(B, q)``."""
         return _kernel(
-            _sq_dist(x, self.inputs, self._input_norms),
+            sq_distances(x, self.inputs, self._input_norms),
             self.length_scale,
             self.broad_length_scale,
             self.broad_weight,
@@ -159,13 +160,6 @@ class SharedKernelGP:
                 f"band level must be in [{self.levels[0]}, {self.levels[-1]}], got {level}"
             )
         return float(np.interp(level, self.levels, self.radii))
-
-
-def _sq_dist(a: np.ndarray, b: np.ndarray, b_norms: np.ndarray | None = None) -> np.ndarray:
-    """``|a_i - b_j|²`` ``(A, B)`` (``b_norms``: ``|b_j|²`` if already known)."""
-    nb = (b * b).sum(-1) if b_norms is None else b_norms
-    d = (a * a).sum(-1)[:, None] + nb[None] - 2.0 * a @ b.T
-    return np.maximum(d, 0.0, out=d)
 
 
 def _kernel(d2: np.ndarray, ell: float, ell_b: float, rho: float) -> np.ndarray:
@@ -265,7 +259,7 @@ def fit_shared_gp(
         x = np.asarray(x, dtype=float)
         if x.shape[0] != n:
             raise InputError(f"input set {name!r} has {x.shape[0]} rows for {n} outputs")
-        d2 = _sq_dist(x, x)
+        d2 = sq_distances(x)
         med = _median_distance(d2)
         for rho in BROAD_WEIGHTS:
             for fl in LOCAL_SCALES:
@@ -286,7 +280,7 @@ def fit_shared_gp(
     assert best is not None
     err, name, ell, ell_b, rho, noise, beta, rank, centred = best
     x = np.asarray(inputs[name], dtype=float)
-    k = _kernel(_sq_dist(x, x), ell, ell_b, rho)
+    k = _kernel(sq_distances(x), ell, ell_b, rho)
     precision = np.linalg.inv(k + noise * np.eye(n))
     precision = 0.5 * (precision + precision.T)
     y_kept = yr[:, :rank] @ vt[:rank]  # the outputs in their first `rank` directions

@@ -30,14 +30,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from eigenmotion.errors import InputError
+from eigenmotion.generate.distances import others_sq_distances, sq_distances
 
 #: Candidate localities ``H``, in units of the demonstrations' spacing (and ``∞``).
 LOCALITIES = (float("inf"), 4.0, 2.0, 1.0)
-
-
-def _sq_distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    d2 = (a * a).sum(-1)[:, None] + (b * b).sum(-1)[None] - 2.0 * a @ b.T
-    return np.maximum(d2, 0.0)
 
 
 def locality_weights(d2: np.ndarray, locality: float) -> np.ndarray:
@@ -69,7 +65,7 @@ class LocalChoice:
 
     def choice(self, x: np.ndarray) -> np.ndarray:
         """The chosen candidate ``(B, C)`` (index into :attr:`grid`) for inputs ``(B, q)``."""
-        w = locality_weights(_sq_distances(np.asarray(x, dtype=float), self.inputs), self.locality)
+        w = locality_weights(sq_distances(np.asarray(x, dtype=float), self.inputs), self.locality)
         n, g, c = self.errors.shape
         score = (w @ self.errors.reshape(n, g * c)).reshape(-1, g, c)
         return np.argmin(score, axis=1)
@@ -116,7 +112,7 @@ def fit_local_choice(
     if x.shape[0] != n or grid.shape[0] != g or n < 3 or d % group_size:
         raise InputError(f"local blend: inputs {x.shape}, candidates {candidates.shape}")
     errors = group_errors(candidates, group_size)
-    d2 = _sq_distances(x, x) + np.diag(np.full(n, np.inf))  # each trial from the others
+    d2 = others_sq_distances(x)  # each trial from the others
     rows = np.arange(n)[:, None]
     cols = np.arange(errors.shape[2])[None]
     best: tuple[float, float, np.ndarray] | None = None

@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from eigenmotion.generate.distances import others_sq_distances, sq_distances
 from eigenmotion.generate.eigenmotion_options import (
     EigenMotionOptions,
     boundary_features,
@@ -49,15 +50,10 @@ if TYPE_CHECKING:
 BLEND_WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)
 
 
-def _sq_distances(x: np.ndarray) -> np.ndarray:
-    n2 = (x * x).sum(axis=1)
-    return np.maximum(n2[:, None] + n2[None, :] - 2.0 * x @ x.T, 0.0)
-
-
 def spacing(inputs: np.ndarray) -> float:
     """The demonstrations' spacing ``h``: the largest distance of a training input ``(N, q)``
     from its nearest other one."""
-    d2 = _sq_distances(np.asarray(inputs, dtype=float)) + np.diag(np.full(len(inputs), np.inf))
+    d2 = others_sq_distances(np.asarray(inputs, dtype=float))
     return float(np.sqrt(d2.min(axis=1).max())) or 1.0
 
 
@@ -72,9 +68,7 @@ def spread(inputs: np.ndarray) -> float:
 def nearest_sq_distance(inputs: np.ndarray, x: np.ndarray) -> np.ndarray:
     """Squared distance ``(B,)`` of queries ``(B, q)`` from the nearest training input
     ``(N, q)``."""
-    x = np.asarray(x, dtype=float)
-    d2 = (x * x).sum(-1)[:, None] + (inputs * inputs).sum(-1)[None] - 2.0 * x @ inputs.T
-    return np.maximum(d2.min(axis=1), 0.0)
+    return sq_distances(np.asarray(x, dtype=float), inputs).min(axis=1)
 
 
 def kernel_trust(inputs: np.ndarray, x: np.ndarray, scale: float) -> np.ndarray:
@@ -101,13 +95,13 @@ def kernel_loo(
         the trust.
     """
     n = data.shape[0]
-    kernel = np.exp(_sq_distances(prior.inputs) * (-0.5 / prior.length_scale**2))
+    kernel = np.exp(sq_distances(prior.inputs) * (-0.5 / prior.length_scale**2))
     inv = np.linalg.inv(kernel + prior.ridge * np.eye(n))
     yc = pca.scores.reshape(n, -1) - prior.output_mean
     loo = prior.output_mean + yc - (inv @ yc) / np.diag(inv)[:, None]
     mean = (n * pca.mean[None] - data) / (n - 1)  # the PCA mean without each trial
     pred = mean + np.einsum("dfk,ndk->nfd", pca.components, loo.reshape(pca.scores.shape))
-    d2 = _sq_distances(prior.inputs) + np.diag(np.full(n, np.inf))  # the others only
+    d2 = others_sq_distances(prior.inputs)
     trust = np.exp(-0.5 * d2.min(axis=1) / spacing(prior.inputs) ** 2)
     return data - pred, trust
 
@@ -210,7 +204,7 @@ def fit_blend(
             inputs, data.reshape(n, -1), blocks=blocks, fit_inputs=fit_x
         )
         others.append(lin_err.reshape(data.shape))
-        d2 = _sq_distances(inputs) + np.diag(np.full(n, np.inf))  # the others only
+        d2 = others_sq_distances(inputs)
         trusts.append(np.exp(-0.5 * d2.min(axis=1) / h_lin**2))
     coupled_err = coupled.loo_errors(values)
     t = np.stack(trusts, axis=1)
@@ -317,7 +311,8 @@ class BlendPlan:
             d2 = -2.0 * self.prior.length_scale**2 * e.max(axis=1)
             w = np.exp(e, out=e)
         h_lin = self.linear_trust_scale or self.trust_scale
-        return np.exp(-0.5 * d2 / self.trust_scale**2), np.exp(-0.5 * d2 / h_lin**2), w
+        t = np.exp(-0.5 * d2[:, None] / np.array([self.trust_scale**2, h_lin**2]))
+        return t[:, 0], t[:, 1], w
 
 
 def _factored_linear(coupled: CoupledResidualModel, weights: np.ndarray) -> FactoredLinear | None:

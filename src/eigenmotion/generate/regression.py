@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from eigenmotion.errors import InputError
+from eigenmotion.generate.distances import sq_distances
 
 #: Candidate length scales, as multiples of the median pairwise distance of the training inputs.
 LENGTH_SCALE_FACTORS = (0.125, 0.25, 0.5, 1.0, 2.0, 4.0)
@@ -64,12 +65,6 @@ class KernelRidge:
         return self.output_mean + self.weights(np.asarray(x, dtype=float)) @ self.dual
 
 
-def _sq_distances(x: np.ndarray) -> np.ndarray:
-    g = x @ x.T
-    n = np.diag(g)
-    return np.maximum(n[:, None] + n[None, :] - 2.0 * g, 0.0)
-
-
 def fit_kernel_ridge(
     inputs: np.ndarray,
     outputs: np.ndarray,
@@ -98,7 +93,7 @@ def fit_kernel_ridge(
     n = x.shape[0]
     if n < 2:
         raise InputError(f"kernel regression needs at least 2 trials, got {n}")
-    d2 = _sq_distances(x)
+    d2 = sq_distances(x)
     if length_scales is None:
         off = np.sqrt(d2[np.triu_indices(n, 1)])
         median = float(np.median(off)) if np.any(off > 0) else 1.0
