@@ -20,6 +20,7 @@ from eigenmotion.validate import (
     array,
     check_frame_rate,
     duration,
+    finite_within,
     integer,
     max_abs,
     number,
@@ -73,12 +74,24 @@ def test_max_abs_matches_nanmax(values):
     assert max_abs(a) == (np.abs(finite).max() if finite.size else 0.0)
 
 
+@given(
+    st.lists(st.floats(allow_nan=True, allow_infinity=True, width=64), max_size=20),
+    st.floats(0.0, 1e6),
+)
+def test_finite_within_is_finite_and_bounded(values, limit):
+    a = np.array(values, dtype=float)
+    expected = bool(np.isfinite(a).all() and (a.size == 0 or np.abs(a).max() <= limit))
+    assert finite_within(a, limit) is expected
+
+
 def test_array_shape_finiteness_and_limit():
     assert array([[1, 2, 3]], "p", (None, 3)).shape == (1, 3)
     with pytest.raises(InputError, match=r"p must have shape \(n, 3\), got \(3,\)"):
         array([1, 2, 3], "p", (None, 3))
     with pytest.raises(InputError, match="p must be finite"):
         array([1, math.nan], "p")
+    with pytest.raises(InputError, match="p must be finite"):
+        array([1, -math.inf], "p", limit=10.0)
     assert np.isnan(array([1, math.nan], "p", allow_nan=True)[1])
     with pytest.raises(InputError, match="must be finite or NaN"):
         array([1, math.inf], "p", allow_nan=True)

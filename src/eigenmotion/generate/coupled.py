@@ -2,8 +2,8 @@
 
 A motion of ``D`` scalar parameters (``P`` points x 3) on ``f`` frames is written
 ``p(τ) = b(τ) + r(τ)`` with ``b`` the minimum-jerk blend from the requested start to the requested
-goal (:func:`~eigenmotion.generate.eigenmotion_options.boundary_blend`) and ``r`` the residual, which
-vanishes at both ends. The residuals of all coordinates and frames are one output vector of a
+goal (:func:`~eigenmotion.generate.eigenmotion_options.boundary_blend`) and ``r`` the residual,
+which vanishes at both ends. The residuals of all coordinates and frames are one output vector of a
 multi-output GP with a shared kernel over the boundary values
 (:func:`~eigenmotion.generate.gp.fit_shared_gp`): x, y, z of every point are predicted jointly,
 the predictive band comes with the motion, and far from the training goals (or where the

@@ -1,5 +1,7 @@
-"""Squared Euclidean distances between boundary inputs, the one form every kernel, trust and
-neighbour weight of :mod:`eigenmotion.generate` uses."""
+"""Squared Euclidean distances between boundary inputs: the one form the kernels, trusts and
+locality weights of :mod:`eigenmotion.generate` use (the nearest-goal search of
+:mod:`~eigenmotion.generate.neighbours` takes direct differences, so its order never depends on
+rounding)."""
 
 from __future__ import annotations
 
