@@ -9,6 +9,10 @@ Data: 27 smooth random two-arm reaches (path bumps partly predicted by the goal)
 scalar parameters, f = 101 frames (seeded). Timings are the best of 5 repeats of many calls
 (wall clock, this machine is shared: compare ratios).
 
+The speed-up of the default over ProMP is also printed from rounds that time both back to back
+(median, min and max of the rounds' ratios), so a change of the shared machine's load between
+the two timings does not bias it.
+
 Run: ``.venv/bin/python benchmarks/bench_generate.py`` — prints ``name: value`` lines.
 """
 
@@ -60,6 +64,14 @@ def per_call_us(fn: Callable[[], object], calls: int) -> float:
             fn()
         best = min(best, (time.perf_counter() - t) / calls)
     return best * 1e6
+
+
+def interleaved_ratios(
+    slow: Callable[[], object], fast: Callable[[], object], rounds: int = 7
+) -> np.ndarray:
+    """``slow`` / ``fast`` per-call time in each of ``rounds`` rounds that time both back to back
+    (a change of the machine's load between the two timings shows as spread, not as bias)."""
+    return np.array([per_call_us(slow, 20) / per_call_us(fast, 2000) for _ in range(rounds)])
 
 
 def seconds(fn: Callable[[], object], repeats: int = 3) -> tuple[float, float]:
@@ -132,6 +144,12 @@ def main() -> None:
     )
     print(
         f"speedup_em_default_generate_vs_promp_24d_condition: {base / timing['em_default_generate_us']:.0f}"
+    )
+    ratios = interleaved_ratios(condition, em["em_default_generate_us"])
+    print(
+        "speedup_em_default_generate_vs_promp_24d_condition_interleaved: "
+        f"median {np.median(ratios):.1f}, min {ratios.min():.1f}, max {ratios.max():.1f} "
+        f"({len(ratios)} rounds)"
     )
     print(
         "speedup_em_default_generate_and_band_vs_promp_24d_condition: "
