@@ -21,6 +21,7 @@ from eigenmotion.generate import (
     minimum_jerk,
 )
 from eigenmotion.generate.constraints import ConstraintSpec, constraint_rows, correction_basis
+from eigenmotion.generate.duration import DurationModel
 from eigenmotion.generate.eigenmotion import boundary_blend
 from eigenmotion.generate.regression import fit_kernel_ridge
 from eigenmotion.types import TrialSet, normalised_time
@@ -268,6 +269,14 @@ def test_duration_model_and_velocity_units():
     assert m.predict_duration(np.stack([start]), np.stack([goal]))[0] == pytest.approx(
         traj.duration
     )
+
+
+@given(st.floats(-10.0, 10.0))
+def test_duration_model_scalar_equals_array(distance):
+    model = DurationModel(0.4, 0.9, 0.5, 2.0)  # clips below and above inside the range drawn
+    one = model(distance)
+    assert one == model(np.array([distance]))[0]
+    assert 0.5 <= one <= 2.0
 
 
 def test_generic_parameters():
