@@ -173,18 +173,15 @@ class CoupledResidualModel:
         w = self._scale(values[:, 0], values[:, -1])
         flat = blend_errors.reshape(n, f * d) / w[:, None]
         gp = recalibrated(self.gp, flat, _groups(f, d, group_size))
+        has_linear = linear_weights is not None and bool(np.any(linear_weights))
         return replace(
             self,
             gp=gp,
             kernel_weights=tuple(float(x) for x in weights) if np.any(weights) else (),
             trust_scale=float(trust_scale),
-            linear=linear if linear_weights is not None and np.any(linear_weights) else None,
-            linear_weights=()
-            if linear_weights is None or not np.any(linear_weights)
-            else tuple(float(x) for x in linear_weights),
-            linear_trust_scale=float(linear_trust_scale)
-            if linear_weights is not None and np.any(linear_weights)
-            else 0.0,
+            linear=linear if has_linear else None,
+            linear_weights=tuple(float(x) for x in linear_weights) if has_linear else (),
+            linear_trust_scale=float(linear_trust_scale) if has_linear else 0.0,
             local=local,
         )
 
