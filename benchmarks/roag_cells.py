@@ -40,6 +40,7 @@ VARIANTS = {
     "EM-no-blend": EigenMotionOptions(blend="none"),
     "EM-linear": EigenMotionOptions(blend="kernel+linear", linear_trust="spacing"),
     "EM-linear-spread": EigenMotionOptions(blend="kernel+linear", linear_trust="spread"),
+    "EM-best-loo": EigenMotionOptions(gp_selection="best"),
     "EM-kernel": EigenMotionOptions(conditioning="kernel"),
     "EM-point": EigenMotionOptions(blend="kernel", blend_group="point"),
     "EM-linear-spread-point": EigenMotionOptions(

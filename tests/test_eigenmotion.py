@@ -300,6 +300,8 @@ def test_errors_are_clear():
         EigenMotion.fit(trials, npc=5)
     with pytest.raises(InputError, match="unknown point"):
         EigenMotion.fit(trials, points=["l_elbow"])
+    with pytest.raises(InputError, match="gp_selection must be one of"):
+        EigenMotion.fit(trials, gp_selection="smallest")
     with pytest.raises(InputError, match="representation must be one of"):
         EigenMotion.fit(trials, representation="polar")
     with pytest.raises(InputError, match="unknown eigenmotion option"):

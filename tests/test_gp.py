@@ -5,7 +5,14 @@ import pytest
 from scipy.stats import chi2
 
 from eigenmotion.errors import InputError
-from eigenmotion.generate.gp import band_coverage, fit_shared_gp
+from eigenmotion.generate.distances import sq_distances
+from eigenmotion.generate.gp import (
+    _kernel,
+    band_coverage,
+    degrees_of_freedom,
+    fit_shared_gp,
+    simplest_within_se,
+)
 
 
 def rbf(t: np.ndarray, ell: float) -> np.ndarray:
@@ -83,7 +90,73 @@ def test_unpredictable_outputs_give_the_prior():
     assert np.mean(ratios) < 1.03
 
 
+def test_degrees_of_freedom_is_the_trace_of_the_smoother():
+    """Against the explicit smoother matrix: ``K(K + λI)⁻¹``, and with the training mean
+    ``11ᵀ/N + K(K + λI)⁻¹(I - 11ᵀ/N)``."""
+    rng = np.random.default_rng(3)
+    for n, noise in ((5, 1e-3), (12, 0.1), (30, 10.0)):
+        x = rng.normal(size=(n, 2))
+        k = _kernel(sq_distances(x), 0.7, 2.0, 0.5)
+        eigval, eigvec = np.linalg.eigh(k)
+        eigval = np.maximum(eigval, 0.0)
+        smoother = k @ np.linalg.inv(k + noise * np.eye(n))
+        centre = np.full((n, n), 1.0 / n)
+        with_mean = centre + smoother @ (np.eye(n) - centre)
+        assert degrees_of_freedom(eigval, eigvec, noise, False) == pytest.approx(
+            np.trace(smoother), rel=1e-9
+        )
+        assert degrees_of_freedom(eigval, eigvec, noise, True) == pytest.approx(
+            np.trace(with_mean), rel=1e-9
+        )
+
+
+def test_simplest_within_one_standard_error():
+    rng = np.random.default_rng(4)
+    best = 1.0 + 0.3 * rng.normal(size=20)
+    near = best + 0.05 * rng.normal(size=20) + 0.001  # within noise of the best
+    worse = best + 0.5  # clearly worse, simplest of all
+    errors = np.stack([best, near, worse])
+    assert simplest_within_se(errors, np.array([10.0, 3.0, 1.0])) == 1
+    assert simplest_within_se(errors, np.array([3.0, 10.0, 1.0])) == 0  # best is simplest
+    assert simplest_within_se(errors[[0, 2]], np.array([10.0, 1.0])) == 0  # nothing near
+    ties = np.stack([best, best + 0.0])
+    assert simplest_within_se(ties, np.array([2.0, 2.0])) == 0
+
+
+def test_one_se_selection_is_near_the_best_and_simpler():
+    """``selection="one-se"``: LOO error at least the best candidate's, within one standard
+    error of it (paired per trial), and no more degrees of freedom than the best's."""
+
+    def dof(gp):
+        k = _kernel(
+            sq_distances(gp.inputs), gp.length_scale, gp.broad_length_scale, gp.broad_weight
+        )
+        eigval, eigvec = np.linalg.eigh(k)
+        centred = bool(np.any(gp.output_mean != 0))
+        df = degrees_of_freedom(np.maximum(eigval, 0.0), eigvec, gp.noise, centred)
+        return gp.shrinkage * gp.rank * df
+
+    simpler = 0
+    for seed in range(5):
+        rng = np.random.default_rng(seed)
+        x, y = gp_data(rng, 10, noise=0.3)
+        fits = {s: fit_shared_gp({"x": x}, y, [[0, 1, 2]], selection=s) for s in ("best", "one-se")}
+        best, one_se = fits["best"], fits["one-se"]
+        if best.is_prior or one_se.is_prior:
+            continue
+        assert one_se.loo_error >= best.loo_error - 1e-12
+        diff = np.linalg.norm(one_se.loo_residuals, axis=1) - np.linalg.norm(
+            best.loo_residuals, axis=1
+        )
+        assert diff.mean() <= diff.std(ddof=1) / np.sqrt(len(diff)) + 1e-12
+        assert dof(one_se) <= dof(best) + 1e-9
+        simpler += dof(one_se) < dof(best) - 1e-9
+    assert simpler >= 1
+
+
 def test_errors():
+    with pytest.raises(InputError, match="selection"):
+        fit_shared_gp({"x": np.zeros((4, 1))}, np.zeros((4, 3)), [[0]], selection="smallest")
     with pytest.raises(InputError, match="N >= 3"):
         fit_shared_gp({"x": np.zeros((2, 1))}, np.zeros((2, 3)), [[0]])
     gp = fit_shared_gp({"x": np.arange(5.0)[:, None]}, np.arange(15.0).reshape(5, 3), [[0, 1, 2]])

@@ -111,13 +111,17 @@ class CoupledResidualModel:
         return np.maximum(np.linalg.norm(goals - starts, axis=-1), self.min_distance)
 
     @staticmethod
-    def fit(values: np.ndarray, group_size: int = 3) -> CoupledResidualModel:
+    def fit(
+        values: np.ndarray, group_size: int = 3, selection: str = "one-se"
+    ) -> CoupledResidualModel:
         """Fit on ``(N, f, D)`` training trajectories.
 
         Args:
             values: demonstrations on normalised time.
             group_size: parameters per point (3: x, y, z) for the band calibration; ``D`` must
                 be a multiple of it (use 1 for generic scalars).
+            selection: how the GP picks among its candidates
+                (:func:`~eigenmotion.generate.gp.fit_shared_gp`).
         """
         values = np.asarray(values, dtype=float)
         n, f, d = values.shape
@@ -134,7 +138,8 @@ class CoupledResidualModel:
         for scaling in SCALINGS:
             model = CoupledResidualModel(f, d, SharedKernelGP.empty(), scaling, floor)
             w = model._scale(s, g)
-            gp = fit_shared_gp(inputs, resid / w[:, None], groups, row_weights=w, blocks=blocks)
+            y = resid / w[:, None]
+            gp = fit_shared_gp(inputs, y, groups, row_weights=w, blocks=blocks, selection=selection)
             if best is None or gp.loo_error < best.gp.loo_error:
                 best = CoupledResidualModel(f, d, gp, scaling, floor)
         assert best is not None

@@ -242,7 +242,7 @@ class EigenMotion:
         coupled = None
         if options.conditioning == "coupled" and options.neighbours is None:
             group = 3 if point_names is not None else 1
-            coupled = CoupledResidualModel.fit(values, group)
+            coupled = CoupledResidualModel.fit(values, group, options.gp_selection)
             if options.blend != "none":
                 inputs = boundary_features(values[:, 0], values[:, -1], options.condition_on)
                 coupled, prior = fit_blend(coupled, values, data, pca, inputs, group, options)

@@ -29,6 +29,7 @@ LINEAR_RIDGES = ("shared", "parameter")
 LINEAR_INPUTS = ("boundary", "smoothed")
 BLEND_GROUPS = ("parameter", "point")
 BLEND_CHOICES = ("global", "local")
+GP_SELECTIONS = ("one-se", "best")
 AXES = "xyz"
 
 
@@ -77,6 +78,10 @@ class EigenMotionOptions:
         blend_choice: ``"global"`` (one set of weights for every motion) or ``"local"`` (per
             motion, from the leave-one-out errors of the training trials near its boundary
             values, :mod:`eigenmotion.generate.local_blend`).
+        gp_selection: how the coupled GP's kernel, noise and shrinkage are picked among its
+            candidates by leave-one-out (:func:`~eigenmotion.generate.gp.fit_shared_gp`):
+            ``"one-se"`` (default: the one with the fewest effective degrees of freedom within
+            one standard error of the smallest error) or ``"best"`` (the smallest error).
     """
 
     npc: int = 4
@@ -92,6 +97,7 @@ class EigenMotionOptions:
     linear_inputs: str = "boundary"
     blend_group: str = "parameter"
     blend_choice: str = "global"
+    gp_selection: str = "one-se"
 
     def __post_init__(self) -> None:
         choices = {
@@ -105,6 +111,7 @@ class EigenMotionOptions:
             "linear_inputs": LINEAR_INPUTS,
             "blend_group": BLEND_GROUPS,
             "blend_choice": BLEND_CHOICES,
+            "gp_selection": GP_SELECTIONS,
         }
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:

@@ -17,6 +17,12 @@ is chosen on the training data only, by closed-form leave-one-out (LOO):
   the shrunk mean ``β ȳ``, for motions the mean demonstrated deviation from minimum jerk);
 * the rank: the posterior mean is kept in the first ``K`` principal directions of the training
   outputs (a PCA across all outputs, i.e. across coordinates and frames), the rest is noise;
+* the simplest of the near-best: of every candidate whose per-trial LOO errors are, paired
+  with the best candidate's, within one standard error of them, the one with the fewest
+  effective degrees of freedom (the trace of the posterior mean's smoother matrix), the
+  one-standard-error rule of Hastie, Tibshirani & Friedman (ESL §7.10); with few trials many
+  candidates fit the held-out trials about equally well, and the rougher ones are the best by
+  chance (``selection="best"`` keeps the smallest LOO error);
 * a shrinkage factor ``β ∈ [0, 1]`` on the posterior mean (least squares of the LOO
   predictions against the held-out outputs): ``β = 0`` is the prior. The LOO error of the chosen
   model is therefore never above the prior's; the pure prior is itself a candidate, and it is
@@ -50,6 +56,9 @@ BROAD_SCALES = (2.0,)
 BROAD_WEIGHTS = (0.0, 0.5, 0.9)
 #: Candidate observation noise λ (the kernel has unit variance).
 NOISES = (1e-3, 1e-2, 1e-1, 1.0, 10.0)
+#: How :func:`fit_shared_gp` picks among its candidates: the simplest within one standard error
+#: of the smallest leave-one-out error, or the smallest.
+SELECTIONS = ("one-se", "best")
 #: Levels whose band radii are calibrated.
 LEVELS = (0.5, 0.68, 0.8, 0.9, 0.95, 0.99)
 
@@ -196,24 +205,52 @@ RANKS: tuple[int, ...] = ()  # () = full rank only (truncation measured no bette
 
 def _shrink(
     y: np.ndarray, resid: np.ndarray, w2: np.ndarray, ranks: Sequence[int]
-) -> tuple[float, float, int]:
+) -> tuple[float, float, int, np.ndarray]:
     """Best shrinkage ``β`` of :data:`SHRINKAGES` and rank ``K`` of ``ranks`` for LOO
     predictions ``y - resid`` of rotated outputs ``y`` ``(N, r)`` (rows weighted by ``w2``), the
-    prediction kept in the first ``K`` output directions; returns ``(β, error, K)``, the error
-    the mean per-trial error norm (robust to a few large trials, like the median per-test
-    errors a motion is judged by)."""
+    prediction kept in the first ``K`` output directions; returns ``(β, error, K, per-trial
+    error norms (N,))``, the error the mean per-trial error norm (robust to a few large
+    trials, like the median per-test errors a motion is judged by)."""
     pred = y - resid
     a = w2 * (y * y).sum(axis=1)
     beta = SHRINKAGES[:, None]
-    best = (np.inf, 0.0, ranks[0])
+    best = (np.inf, 0.0, ranks[0], np.zeros(len(y)))
     for k in ranks:
         b = w2 * (y[:, :k] * pred[:, :k]).sum(axis=1)
         c = w2 * (pred[:, :k] ** 2).sum(axis=1)
-        err = np.sqrt(np.maximum(a - 2 * beta * b + beta**2 * c, 0.0)).mean(axis=1)
+        norms = np.sqrt(np.maximum(a - 2 * beta * b + beta**2 * c, 0.0))  # (β, N)
+        err = norms.mean(axis=1)
         i = int(np.argmin(err))
         if err[i] < best[0]:
-            best = (float(err[i]), float(SHRINKAGES[i]), k)
-    return best[1], best[0], best[2]
+            best = (float(err[i]), float(SHRINKAGES[i]), k, norms[i])
+    return best[1], best[0], best[2], best[3]
+
+
+def degrees_of_freedom(
+    eigval: np.ndarray, eigvec: np.ndarray, noise: float, centred: bool
+) -> float:
+    """Effective degrees of freedom of one output's posterior mean: the trace of its smoother
+    matrix, ``tr K(K + λI)⁻¹`` for a zero prior mean, ``1 + tr S(I - 11ᵀ/N)`` with the
+    training mean (``eigval``, ``eigvec``: the kernel's ``(N,)`` eigenvalues and ``(N, N)``
+    eigenvectors; ``λ`` = ``noise``)."""
+    shrunk = eigval / (eigval + noise)
+    if not centred:
+        return float(shrunk.sum())
+    ones = eigvec.sum(axis=0) ** 2 / eigval.size  # (u_jᵀ1)²/N
+    return float(1.0 + shrunk.sum() - shrunk @ ones)
+
+
+def simplest_within_se(errors: np.ndarray, dof: np.ndarray) -> int:
+    """Index of the candidate the one-standard-error rule keeps: of the candidates whose
+    per-trial errors ``errors`` ``(C, N)`` exceed the best candidate's (smallest mean) by at
+    most one standard error of the paired differences on average, the one with the fewest
+    degrees of freedom ``dof`` ``(C,)`` (ties: the smaller mean error)."""
+    e = np.asarray(errors, dtype=float)
+    mean = e.mean(axis=1)
+    diff = e - e[int(np.argmin(mean))]
+    se = diff.std(axis=1, ddof=1) / np.sqrt(e.shape[1])
+    near = np.flatnonzero(diff.mean(axis=1) <= se)
+    return int(near[np.lexsort((mean[near], np.asarray(dof)[near]))[0]])
 
 
 def fit_shared_gp(
@@ -222,6 +259,7 @@ def fit_shared_gp(
     groups: Sequence[Sequence[int]],
     row_weights: np.ndarray | None = None,
     blocks: Sequence[Sequence[int]] | None = None,
+    selection: str = "one-se",
 ) -> SharedKernelGP:
     """Fit the GP of ``outputs`` on one of ``inputs``, every choice by leave-one-out.
 
@@ -237,11 +275,15 @@ def fit_shared_gp(
         blocks: output column indices of blocks (e.g. one coordinate over all frames) that get
             their own shrinkage ``β_b`` (:func:`block_shrinkage`) once the kernel is chosen;
             default one ``β`` for all outputs.
+        selection: ``"one-se"`` (the simplest candidate within one standard error of the
+            smallest LOO error, :func:`simplest_within_se`) or ``"best"`` (the smallest).
     Returns:
-        The model with the smallest LOO error (the prior if nothing beats it).
+        The chosen model (the prior if it does not beat the prior).
     Raises:
-        InputError: fewer than 3 training outputs or mismatched shapes.
+        InputError: fewer than 3 training outputs, mismatched shapes or an unknown selection.
     """
+    if selection not in SELECTIONS:
+        raise InputError(f"selection must be one of {SELECTIONS}, got {selection!r}")
     y = np.asarray(outputs, dtype=float)
     n = y.shape[0]
     if y.ndim != 2 or n < 3:
@@ -254,7 +296,8 @@ def fit_shared_gp(
     prior_err = float(np.sqrt(w2 * (y**2).sum(axis=1)).mean())
     r = yr.shape[1]
     ranks = sorted({min(k, r) for k in RANKS} | {r})
-    best: tuple[float, str, float, float, float, float, float, int] | None = None
+    cands: list[tuple[str, float, float, float, float, float, float, int, bool]] = []
+    errors, dof = [], []
     for name, x in inputs.items():
         x = np.asarray(x, dtype=float)
         if x.shape[0] != n:
@@ -274,11 +317,16 @@ def fit_shared_gp(
                             resid, _ = _loo(eigval, eigvec, uty, noise)
                             if centred:  # the LOO mean leaves the trial out as well
                                 resid = resid + yc / (n - 1)
-                            beta, err, rank = _shrink(yr, resid, w2, ranks)
-                            if best is None or err < best[0]:
-                                best = (err, name, ell, ell_b, rho, noise, beta, rank, centred)
-    assert best is not None
-    err, name, ell, ell_b, rho, noise, beta, rank, centred = best
+                            beta, err, rank, norms = _shrink(yr, resid, w2, ranks)
+                            cands.append((name, err, ell, ell_b, rho, noise, beta, rank, centred))
+                            errors.append(norms)
+                            df = degrees_of_freedom(eigval, eigvec, noise, centred)
+                            dof.append(beta * rank * df)
+    if selection == "best":
+        pick = int(np.argmin([c[1] for c in cands]))
+    else:
+        pick = simplest_within_se(np.array(errors), np.array(dof))
+    name, err, ell, ell_b, rho, noise, beta, rank, centred = cands[pick]
     x = np.asarray(inputs[name], dtype=float)
     k = _kernel(sq_distances(x), ell, ell_b, rho)
     precision = np.linalg.inv(k + noise * np.eye(n))
