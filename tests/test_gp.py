@@ -121,6 +121,8 @@ def test_simplest_within_one_standard_error():
     assert simplest_within_se(errors[[0, 2]], np.array([10.0, 1.0])) == 0  # nothing near
     ties = np.stack([best, best + 0.0])
     assert simplest_within_se(ties, np.array([2.0, 2.0])) == 0
+    broken = np.stack([best, np.full(20, np.nan), near])
+    assert simplest_within_se(broken, np.array([10.0, 0.0, 3.0])) == 2  # NaN never kept
 
 
 def test_one_se_selection_is_near_the_best_and_simpler():

@@ -244,12 +244,16 @@ def simplest_within_se(errors: np.ndarray, dof: np.ndarray) -> int:
     """Index of the candidate the one-standard-error rule keeps: of the candidates whose
     per-trial errors ``errors`` ``(C, N)`` exceed the best candidate's (smallest mean) by at
     most one standard error of the paired differences on average, the one with the fewest
-    degrees of freedom ``dof`` ``(C,)`` (ties: the smaller mean error)."""
+    degrees of freedom ``dof`` ``(C,)`` (ties: the smaller mean error). Candidates with a
+    non-finite error are never kept (index 0 if every candidate has one)."""
     e = np.asarray(errors, dtype=float)
-    mean = e.mean(axis=1)
+    finite = np.isfinite(e).all(axis=1)
+    if not finite.any():
+        return 0
+    mean = np.where(finite, e.mean(axis=1), np.inf)
     diff = e - e[int(np.argmin(mean))]
     se = diff.std(axis=1, ddof=1) / np.sqrt(e.shape[1])
-    near = np.flatnonzero(diff.mean(axis=1) <= se)
+    near = np.flatnonzero(finite & (diff.mean(axis=1) <= se))
     return int(near[np.lexsort((mean[near], np.asarray(dof)[near]))[0]])
 
 
@@ -322,8 +326,8 @@ def fit_shared_gp(
                             errors.append(norms)
                             df = degrees_of_freedom(eigval, eigvec, noise, centred)
                             dof.append(beta * rank * df)
-    if selection == "best":
-        pick = int(np.argmin([c[1] for c in cands]))
+    if selection == "best":  # the first of the smallest errors, never a non-finite one
+        pick = int(np.argmin([c[1] if np.isfinite(c[1]) else np.inf for c in cands]))
     else:
         pick = simplest_within_se(np.array(errors), np.array(dof))
     name, err, ell, ell_b, rho, noise, beta, rank, centred = cands[pick]
