@@ -391,14 +391,16 @@ METHODS: dict[str, tuple[Callable[[], Method], str]] = {
     "EM": (
         lambda: EigenMotionMethod("EM", EigenMotionOptions()),
         "eigenmotion, library default: the residual from a minimum-jerk blend of all "
-        "coordinates from one GP over start and goal (shared kernel), shrunk towards minimum "
-        "jerk by leave-one-out on the training trials, each coordinate blended with the kernel "
+        "coordinates from one GP over start and goal (shared kernel; its kernel, noise and "
+        "shrinkage the simplest candidate within one standard error of the smallest "
+        "leave-one-out error), shrunk towards minimum jerk by leave-one-out on the training "
+        "trials, each coordinate blended with the kernel "
         "regression's and a linear regression's means where leave-one-out on the training "
         "trials says they predict better, with a calibrated band",
     ),
     "EM-kernel": (
         lambda: EigenMotionMethod("EM-kernel", EigenMotionOptions(conditioning="kernel")),
-        "the previous default: per-coordinate PCA of the residual, coefficients predicted from "
+        "an earlier default: per-coordinate PCA of the residual, coefficients predicted from "
         "start and goal by kernel ridge regression",
     ),
     "EM-knn8": (
