@@ -17,6 +17,7 @@ import numpy as np
 from eigenmotion import validate
 from eigenmotion.errors import InputError
 from eigenmotion.generate.baselines import minimum_jerk_profile
+from eigenmotion.generate.gp import SELECTIONS
 from eigenmotion.types import normalised_time
 
 REPRESENTATIONS = ("residual", "absolute")
@@ -29,7 +30,7 @@ LINEAR_RIDGES = ("shared", "parameter")
 LINEAR_INPUTS = ("boundary", "smoothed")
 BLEND_GROUPS = ("parameter", "point")
 BLEND_CHOICES = ("global", "local")
-GP_SELECTIONS = ("one-se", "best")
+GP_SELECTIONS = SELECTIONS  # the GP owns its selection rules
 AXES = "xyz"
 
 
