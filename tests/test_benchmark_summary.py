@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from eigenmotion.benchmark.measure import MEASURES, SplitResult
+from eigenmotion.benchmark.report import _participant_losses
 from eigenmotion.benchmark.summary import compare, summarise
 
 
@@ -33,3 +34,15 @@ def test_compare_and_summarise() -> None:
     assert not doc["protocols"]["b"]["em_vs_baselines"]["beats_every_baseline"]
     assert set(doc["participants"]) == {"p", "q"}
     assert set(doc["participants"]["q"]["protocols"]) == {"b"}
+
+
+def test_participant_losses_give_the_paired_comparison() -> None:
+    # p wins everywhere; q loses on medians but is lower in 3 of its 8 tests
+    results = [_result("a", 0.01 * i, 0.01 * i + 0.005) for i in range(1, 11)]
+    em_q = (0.03, 0.03, 0.035, 0.05, 0.05, 0.05, 0.05, 0.05)
+    results += [_result("a", e, 0.04, "q") for e in em_q]
+    lines = _participant_losses(summarise(results, ["EM", "MJ"]))
+    assert len(lines) == 1 and lines[0].startswith("- q, a (8 tests): MJ on wrist")
+    assert "(4.0 vs 5.0 cm; EM lower in 3 of 8 tests, Wilcoxon p " in lines[0]
+    p = float(lines[0].split("Wilcoxon p ")[1].split(")")[0])
+    assert 0.0 < p < 1.0

@@ -279,7 +279,9 @@ def _margin_table(summary: Mapping[str, Any]) -> str:
 
 
 def _participant_losses(summary: Mapping[str, Any]) -> list[str]:
-    """Participant x protocol cells where EM is not below every baseline (medians)."""
+    """Participant x protocol cells where EM is not below every baseline (medians), each loss
+    with its paired comparison (how many tests EM is lower in, Wilcoxon p) so a loss within the
+    test-to-test noise reads as one."""
     lines = []
     for arm, block in summary["participants"].items():
         for protocol, p in block["protocols"].items():
@@ -288,7 +290,9 @@ def _participant_losses(summary: Mapping[str, Any]) -> list[str]:
                 continue
             losses = [
                 f"{b} on {MEASURE_LABELS[meas]} ({_cm(c['baseline_median'])} vs "
-                f"{_cm(c['method_median'])} cm)"
+                f"{_cm(c['method_median'])} cm; EM lower in "
+                f"{round(c['win_rate'] * c['n'])} of {c['n']} tests, Wilcoxon p "
+                f"{_p_value(c['wilcoxon_p'])})"
                 for meas in HEADLINE
                 for b, c in comp[meas].items()
                 if not c["wins_median"]
