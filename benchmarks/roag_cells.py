@@ -2,8 +2,10 @@
 
 A cell (one participant, one protocol) is won when the variant's median wrist and elbow errors are
 both below every baseline's (:data:`~eigenmotion.benchmark.methods.BASELINES`), as in the
-benchmark report; the grid's edge rows and columns (leave-one-target-out, median wrist error) are
-compared with ProMP. The baselines' per-test measures come from the ``tests.csv`` of an
+benchmark report. A subset of participants is won when the variant's medians pooled over its
+participants are below every baseline's in every protocol: the test that a held-out set of
+participants makes. The grid's edge rows and columns (leave-one-target-out, median wrist error)
+are compared with ProMP. The baselines' per-test measures come from the ``tests.csv`` of an
 ``eigenmotion benchmark`` run on the same data (they do not depend on the EM variant), so only
 the variants run here; every variant is fitted on each test's training trials only.
 
@@ -16,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import itertools
 import sys
 import time
 from collections import defaultdict
@@ -100,6 +103,31 @@ def edge_median(table: dict[Key, dict[str, float]], arms: list[str], kind: str, 
     return float(np.median([table[k]["wrist_position_rms_m"] for k in keys]))
 
 
+def subset_wins(
+    table: dict[Key, dict[str, float]],
+    base: dict[str, dict[Key, dict[str, float]]],
+    arms: list[str],
+    size: int,
+) -> tuple[int, int]:
+    """Of the subsets of ``size`` participants, how many the variant wins as a whole: its
+    pooled median wrist and elbow errors below every baseline's in every protocol (the test a
+    held-out set of ``size`` participants makes); returns ``(won, subsets)``."""
+    won = total = 0
+    protocols = sorted({k[1] for k in table})
+    for subset in itertools.combinations(arms, size):
+        every = True
+        for protocol in protocols:
+            keys = [k for k in table if k[0] in subset and k[1] == protocol]
+            med = cell_medians(table, keys)
+            for b in BASELINES:
+                if b in base:
+                    ref = cell_medians(base[b], keys)
+                    every &= all(med[m] < ref[m] for m in MEASURES)
+        won += every
+        total += 1
+    return won, total
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path, default=DEFAULT_DATA, help="ROAG folder")
@@ -145,6 +173,9 @@ def main() -> None:
             print(f"edge.{kind}{i}.{n}: {100 * em:.2f} (ProMP {100 * promp:.2f})")
     for n in names:
         print(f"cells_won.{n}: {won[n]} of {len(cells)}")
+        for size in range(2, len(arm_names)):
+            w, total = subset_wins(tables[n], base, arm_names, size)
+            print(f"subsets_won.{size}.{n}: {w} of {total}")
         for protocol in sorted({p for _, p in cells}):
             keys = [k for k in tables[n] if k[1] == protocol]
             med = cell_medians(tables[n], keys)

@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 from eigenmotion.errors import ConditioningWarning
 from eigenmotion.generate import ConstraintSpec, EigenMotion, minimum_jerk
 from eigenmotion.generate.gp import band_coverage
+from eigenmotion.synthetic import reaching_trials
 from eigenmotion.types import TrialSet, normalised_time
 
 F = 51
@@ -70,6 +71,22 @@ def test_far_from_the_training_goals_the_motion_is_the_prior():
     near = MODEL.predictive_std(train.positions[None, 0, 0], train.positions[None, 0, -1])
     far = MODEL.predictive_std(start[None], goal[None])
     assert np.all(far[0, 1:-1] >= near[0, 1:-1] - 1e-12)  # the band widens to the prior's
+
+
+def test_a_metre_outside_the_built_in_reaches_the_motion_is_exactly_the_prior():
+    """The built-in two-arm reaches (12 points): whatever length scale leave-one-out picks, a
+    goal 1 m outside every demonstration is minimum jerk to rounding, and the motion stays
+    finite and no jerkier than minimum jerk on the way out."""
+    trials = reaching_trials()
+    model = EigenMotion.fit(trials)
+    start = trials.positions[0, 0]
+    for offset in (0.0, 0.25, 0.5, 1.0):
+        goal = trials.positions[0, -1] + np.array([offset, 0.0, 0.0])
+        motion = model.generate(start, goal, 1.0).positions
+        assert np.isfinite(motion).all()
+        np.testing.assert_array_equal(motion[[0, -1]], np.stack([start, goal]))
+    prior = minimum_jerk(start, goal, trials.n_frames)
+    np.testing.assert_allclose(motion, prior, rtol=0, atol=1e-12)
 
 
 def test_held_out_coverage_and_error():

@@ -19,8 +19,10 @@ from eigenmotion.generate.mean_blend import (
     blend_errors,
     blend_into,
     choose_blend,
+    fade_to_prior,
     kernel_loo,
     kernel_trust,
+    reach_fade,
     spacing,
     spread,
     weight_grid,
@@ -91,6 +93,32 @@ def test_kernel_trust_is_one_on_the_training_inputs_and_zero_far_away():
     # at the spacing from a lone training input the trust is exp(-1/2)
     one = np.zeros((1, 4))
     assert kernel_trust(one, one + [h, 0, 0, 0], h)[0] == pytest.approx(np.exp(-0.5))
+
+
+def test_reach_fade_is_one_within_the_spacing_zero_from_twice_it_and_smooth():
+    h = 0.4
+    d = np.linspace(0.0, 3.0 * h, 3001)
+    w = reach_fade(d**2, h)
+    assert np.all(w[d <= h] == 1.0) and np.all(w[d >= 2 * h] == 0.0)
+    assert np.all(np.diff(w) <= 0.0)  # never grows away from the demonstrations
+    # C1 at both joins: the slope is 0 there (finite differences)
+    slope = np.gradient(w, d)
+    assert abs(slope[np.searchsorted(d, h)]) < 1e-2 and abs(slope[np.searchsorted(d, 2 * h)]) < 1e-2
+    assert reach_fade(np.array([(1.5 * h) ** 2]), h)[0] == pytest.approx(0.5)
+
+
+def test_fade_to_prior_leaves_the_training_boundaries_and_replaces_far_motions():
+    model = EigenMotion.fit(gp_reaches(0, 40))
+    plan = model._blend_plan("uniform")
+    v = model.values
+    assert plan.reach == pytest.approx(spacing(boundary_features(v[:, 0], v[:, -1], "boundary")))
+    s = np.concatenate([v[:5, 0], v[:1, 0]])
+    g = np.concatenate([v[:5, -1], v[:1, -1] + 3 * plan.reach])  # the last: far outside
+    rng = np.random.default_rng(0)
+    out = boundary_blend(s, g, F) + rng.normal(0, 0.01, (6, F, v.shape[2]))
+    faded = fade_to_prior(out.copy(), s, g, plan, "boundary")
+    np.testing.assert_array_equal(faded[:5], out[:5])  # on a demonstration: unchanged
+    np.testing.assert_allclose(faded[5], boundary_blend(s[5:], g[5:], F)[0], atol=1e-15)
 
 
 def _forced_blend(weight: float) -> EigenMotion:
@@ -269,7 +297,7 @@ def test_the_fast_linear_blend_is_the_reference_formula(options):
         train.positions[:8, -1].reshape(8, -1)
         + rng.normal(0.0, 0.3, (8, 6)) * (np.arange(8) > 4)[:, None]
     )
-    plan = model._blend_plan(model.options.weighting)
+    plan = replace(model._blend_plan(model.options.weighting), reach=np.inf)  # no fade here
     gp = coupled.mean(s, g)
     ref = blend_into(gp.copy(), s, g, coupled, replace(plan, linear=None), cond)  # kernel only
     x = boundary_features(s, g, cond)

@@ -91,7 +91,7 @@ from eigenmotion.generate.linear_generator import (
     prior_motion,
     warn_conditioning,
 )
-from eigenmotion.generate.mean_blend import BlendPlan, blend_into, fit_blend
+from eigenmotion.generate.mean_blend import BlendPlan, blend_into, fade_to_prior, fit_blend
 from eigenmotion.generate.neighbours import generate_neighbours, neighbour_indices, neighbour_model
 from eigenmotion.generate.pca import ParameterPCA, explained_variance_table, fit_pca
 from eigenmotion.generate.regression import KernelRidge, fit_kernel_ridge
@@ -439,12 +439,15 @@ class EigenMotion:
         via: np.ndarray | None,
     ) -> np.ndarray:
         """The coupled GP's mean ``(B, f, D)`` (blended with the other means of
-        :mod:`~eigenmotion.generate.mean_blend`), corrected for any constraints beyond the
-        ends."""
+        :mod:`~eigenmotion.generate.mean_blend` and faded to minimum jerk beyond the
+        demonstrations' reach), corrected for any constraints beyond the ends."""
         coupled = self._coupled_model()
         out = coupled.mean(s, g)
+        plan = self._blend_plan(weighting)
         if coupled.kernel_weights or coupled.linear_weights:
-            blend_into(out, s, g, coupled, self._blend_plan(weighting), self.options.condition_on)
+            blend_into(out, s, g, coupled, plan, self.options.condition_on)  # and fades
+        else:
+            fade_to_prior(out, s, g, plan, self.options.condition_on)
         if spec.n_rows > 2:
             solver, bad = self._solver(weighting, spec)
             if bad:

@@ -28,9 +28,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from eigenmotion.generate.baselines import minimum_jerk_profile
 from eigenmotion.generate.distances import others_sq_distances, sq_distances
 from eigenmotion.generate.eigenmotion_options import (
     EigenMotionOptions,
+    boundary_blend,
     boundary_features,
 )
 from eigenmotion.generate.linear_residual import (
@@ -259,6 +261,7 @@ class BlendPlan:
             scaled by its weight (with a local choice by 1, as the choice weighs per motion),
             in low rank (:class:`~eigenmotion.generate.linear_residual.FactoredLinear`), or
             ``None``.
+        reach: the training inputs' :func:`spacing`, the scale of :func:`reach_fade`.
     """
 
     kernel_cols: np.ndarray
@@ -269,6 +272,7 @@ class BlendPlan:
     train_inputs: np.ndarray
     linear_trust_scale: float = 0.0
     linear: FactoredLinear | None = None
+    reach: float = 1.0
 
     @staticmethod
     def make(
@@ -297,12 +301,13 @@ class BlendPlan:
             train_inputs,
             coupled.linear_trust_scale or coupled.trust_scale,
             _factored_linear(coupled, wl),
+            spacing(train_inputs),
         )
 
-    def trust(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    def trust(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray]:
         """:func:`kernel_trust` ``(B,)`` of inputs ``(B, q)`` at the kernel regression's and at
-        the linear regression's scale, and the regression's kernel weights ``(B, N)`` (``None``
-        without it)."""
+        the linear regression's scale, the regression's kernel weights ``(B, N)`` (``None``
+        without it) and the squared distances ``(B,)`` from the nearest training input."""
         if self.prior is None:
             d2 = nearest_sq_distance(self.train_inputs, x)
             w = None
@@ -312,7 +317,7 @@ class BlendPlan:
             w = np.exp(e, out=e)
         h_lin = self.linear_trust_scale or self.trust_scale
         t = np.exp(-0.5 * d2[:, None] / np.array([self.trust_scale**2, h_lin**2]))
-        return t[:, 0], t[:, 1], w
+        return t[:, 0], t[:, 1], w, d2
 
 
 def _factored_linear(coupled: CoupledResidualModel, weights: np.ndarray) -> FactoredLinear | None:
@@ -334,7 +339,9 @@ def blend_into(
     plan: BlendPlan,
     condition_on: str,
 ) -> np.ndarray:
-    """Blend the other means into the GP's motions ``out`` ``(B, f, D)`` in place and return it.
+    """Blend the other means into the GP's motions ``out`` ``(B, f, D)`` in place, fade the
+    result to minimum jerk beyond the demonstrations' reach (:func:`fade_to_prior`) and return
+    it.
 
     Args:
         out: the coupled GP's mean motions for flat ``(B, D)`` ``starts`` and ``goals``.
@@ -343,7 +350,7 @@ def blend_into(
         condition_on: the regression inputs (``"boundary"`` or ``"goal"``).
     """
     x = boundary_features(starts, goals, condition_on)
-    trust, trust_lin, w = plan.trust(x)
+    trust, trust_lin, w, d2 = plan.trust(x)
     ck = plan.kernel_cols
     local = coupled.local.weights(x) if coupled.local is not None else None
     for lo in range(0, out.shape[0], CHUNK):
@@ -365,6 +372,40 @@ def blend_into(
             _add_linear(out[sl], pair, x[sl], trust_lin[sl], plan.linear, loc)
         if k is not None:
             out[sl, :, ck] += k
+    return fade_to_prior(out, starts, goals, plan, condition_on, d2)
+
+
+def reach_fade(d2: np.ndarray, reach: float) -> np.ndarray:
+    """Weight ``(B,)`` of the learned deviation at squared distances ``d2`` ``(B,)`` of the
+    boundary values from the nearest demonstration's: 1 within ``reach`` (the demonstrations'
+    :func:`spacing` ``h``), 0 from ``2h`` on, ``1 - m((d - h)/h)`` between (``m`` the
+    minimum-jerk profile, so the motion changes smoothly with the goal)."""
+    u = np.clip(np.sqrt(np.maximum(d2, 0.0)) / reach - 1.0, 0.0, 1.0)
+    return 1.0 - minimum_jerk_profile(u)
+
+
+def fade_to_prior(
+    out: np.ndarray,
+    starts: np.ndarray,
+    goals: np.ndarray,
+    plan: BlendPlan,
+    condition_on: str,
+    d2: np.ndarray | None = None,
+) -> np.ndarray:
+    """Fade the learned deviation of the motions ``out`` ``(B, f, D)`` from minimum jerk out
+    beyond the demonstrations' reach, in place: ``mj + w (out - mj)``, ``w`` the
+    :func:`reach_fade` of the flat ``(B, D)`` ``starts`` and ``goals`` (``d2``: their squared
+    distances from the nearest training input, if known). A motion more than twice the
+    demonstrations' spacing from every demonstration is the prior's (minimum jerk) whatever the
+    GP's length scale and the other means' extrapolation; within the spacing (where every
+    held-out training trial of the leave-one-out choices is) nothing changes."""
+    if d2 is None:
+        d2 = nearest_sq_distance(plan.train_inputs, boundary_features(starts, goals, condition_on))
+    far = np.flatnonzero(d2 > plan.reach**2)
+    if far.size:
+        w = reach_fade(d2[far], plan.reach)[:, None, None]
+        mj = boundary_blend(starts[far], goals[far], out.shape[1])
+        out[far] = mj + w * (out[far] - mj)
     return out
 
 
@@ -400,10 +441,12 @@ __all__ = [
     "blend_errors",
     "blend_into",
     "choose_blend",
+    "fade_to_prior",
     "fit_blend",
     "kernel_loo",
     "kernel_trust",
     "nearest_sq_distance",
+    "reach_fade",
     "spacing",
     "spread",
     "trial_error",
