@@ -401,8 +401,8 @@ def fade_to_prior(
     held-out training trial of the leave-one-out choices is) nothing changes."""
     if d2 is None:
         d2 = nearest_sq_distance(plan.train_inputs, boundary_features(starts, goals, condition_on))
-    far = np.flatnonzero(d2 > plan.reach**2)
-    if far.size:
+    far = d2 > plan.reach**2
+    if far.any():
         w = reach_fade(d2[far], plan.reach)[:, None, None]
         mj = boundary_blend(starts[far], goals[far], out.shape[1])
         out[far] = mj + w * (out[far] - mj)
