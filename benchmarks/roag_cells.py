@@ -11,7 +11,8 @@ the variants run here; every variant is fitted on each test's training trials on
 
 Run: ``.venv/bin/python benchmarks/roag_cells.py --baselines BENCH/tests.csv [--variants
 EM,EM-no-blend] [--participants p01,p02] [--jobs N]`` — prints one line per cell and variant and
-``name: value`` summary lines.
+``name: value`` summary lines, among them each lost pair of participants with the comparisons
+it loses (``pair_lost``).
 """
 
 from __future__ import annotations
@@ -103,29 +104,47 @@ def edge_median(table: dict[Key, dict[str, float]], arms: list[str], kind: str, 
     return float(np.median([table[k]["wrist_position_rms_m"] for k in keys]))
 
 
+def subset_failures(
+    table: dict[Key, dict[str, float]],
+    base: dict[str, dict[Key, dict[str, float]]],
+    subset: tuple[str, ...],
+) -> list[str]:
+    """The comparisons a subset of participants loses: one ``"protocol measure baseline EM cm
+    >= baseline cm"`` string for each protocol, measure and baseline whose pooled median over
+    ``subset`` is not above the variant's (empty: the subset is won)."""
+    out = []
+    for protocol in sorted({k[1] for k in table}):
+        keys = [k for k in table if k[0] in subset and k[1] == protocol]
+        med = cell_medians(table, keys)
+        for b in BASELINES:
+            if b not in base:
+                continue
+            ref = cell_medians(base[b], keys)
+            out += [
+                f"{protocol} {m.split('_')[0]} {b} {100 * med[m]:.2f} >= {100 * ref[m]:.2f}"
+                for m in MEASURES
+                if not med[m] < ref[m]
+            ]
+    return out
+
+
 def subset_wins(
     table: dict[Key, dict[str, float]],
     base: dict[str, dict[Key, dict[str, float]]],
     arms: list[str],
     size: int,
-) -> tuple[int, int]:
+) -> tuple[int, int, dict[tuple[str, ...], list[str]]]:
     """Of the subsets of ``size`` participants, how many the variant wins as a whole: its
     pooled median wrist and elbow errors below every baseline's in every protocol (the test a
-    held-out set of ``size`` participants makes); returns ``(won, subsets)``."""
-    won = total = 0
-    protocols = sorted({k[1] for k in table})
-    for subset in itertools.combinations(arms, size):
-        every = True
-        for protocol in protocols:
-            keys = [k for k in table if k[0] in subset and k[1] == protocol]
-            med = cell_medians(table, keys)
-            for b in BASELINES:
-                if b in base:
-                    ref = cell_medians(base[b], keys)
-                    every &= all(med[m] < ref[m] for m in MEASURES)
-        won += every
-        total += 1
-    return won, total
+    held-out set of ``size`` participants makes); returns ``(won, subsets, lost)``, ``lost``
+    each lost subset's :func:`subset_failures`."""
+    lost = {}
+    subsets = list(itertools.combinations(arms, size))
+    for subset in subsets:
+        fails = subset_failures(table, base, subset)
+        if fails:
+            lost[subset] = fails
+    return len(subsets) - len(lost), len(subsets), lost
 
 
 def main() -> None:
@@ -174,8 +193,14 @@ def main() -> None:
     for n in names:
         print(f"cells_won.{n}: {won[n]} of {len(cells)}")
         for size in range(2, len(arm_names)):
-            w, total = subset_wins(tables[n], base, arm_names, size)
+            w, total, lost = subset_wins(tables[n], base, arm_names, size)
             print(f"subsets_won.{size}.{n}: {w} of {total}")
+            if size == 2:
+                for subset, fails in lost.items():
+                    print(
+                        f"pair_lost.{n}: {'+'.join(a.split('/')[0] for a in subset)}: "
+                        + "; ".join(fails)
+                    )
         for protocol in sorted({p for _, p in cells}):
             keys = [k for k in tables[n] if k[1] == protocol]
             med = cell_medians(tables[n], keys)
