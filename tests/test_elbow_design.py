@@ -1,8 +1,10 @@
 """Tests of the polynomial design with trial-wise cross-validation behind the elbow signal."""
 
 import numpy as np
+import pytest
 
-from eigenmotion.generate.elbow_design import PolynomialDesign, decay
+from eigenmotion.generate.elbow import response_surface_features
+from eigenmotion.generate.elbow_design import PolynomialDesign, decay, design_features
 
 
 def test_decay_recovers_a_shared_profile_exactly():
@@ -34,3 +36,18 @@ def test_cross_validation_is_out_of_fold_and_exact_on_polynomials():
     small = PolynomialDesign(x[:2], 2)  # one 6-frame motion per fold: too few for 6 monomials
     assert small.cv_predictions(noisy[:2], np.arange(2), 0.0, circular=False) is None
     assert small.cv_predictions(noisy[:2], np.arange(2), 1e-3, circular=False) is not None
+
+
+def test_design_features_linear_columns():
+    """Trailing regressors marked linear appear once, as they are, after the response surface
+    of the others; with none marked the design is the plain response surface."""
+    x = np.random.default_rng(0).normal(size=(7, 5))
+    plain = design_features(x, 2)
+    np.testing.assert_array_equal(plain, response_surface_features(x, 2))
+    mixed = design_features(x, 2, 2)
+    surface = response_surface_features(x[:, :3], 2)
+    assert mixed.shape == (7, surface.shape[1] + 2)
+    np.testing.assert_array_equal(mixed[:, : surface.shape[1]], surface)
+    np.testing.assert_array_equal(mixed[:, -2:], x[:, 3:])
+    with pytest.raises(ValueError, match="n_linear"):
+        design_features(x, 2, 5)

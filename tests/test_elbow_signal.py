@@ -5,6 +5,7 @@ import pytest
 
 from eigenmotion.errors import InputError
 from eigenmotion.generate import ElbowElevationModel, elbow_position, minimum_jerk
+from eigenmotion.generate.baselines import minimum_jerk_profile
 from eigenmotion.generate.elbow_signal import ElbowSignalModel
 from eigenmotion.types import TrialSet, normalised_time
 
@@ -64,7 +65,7 @@ def test_selection_uses_only_the_training_trials():
     assert a.cv_rms_deg == b.cv_rms_deg and (a.form, a.order, a.ridge) == (b.form, b.order, b.ridge)
     np.testing.assert_array_equal(a.coefficients, b.coefficients)
     # folds are whole trials: the chosen candidate's score is an out-of-trial error
-    assert a.cv_rms_deg[a.key] == min(a.cv_rms_deg.values())
+    assert a.cv_rms_deg[a.key] == pytest.approx(min(a.cv_rms_deg.values()), rel=1e-9)
 
 
 def test_paper_form_only_and_errors():
@@ -121,3 +122,43 @@ def test_direction_target_is_smooth_where_the_angle_is_singular():
     assert both.target == "direction"  # chosen by cross-validation when both are offered
     with pytest.raises(InputError, match="targets"):
         ElbowSignalModel.fit(train, targets=["swivel"])
+
+
+def leaning_arms(seed: int, n: int) -> TrialSet:
+    """Right-arm reaches during which the trunk leans by a per-trial amount that the hand's path
+    relative to the shoulder does not show, and the elbow rises with the lean."""
+    rng = np.random.default_rng(seed)
+    m = minimum_jerk_profile(normalised_time(F))  # (F,) 0 -> 1
+    shoulder0 = np.array([0.0, -0.2, 0.4])
+    lean = rng.uniform(0.0, 0.25, n)
+    direction = np.array([0.6, 0.0, -0.8])
+    sh = shoulder0 + (lean[:, None] * m[None])[..., None] * direction  # (n, F, 3)
+    start = np.array([0.05, -0.05, -0.45]) + rng.normal(0, 0.01, (n, 3))
+    goal = np.stack([rng.uniform(0.3, 0.4, n), rng.uniform(-0.1, 0.1, n), np.zeros(n)], 1)
+    rel = minimum_jerk(start[:, None], goal[:, None], F)[:, :, 0]
+    wrist = sh + rel
+    angle = 0.3 + 3.0 * lean[:, None] * m[None] + 0.5 * goal[:, 1:2] * m[None]
+    elbow = elbow_position(sh, wrist, angle, 0.3, 0.28, "r")
+    pos = np.stack([sh, elbow, wrist], axis=2)
+    return TrialSet(pos, NAMES, np.ones(n), dataset="leaning arms", synthetic=True)
+
+
+def test_trunk_motion_predicts_the_elbow():
+    """Where the trunk's lean moves the elbow, only the trunk forms see it: cross-validation
+    picks one, and it predicts held-out reaches far better than the hand-only forms."""
+    train, test = leaning_arms(7, 40), leaning_arms(8, 20)
+    hand_only = ElbowSignalModel.fit(train, forms=["paper", "path", "velocity"])
+    model = ElbowSignalModel.fit(train)
+    assert model.form in ("trunk", "trunk-linear")
+    rms = np.sqrt(np.mean(model.angle_errors(test) ** 2))
+    assert rms < 0.3 * np.sqrt(np.mean(hand_only.angle_errors(test) ** 2))
+    np.testing.assert_allclose(model.angle_errors(test)[0][:, 0], 0.0, atol=1e-9)
+    # a still trunk gives the trunk regressors nothing to add: the hand-only form is kept
+    still, _ = goal_dependent_arms(9, 30)
+    assert ElbowSignalModel.fit(still).form not in ("trunk", "trunk-linear")
+    trunk_only = ElbowSignalModel.fit(still, forms=["trunk"])
+    velocity = ElbowSignalModel.fit(still, forms=["velocity"])
+    check, _ = goal_dependent_arms(10, 10)
+    np.testing.assert_allclose(
+        trunk_only.angle_errors(check), velocity.angle_errors(check), atol=1e-6
+    )

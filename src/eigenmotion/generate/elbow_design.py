@@ -27,19 +27,34 @@ def decay(resid: np.ndarray) -> np.ndarray:
     return (r0 * r).sum(axis=(0, 2)) / den
 
 
+def design_features(x: np.ndarray, order: int, n_linear: int = 0) -> np.ndarray:
+    """Columns ``(..., p)`` of regressors ``(..., q)``: the response surface
+    (:func:`~eigenmotion.generate.elbow.response_surface_features`, constant first) of the first
+    ``q - n_linear`` regressors up to ``order``, then the last ``n_linear`` regressors as they
+    are (they enter linearly only)."""
+    x = np.asarray(x, dtype=float)
+    if not 0 <= n_linear < x.shape[-1]:
+        raise ValueError(f"n_linear must be in [0, {x.shape[-1]}), got {n_linear}")
+    if n_linear == 0:
+        return response_surface_features(x, order)
+    surface = response_surface_features(x[..., :-n_linear], order)
+    return np.concatenate([surface, x[..., -n_linear:]], axis=-1)
+
+
 class PolynomialDesign:
     """Polynomial design of stacked motions ``(M, f, q)`` with cross-validation helpers.
 
     Args:
         x: regressors ``(M, f, q)``.
         order: polynomial order.
+        n_linear: trailing regressors that enter linearly only (:func:`design_features`).
     Attributes:
-        mean, scale: ``(p - 1,)`` standardisation of the non-constant monomials.
+        mean, scale: ``(p - 1,)`` standardisation of the non-constant columns.
     """
 
-    def __init__(self, x: np.ndarray, order: int) -> None:
+    def __init__(self, x: np.ndarray, order: int, n_linear: int = 0) -> None:
         m, f, _ = x.shape
-        raw = response_surface_features(x.reshape(m * f, -1), order)[:, 1:]
+        raw = design_features(x.reshape(m * f, -1), order, n_linear)[:, 1:]
         self.mean = raw.mean(axis=0)
         scale = raw.std(axis=0)
         self.scale = np.where(scale > 1e-12, scale, 1.0)
@@ -86,4 +101,4 @@ class PolynomialDesign:
         return plain, corrected
 
 
-__all__ = ["PolynomialDesign", "decay"]
+__all__ = ["PolynomialDesign", "decay", "design_features"]

@@ -10,6 +10,11 @@ module models the EEA of a motion as a signal:
   IEEE TBME 2012): ``h(τ)``, the hand's goal ``h(1)`` and the phase ``τ``: the same hand
   position is reached with a different elbow on the way to different goals; ``"velocity"`` adds
   the hand's distance from the shoulder and its velocity on normalised time;
+* ``"trunk"`` adds to those the shoulder's displacement from its start: a person who leans,
+  bends or squats towards a far target carries the elbow along a different circle position than
+  one who reaches from a still trunk; ``"trunk-linear"`` lets the displacement enter the
+  polynomial linearly only (no squares or products with the other regressors), which
+  extrapolates less where the trunk moves further than in the training trials;
 * two targets: the angle itself, or (the default) the elbow's **direction** from the
   shoulder-wrist axis as a 3-D unit vector ``cos φ u + sin φ w`` (docs/method.md §6.1), whose
   angle on the arm's own circle is the prediction. The angle is singular where the arm hangs
@@ -45,15 +50,22 @@ from eigenmotion.generate.elbow import (
     circle_frame,
     elbow_elevation_angle,
     elbow_position,
-    response_surface_features,
     wrap,
 )
-from eigenmotion.generate.elbow_design import PolynomialDesign, decay
+from eigenmotion.generate.elbow_design import PolynomialDesign, decay, design_features
 from eigenmotion.generate.gp import SharedKernelGP, fit_shared_gp
 from eigenmotion.types import SIDES, Trajectory, TrialSet, normalised_time
 
 #: Regressor forms and the polynomial orders tried for each.
-FORMS = {"paper": (1, 2, 3), "path": (1, 2), "velocity": (1, 2)}
+FORMS = {
+    "paper": (1, 2, 3),
+    "path": (1, 2),
+    "velocity": (1, 2),
+    "trunk-linear": (1, 2),
+    "trunk": (1, 2),
+}
+#: Trailing regressors of a form that enter its polynomial linearly only.
+LINEAR_REGRESSORS = {"trunk-linear": 3}
 #: What the regression predicts: the angle, or the elbow's direction on the arm's circle.
 TARGETS = ("angle", "direction")
 #: The targets :meth:`ElbowSignalModel.fit` chooses from by default: the direction (smooth at the
@@ -72,7 +84,8 @@ def _regressors(
     reference: np.ndarray | None,
     form: str,
 ) -> np.ndarray:
-    """Regressors ``(..., f, q)`` of motions ``(..., f, P, 3)``."""
+    """Regressors ``(..., f, q)`` of motions ``(..., f, P, 3)`` (the trunk forms' last three:
+    the shoulder's displacement from its first frame, m, mirrored like the hand)."""
     x = _inputs(positions, names, side, kind, (1.0, 1.0), False, reference)
     if form == "paper":
         return x
@@ -84,7 +97,13 @@ def _regressors(
         return np.concatenate([x, goal, tau], axis=-1)
     dist = np.linalg.norm(hand, axis=-1, keepdims=True)
     vel = np.gradient(hand, axis=-2) * (f - 1)
-    return np.concatenate([x, goal, tau, dist, vel], axis=-1)
+    if form == "velocity":
+        return np.concatenate([x, goal, tau, dist, vel], axis=-1)
+    sh = positions[..., tuple(names).index(f"{side}_shoulder"), :]
+    trunk = sh - sh[..., :1, :]
+    if side == "r":
+        trunk = trunk * MIRROR
+    return np.concatenate([x, goal, tau, dist, vel, trunk], axis=-1)
 
 
 def _circle_axes(
@@ -111,7 +130,8 @@ class ElbowSignalModel:
     Attributes:
         paper: the paper's response-surface model fitted on the same trials (link lengths, end
             point, orientation regressors and its own angle errors come from it).
-        form: ``"paper"``, ``"path"`` or ``"velocity"``.
+        form: a key of :data:`FORMS` (``"paper"``, ``"path"``, ``"velocity"``,
+            ``"trunk-linear"`` or ``"trunk"``).
         order: polynomial order; ridge: ridge term.
         start_correction: whether the known start angle corrects the motion.
         coefficients: ``(p, k)`` on standardised regressors (``k`` = 1 for the angle, 3 for the
@@ -196,7 +216,7 @@ class ElbowSignalModel:
         )
         for form in forms:
             for order in FORMS[form]:
-                design = PolynomialDesign(feats[form], order)
+                design = PolynomialDesign(feats[form], order, LINEAR_REGRESSORS.get(form, 0))
                 for ridge in RIDGES:
                     for target in targets:
                         cv = design.cv_predictions(
@@ -208,12 +228,13 @@ class ElbowSignalModel:
                             err = data.angle_errors(target, cv[int(start)])
                             rms = float(np.degrees(np.sqrt(np.mean(err**2))))
                             scores[_key(target, form, order, ridge, start)] = rms
-                            if best is None or rms < best[0]:
+                            # ties (e.g. a still trunk) keep the earlier, simpler candidate
+                            if best is None or rms < best[0] * (1.0 - 1e-9):
                                 best = (rms, target, form, order, ridge, start, err)
         if best is None:
             raise InputError(f"too few training frames ({data.angle.size}) for the elbow model")
         _, target, form, order, ridge, start, cv_err = best
-        design = PolynomialDesign(feats[form], order)
+        design = PolynomialDesign(feats[form], order, LINEAR_REGRESSORS.get(form, 0))
         y = data.outputs(target)
         rows = np.ones(y.shape[0], dtype=bool)
         coef = design.solve(rows, y, ridge)
@@ -259,7 +280,7 @@ class ElbowSignalModel:
         names = tuple(point_names)
         reference = self.paper.orientation_reference if self.paper.orientation else None
         x = _regressors(pos, names, side, self.paper.end_point, reference, self.form)
-        raw = response_surface_features(x, self.order)[..., 1:]
+        raw = design_features(x, self.order, LINEAR_REGRESSORS.get(self.form, 0))[..., 1:]
         fit = (
             self.coefficients[0]
             + ((raw - self.feature_mean) / self.feature_scale) @ (self.coefficients[1:])
@@ -399,4 +420,4 @@ def _gp_inputs(start: np.ndarray, goal: np.ndarray) -> dict[str, np.ndarray]:
     return {"goal": goal, "boundary": np.concatenate([start, goal], axis=-1)}
 
 
-__all__ = ["DEFAULT_TARGETS", "FORMS", "TARGETS", "ElbowSignalModel"]
+__all__ = ["DEFAULT_TARGETS", "FORMS", "LINEAR_REGRESSORS", "TARGETS", "ElbowSignalModel"]
