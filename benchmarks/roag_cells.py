@@ -11,8 +11,8 @@ the variants run here; every variant is fitted on each test's training trials on
 
 Run: ``.venv/bin/python benchmarks/roag_cells.py --baselines BENCH/tests.csv [--variants
 EM,EM-no-blend] [--participants p01,p02] [--jobs N]`` — prints one line per cell and variant and
-``name: value`` summary lines, among them each lost pair of participants with the comparisons
-it loses (``pair_lost``).
+``name: value`` summary lines, among them each lost subset of participants with the comparisons
+it loses (``subset_lost.SIZE``).
 """
 
 from __future__ import annotations
@@ -47,6 +47,9 @@ VARIANTS = {
     "EM-best-loo": EigenMotionOptions(gp_selection="best"),
     "EM-kernel": EigenMotionOptions(conditioning="kernel"),
     "EM-point": EigenMotionOptions(blend="kernel", blend_group="point"),
+    "EM-linear-point": EigenMotionOptions(
+        blend="kernel+linear", linear_trust="spacing", blend_group="point"
+    ),
     "EM-linear-spread-point": EigenMotionOptions(
         blend="kernel+linear", linear_trust="spread", blend_group="point"
     ),
@@ -195,12 +198,11 @@ def main() -> None:
         for size in range(2, len(arm_names)):
             w, total, lost = subset_wins(tables[n], base, arm_names, size)
             print(f"subsets_won.{size}.{n}: {w} of {total}")
-            if size == 2:
-                for subset, fails in lost.items():
-                    print(
-                        f"pair_lost.{n}: {'+'.join(a.split('/')[0] for a in subset)}: "
-                        + "; ".join(fails)
-                    )
+            for subset, fails in lost.items():
+                print(
+                    f"subset_lost.{size}.{n}: {'+'.join(a.split('/')[0] for a in subset)}: "
+                    + "; ".join(fails)
+                )
         for protocol in sorted({p for _, p in cells}):
             keys = [k for k in tables[n] if k[1] == protocol]
             med = cell_medians(tables[n], keys)

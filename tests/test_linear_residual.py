@@ -39,6 +39,23 @@ def test_a_larger_ridge_is_chosen_for_outputs_unrelated_to_the_inputs():
         fit_linear_residual(x[:2], np.zeros((2, 1)))
 
 
+def test_an_input_constant_up_to_rounding_gives_no_trend():
+    """Inputs that differ between the trials only by rounding (a closed path's start and goal,
+    the same in every demonstration) carry no trend: away from them the prediction stays the
+    training mean instead of a rounding error standardised into a slope."""
+    rng = np.random.default_rng(8)
+    x = np.c_[np.full(20, 0.4) + rng.normal(scale=1e-16, size=20), rng.normal(size=20)]
+    y = np.c_[3.0 * x[:, 1], rng.normal(size=20)]
+    model, loo = fit_linear_residual(x, y)
+    assert model.scale[0] == 1.0 and model.scale[1] == pytest.approx(x[:, 1].std())
+    moved = np.c_[x[:, 0] + 0.2, x[:, 1]]  # 0.2 off in the constant input
+    np.testing.assert_allclose(model.predict(moved), model.predict(x), atol=1e-9)
+    assert np.isfinite(loo).all()
+    constant = np.full((20, 2), 0.4) + rng.normal(scale=1e-16, size=(20, 2))
+    model, _ = fit_linear_residual(constant, y)
+    np.testing.assert_allclose(model.predict(constant[:1] + 1.0)[0], y.mean(axis=0), atol=1e-9)
+
+
 def test_fitted_on_other_inputs_the_loo_is_each_trial_from_the_others_coefficients():
     """With ``fit_inputs`` the coefficients come from those inputs, and each trial's
     leave-one-out error is its output minus the other trials' fit read at its ``inputs``."""

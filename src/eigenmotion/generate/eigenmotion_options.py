@@ -64,9 +64,9 @@ class EigenMotionOptions:
             ``"kernel+linear"`` (default: and a ridge regression linear in the boundary values,
             :mod:`eigenmotion.generate.linear_residual`) or ``"none"``.
         linear_trust: how far from the demonstrations the linear regression's mean is kept
-            (:mod:`~eigenmotion.generate.mean_blend`): ``"spacing"`` (as the kernel
-            regression's, over the demonstrations' spacing) or ``"spread"`` (default: over
-            their extent).
+            (:mod:`~eigenmotion.generate.mean_blend`): ``"spacing"`` (default: as the kernel
+            regression's, over the demonstrations' spacing) or ``"spread"`` (over their
+            extent).
         linear_ridge: the linear regression's ridge, chosen by leave-one-out: one
             ``"shared"`` by every output or one per ``"parameter"``.
         linear_inputs: what the linear regression is fitted on: the demonstrations' first and
@@ -93,7 +93,7 @@ class EigenMotionOptions:
     neighbours: int | None = None
     max_condition: float = 1e8
     blend: str = "kernel+linear"
-    linear_trust: str = "spread"
+    linear_trust: str = "spacing"
     linear_ridge: str = "shared"
     linear_inputs: str = "boundary"
     blend_group: str = "parameter"

@@ -28,7 +28,8 @@ class LinearResidual:
 
     Attributes:
         centre: ``(q,)`` mean training input ``c``.
-        scale: ``(q,)`` per-dimension input scale ``s`` (standard deviation, floored).
+        scale: ``(q,)`` per-dimension input scale ``s`` (standard deviation; 1 for an input
+            the same in every trial up to rounding).
         coef: ``(q + 1, M)`` ``B``.
         ridge: the chosen ridge (relative to the number of trials).
     """
@@ -158,7 +159,11 @@ def fit_linear_residual(
         raise InputError(f"linear residual: fit_inputs {xf.shape} must be {x.shape}")
     n, q = x.shape
     sd = xf.std(axis=0)
-    scale = np.maximum(sd, 1e-9 * max(float(sd.max()), 1e-12))
+    # an input the same in every trial up to rounding carries no trend: unscaled, its column
+    # stays at the rounding's size and the ridge keeps its coefficient at zero (standardised,
+    # the rounding would become a trend, and any other value of that input a huge one)
+    constant = sd <= 1e-9 * (1.0 + np.abs(xf).max(axis=0))
+    scale = np.where(constant, 1.0, sd)
     probe = LinearResidual(xf.mean(axis=0), scale, np.zeros((q + 1, y.shape[1])), 0.0)
     z, z_eval = probe.design(xf), probe.design(x)
     penalty = np.diag(np.r_[0.0, np.ones(q)])
