@@ -22,13 +22,16 @@ from eigenmotion.generate.mean_blend import (
     fade_to_prior,
     kernel_loo,
     kernel_trust,
+    movement_size,
     reach_fade,
+    reach_scale,
     spacing,
     spread,
     weight_grid,
 )
 from eigenmotion.generate.pca import fit_pca
 from eigenmotion.generate.regression import KernelRidge, fit_kernel_ridge
+from eigenmotion.types import TrialSet
 from test_coupled import F, gp_reaches
 
 
@@ -76,7 +79,7 @@ def test_kernel_loo_with_an_infinite_ridge_is_the_mean_of_the_other_trials():
     x = rng.normal(size=(n, 3))
     scores = pca.scores.reshape(n, -1)
     prior = KernelRidge(x, np.zeros_like(scores), scores.mean(axis=0), 1.0, 1e12, 0.0)
-    errors, trust = kernel_loo(data, pca, prior)
+    errors, trust = kernel_loo(data, pca, prior, spacing(x))
     others = (data.sum(axis=0)[None] - data) / (n - 1)
     np.testing.assert_allclose(errors, data - others, atol=1e-8)
     assert trust.shape == (n,) and np.all((trust > 0) & (trust < 1))
@@ -107,11 +110,47 @@ def test_reach_fade_is_one_within_the_spacing_zero_from_twice_it_and_smooth():
     assert reach_fade(np.array([(1.5 * h) ** 2]), h)[0] == pytest.approx(0.5)
 
 
+def test_reach_scale_is_the_spacing_or_a_fifth_of_the_movement():
+    rng = np.random.default_rng(4)
+    start, goal = np.zeros(3), np.array([0.3, 0.1, 0.2])
+    for scatter in (0.1, 0.002):  # demonstrations spread out, then repetitions of one reach
+        s, g = start + rng.normal(0, scatter, (12, 3)), goal + rng.normal(0, scatter, (12, 3))
+        v = minimum_jerk(s[:, None], g[:, None], F)[:, :, 0]
+        x = np.concatenate([s, g], axis=1)
+        size = np.median(np.linalg.norm(g - s, axis=1))
+        assert movement_size(v) == pytest.approx(size)
+        assert reach_scale(x, v) == pytest.approx(max(spacing(x), 0.2 * size))
+    assert reach_scale(x, v) == pytest.approx(0.2 * size) and spacing(x) < 0.2 * size
+    closed = np.repeat(v[:1, :1], 12, axis=0)[:, [0] * F]  # start = goal, all trials alike
+    closed[:, -1] += rng.normal(0, 1e-15, (12, 3))  # up to rounding, as their inputs
+    rounding = 0.4 + rng.normal(0, 1e-16, (12, 6))
+    assert 0 < movement_size(closed) < 1e-14 and reach_scale(rounding, closed) == 1.0
+
+
+def test_repetitions_of_one_reach_keep_their_shape_near_them_and_the_prior_far_away():
+    """Ten repetitions of one reach (2 mm apart) with an 8 cm arc: a goal 3 cm away is still
+    that reach with its arc, not minimum jerk; a goal 1 m away is minimum jerk; ends exact."""
+    rng = np.random.default_rng(0)
+    start, goal = np.zeros(3), np.array([0.3, 0.1, 0.2])
+    s, g = start + rng.normal(0, 0.002, (10, 3)), goal + rng.normal(0, 0.002, (10, 3))
+    arc = np.sin(np.pi * np.linspace(0.0, 1.0, F))[:, None] * np.array([0.0, 0.0, 0.08])
+    pos = minimum_jerk(s[:, None], g[:, None], F)[:, :, 0] + arc
+    model = EigenMotion.fit(TrialSet(pos[:, :, None], ("r_wrist",), np.ones(10)))
+    for moved, want in ((0.03, 0.08), (1.0, 0.0)):
+        g_new = goal + [moved, 0.0, 0.0]
+        out = model.generate(start[None], g_new[None]).positions[:, 0]
+        np.testing.assert_array_equal(out[[0, -1]], np.stack([start, g_new]))
+        lift = out - minimum_jerk(start[None], g_new[None], F)[:, 0]
+        assert lift[F // 2, 2] == pytest.approx(want, abs=0.01)
+
+
 def test_fade_to_prior_leaves_the_training_boundaries_and_replaces_far_motions():
     model = EigenMotion.fit(gp_reaches(0, 40))
     plan = model._blend_plan("uniform")
     v = model.values
-    assert plan.reach == pytest.approx(spacing(boundary_features(v[:, 0], v[:, -1], "boundary")))
+    assert plan.reach == pytest.approx(
+        reach_scale(boundary_features(v[:, 0], v[:, -1], "boundary"), v)
+    )
     s = np.concatenate([v[:5, 0], v[:1, 0]])
     g = np.concatenate([v[:5, -1], v[:1, -1] + 3 * plan.reach])  # the last: far outside
     rng = np.random.default_rng(0)
@@ -130,10 +169,11 @@ def _forced_blend(weight: float) -> EigenMotion:
     kernel = fit_kernel_ridge(
         boundary_features(v[:, 0], v[:, -1], "boundary"), model.pca.scores.reshape(len(v), -1)
     )
-    k_err, trust = kernel_loo(data, model.pca, kernel)
+    h = reach_scale(kernel.inputs, v)
+    k_err, trust = kernel_loo(data, model.pca, kernel, h)
     weights = np.full(v.shape[2], weight)
     errors = blend_errors(model.coupled.loo_errors(v), [k_err], trust, weights)
-    coupled = model.coupled.blended(weights, errors, v, trust_scale=spacing(kernel.inputs))
+    coupled = model.coupled.blended(weights, errors, v, trust_scale=h)
     return replace(model, coupled=coupled, prior=kernel, _cache={})
 
 

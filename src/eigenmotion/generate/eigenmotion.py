@@ -464,7 +464,7 @@ class EigenMotion:
             kernel = self._linear(weighting, _NO_CONSTRAINTS) if self.prior is not None else None
             v = self.values
             inputs = boundary_features(v[:, 0], v[:, -1], self.options.condition_on)
-            plan = BlendPlan.make(self._coupled_model(), kernel, inputs)
+            plan = BlendPlan.make(self._coupled_model(), kernel, inputs, v)
             self._cache[("blend", weighting)] = plan
         return plan
 

@@ -13,8 +13,8 @@ for each parameter ``d`` (a coordinate of a point), with ``γ_d`` chosen from :d
 by the leave-one-out errors of both models on the training trials (the error of a blend is the
 same blend of the errors), and
 ``t(x) = exp(-d(x)²/2h²)`` the trust in the regression, ``d`` the distance of the boundary values
-from the nearest demonstration's and ``h`` the demonstrations' spacing (1 on a training input, 0
-far from all of them): far from the demonstrations the kernel regression only returns the mean
+from the nearest demonstration's and ``h`` the demonstrations' spacing, at least a fifth of their
+movement (:func:`reach_scale`; 1 on a training input, 0 far from all of them): far from the demonstrations the kernel regression only returns the mean
 residual, so its weight goes to zero there and the motion is the GP's, i.e. minimum jerk.
 Nothing of a held-out test is used.
 """
@@ -50,13 +50,34 @@ if TYPE_CHECKING:
 
 #: Candidate weights ``γ`` of the kernel regression's mean (0: the coupled GP only).
 BLEND_WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)
+#: The smallest trust scale, as a share of the demonstrations' movement
+#: (:func:`movement_size`): repetitions of one movement, whose boundary values lie closer
+#: together than this, are trusted as far as this share of the movement itself.
+MOVEMENT_SHARE = 0.2
 
 
-def spacing(inputs: np.ndarray) -> float:
+def spacing(inputs: np.ndarray, floor: float = 0.0) -> float:
     """The demonstrations' spacing ``h``: the largest distance of a training input ``(N, q)``
-    from its nearest other one."""
-    d2 = others_sq_distances(np.asarray(inputs, dtype=float))
-    return float(np.sqrt(d2.min(axis=1).max())) or 1.0
+    from its nearest other one, at least ``floor`` (1 if both are 0 up to rounding: inputs the
+    same in every trial have no scale)."""
+    x = np.asarray(inputs, dtype=float)
+    h = max(float(np.sqrt(others_sq_distances(x).min(axis=1).max())), float(floor))
+    return h if h > 1e-9 * (1.0 + float(np.abs(x).max(initial=0.0))) else 1.0
+
+
+def movement_size(values: np.ndarray) -> float:
+    """The demonstrations' movement: the median over the trials ``(N, f, D)`` of the distance
+    between the first and the last frame over every parameter."""
+    v = np.asarray(values, dtype=float)
+    return float(np.median(np.linalg.norm(v[:, -1] - v[:, 0], axis=-1)))
+
+
+def reach_scale(inputs: np.ndarray, values: np.ndarray) -> float:
+    """``h`` of the trust and of the fade to the prior: the :func:`spacing` of the training
+    inputs ``(N, q)``, at least :data:`MOVEMENT_SHARE` of the :func:`movement_size` of their
+    trajectories ``(N, f, D)`` (so that a request a few millimetres from ten repetitions of one
+    reach is still that reach, not minimum jerk)."""
+    return spacing(inputs, MOVEMENT_SHARE * movement_size(values))
 
 
 def spread(inputs: np.ndarray) -> float:
@@ -81,7 +102,7 @@ def kernel_trust(inputs: np.ndarray, x: np.ndarray, scale: float) -> np.ndarray:
 
 
 def kernel_loo(
-    data: np.ndarray, pca: ParameterPCA, prior: KernelRidge
+    data: np.ndarray, pca: ParameterPCA, prior: KernelRidge, scale: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """Leave-one-out errors ``(N, f, D)`` of the kernel-conditioned model on its training data,
     and each trial's :func:`kernel_trust` ``(N,)`` from the others.
@@ -90,6 +111,7 @@ def kernel_loo(
         data: ``(N, f, D)`` the data the PCA was fitted on (residuals from the boundary blend).
         pca: the per-parameter PCA of ``data``.
         prior: the kernel ridge regression of the PC scores ``(N, D·k)`` on the boundary values.
+        scale: ``h`` of the trust (:func:`reach_scale`).
     Returns:
         ``data`` minus each trial's prediction from the others (the PCA mean without the
         trial plus the components times the regression's closed-form leave-one-out scores;
@@ -104,7 +126,7 @@ def kernel_loo(
     mean = (n * pca.mean[None] - data) / (n - 1)  # the PCA mean without each trial
     pred = mean + np.einsum("dfk,ndk->nfd", pca.components, loo.reshape(pca.scores.shape))
     d2 = others_sq_distances(prior.inputs)
-    trust = np.exp(-0.5 * d2.min(axis=1) / spacing(prior.inputs) ** 2)
+    trust = np.exp(-0.5 * d2.min(axis=1) / scale**2)
     return data - pred, trust
 
 
@@ -191,10 +213,10 @@ def fit_blend(
     choice_group = group_size if opt.blend_group == "point" else 1
     n = len(values)
     kernel = fit_kernel_ridge(inputs, pca.scores.reshape(n, -1))
-    kernel_err, trust = kernel_loo(data, pca, kernel)
+    h = reach_scale(kernel.inputs, values)
+    kernel_err, trust = kernel_loo(data, pca, kernel, h)
     others = [kernel_err]
     trusts = [trust]
-    h = spacing(kernel.inputs)
     h_lin = h if opt.linear_trust == "spacing" else spread(kernel.inputs)
     lin = None
     if linear:
@@ -261,7 +283,7 @@ class BlendPlan:
             scaled by its weight (with a local choice by 1, as the choice weighs per motion),
             in low rank (:class:`~eigenmotion.generate.linear_residual.FactoredLinear`), or
             ``None``.
-        reach: the training inputs' :func:`spacing`, the scale of :func:`reach_fade`.
+        reach: the training inputs' :func:`reach_scale`, the scale of :func:`reach_fade`.
     """
 
     kernel_cols: np.ndarray
@@ -279,8 +301,11 @@ class BlendPlan:
         coupled: CoupledResidualModel,
         kernel: LinearGenerator | None,
         train_inputs: np.ndarray,
+        values: np.ndarray,
     ) -> BlendPlan:
-        """The plan of ``coupled``'s weights with the model's kernel generator ``kernel``."""
+        """The plan of ``coupled``'s weights with the model's kernel generator ``kernel``
+        (``train_inputs`` ``(N, q)``: the inputs of the training trajectories ``values``
+        ``(N, f, D)``)."""
         wk = np.asarray(coupled.kernel_weights if kernel is not None else (), dtype=float)
         wl = np.asarray(coupled.linear_weights, dtype=float)
         ck = np.flatnonzero(wk)
@@ -301,7 +326,7 @@ class BlendPlan:
             train_inputs,
             coupled.linear_trust_scale or coupled.trust_scale,
             _factored_linear(coupled, wl),
-            spacing(train_inputs),
+            reach_scale(train_inputs, values),
         )
 
     def trust(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray]:
@@ -437,6 +462,7 @@ def _add_linear(
 
 __all__ = [
     "BLEND_WEIGHTS",
+    "MOVEMENT_SHARE",
     "BlendPlan",
     "blend_errors",
     "blend_into",
@@ -445,8 +471,10 @@ __all__ = [
     "fit_blend",
     "kernel_loo",
     "kernel_trust",
+    "movement_size",
     "nearest_sq_distance",
     "reach_fade",
+    "reach_scale",
     "spacing",
     "spread",
     "trial_error",
