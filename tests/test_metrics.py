@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from eigenmotion.errors import InputError
-from eigenmotion.evaluate.metrics import curve_error, rms, rms_per_axis
+from eigenmotion.evaluate.metrics import curve_error, path_error, rms, rms_per_axis
 
 TAU = np.linspace(0.0, 1.0, 51)
 
@@ -67,3 +67,30 @@ def test_error_is_symmetric_in_position_and_matches_rms(seed: int, duration: flo
     np.testing.assert_allclose(ab.position_per_axis, rms_per_axis(a - b))
     # the overall RMS is the root of the summed squared per-axis RMS
     assert ab.position == pytest.approx(np.sqrt(np.sum(ab.position_per_axis**2)))
+
+
+def test_path_error_ignores_timing_and_measures_the_offset() -> None:
+    """A re-timed copy of a curved path has no path error but a position error; a copy moved
+    2 cm across the path (away from its ends) is 2 cm off; the measure is symmetric."""
+    s = 10 * TAU**3 - 15 * TAU**4 + 6 * TAU**5
+    path = np.stack([0.4 * s, 0.1 * np.sin(np.pi * s), np.zeros_like(s)], axis=1)
+    late = np.stack([0.4 * TAU**2, 0.1 * np.sin(np.pi * TAU**2), np.zeros_like(TAU)], axis=1)
+    assert path_error(late, path) < 2e-4 < curve_error(late, 1.0, path, 1.0).position
+    shifted = path + [0.0, 0.0, 0.02]
+    assert path_error(shifted, path) == pytest.approx(0.02, rel=1e-9)
+    bent = path + np.c_[np.zeros((51, 2)), 0.05 * np.sin(np.pi * TAU)]
+    assert path_error(bent, path) == pytest.approx(path_error(path, bent), rel=1e-12)
+    brute = np.linspace(path[:-1], path[1:], 200, axis=1).reshape(-1, 3)  # dense samples
+    d_bent = np.linalg.norm(bent[:, None] - brute[None], axis=-1).min(axis=1)
+    d_path = np.array(
+        [
+            np.linalg.norm(
+                np.linspace(bent[:-1], bent[1:], 200, axis=1).reshape(-1, 3) - p, axis=-1
+            ).min()
+            for p in path
+        ]
+    )
+    ref = np.sqrt(0.5 * (np.mean(d_bent**2) + np.mean(d_path**2)))
+    assert path_error(bent, path) == pytest.approx(ref, rel=1e-3)
+    with pytest.raises(InputError):
+        path_error(path[:1], path)

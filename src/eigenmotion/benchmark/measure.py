@@ -8,6 +8,9 @@ shoulder paths. Measures against the held-out human trial, on normalised time (f
 
 * ``wrist_position_rms_m`` / ``wrist_velocity_rms_mps``: RMS of the wrist position / velocity
   error (Euclidean, over normalised time; velocities with the test duration);
+  ``wrist_path_rms_m``: the distance between the wrist's path and the human's whatever the
+  timing (:func:`~eigenmotion.evaluate.metrics.path_error`): the part of the position error
+  that is not timing;
 * ``elbow_position_rms_m``: the elbow from the elbow model on the method's wrist and shoulder
   (VSDH: its own simulated elbow); ``elbow_eea_position_rms_m``: the elbow model's elbow for
   every method (VSDH included);
@@ -43,12 +46,13 @@ from eigenmotion.benchmark.methods import (
 )
 from eigenmotion.benchmark.protocols import Split
 from eigenmotion.errors import InputError
-from eigenmotion.evaluate.metrics import curve_error, rms
+from eigenmotion.evaluate.metrics import curve_error, path_error, rms
 from eigenmotion.generate import ElbowElevationModel, ElbowSignalModel
 from eigenmotion.generate.gp import band_coverage
 
 MEASURES = (
     "wrist_position_rms_m",
+    "wrist_path_rms_m",
     "wrist_velocity_rms_mps",
     "elbow_position_rms_m",
     "elbow_eea_position_rms_m",
@@ -58,7 +62,6 @@ MEASURES = (
     "wrist_band50_coverage",
     "wrist_band95_coverage",
 )
-#: Measures EM must win on.
 
 
 @dataclass(frozen=True)
@@ -163,6 +166,7 @@ def _measure(
         "wrist_band50_coverage": c50,
         "wrist_band95_coverage": c95,
         "wrist_position_rms_m": wrist.position,
+        "wrist_path_rms_m": path_error(pred.wrist, truth[:, WRIST]),
         "wrist_velocity_rms_mps": wrist.velocity,
         "elbow_position_rms_m": _rms(own, truth[:, ELBOW]),
         "elbow_eea_position_rms_m": _rms(eea_elbow, truth[:, ELBOW]),

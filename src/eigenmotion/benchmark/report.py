@@ -46,6 +46,7 @@ VSDH_NOTE = (
 )
 MEASURE_LABELS = {
     "wrist_position_rms_m": "wrist position",
+    "wrist_path_rms_m": "wrist path (timing left out)",
     "wrist_velocity_rms_mps": "wrist velocity",
     "elbow_position_rms_m": "elbow position",
     "elbow_eea_position_rms_m": "elbow (EEA on the method's wrist)",
@@ -141,6 +142,7 @@ def _protocol_table(block: Mapping[str, Any], methods: Sequence[str]) -> str:
     header = [
         "method",
         "wrist pos. cm",
+        "wrist path cm",
         "wrist vel. m/s",
         "elbow pos. cm",
         "elbow via EEA cm",
@@ -155,6 +157,7 @@ def _protocol_table(block: Mapping[str, Any], methods: Sequence[str]) -> str:
             [
                 f"**{m}**" if m == "EM" else m,
                 _cell(b["wrist_position_rms_m"]),
+                _cell(b["wrist_path_rms_m"]),
                 _cell(b["wrist_velocity_rms_mps"], 1.0, 3),
                 _cell(b["elbow_position_rms_m"]),
                 _cell(b["elbow_eea_position_rms_m"]),
@@ -383,10 +386,10 @@ def markdown(doc: Mapping[str, Any]) -> str:
         lines += ["Caveats of the data:", "", *(f"- {n}" for n in notes), ""]
     lines += [
         "Errors are RMS over normalised time of the Euclidean distance to the held-out human "
-        "trial, per test; tables give the **median (mean)** over tests. Elbows: the elbow "
-        "elevation model (fitted on the training trials) applied to each method's wrist and "
-        "shoulder paths; VSDH's elbow column is its own simulated elbow, and 'elbow via EEA' is "
-        "the elbow model on its wrist path.",
+        "trial per test ('wrist path': to the human's path, whatever the timing); tables give "
+        "the **median (mean)** over tests. Elbows: the elbow model (fitted on the training "
+        "trials) on each method's wrist and shoulder paths; VSDH's elbow column is its own "
+        "simulated elbow, and 'elbow via EEA' the elbow model on its wrist path.",
         "",
         "## EM against the baselines",
         "",

@@ -71,6 +71,30 @@ def curve_error(
     return PointError(rms(dp), rms(dv), rms_per_axis(dp), rms_per_axis(dv))
 
 
+def _to_polyline(points: np.ndarray, line: np.ndarray) -> np.ndarray:
+    """Distance ``(n,)`` of each of ``points`` ``(n, 3)`` from the polyline through ``line``
+    ``(m, 3)`` (its segments, ends included)."""
+    a, ab = line[:-1], np.diff(line, axis=0)  # (m-1, 3)
+    ap = points[:, None] - a[None]  # (n, m-1, 3)
+    den = np.maximum(np.sum(ab * ab, axis=-1), 1e-300)
+    t = np.clip(np.sum(ap * ab, axis=-1) / den, 0.0, 1.0)
+    return np.sqrt(np.min(np.sum(np.square(ap - t[..., None] * ab), axis=-1), axis=1))
+
+
+def path_error(curve: np.ndarray, reference: np.ndarray) -> float:
+    """The distance between the paths of a ``(f, 3)`` curve and a ``(f_ref, 3)`` reference
+    whatever their timing, m: ``sqrt((mean d(x_k, R)² + mean d(r_k, C)²)/2)``, ``d(x, R)`` the
+    distance of a sample from the other curve's polyline (0 for the reference re-timed; the
+    offset for a parallel copy). What it leaves out of :func:`curve_error`'s position RMS is
+    timing: where along its path a motion is when."""
+    c = np.asarray(curve, dtype=float)
+    r = np.asarray(reference, dtype=float)
+    if c.ndim != 2 or r.ndim != 2 or c.shape[1] != 3 or r.shape[1] != 3 or min(len(c), len(r)) < 2:
+        raise InputError(f"paths must be (f >= 2, 3), got {c.shape} and {r.shape}")
+    to_ref, to_curve = _to_polyline(c, r), _to_polyline(r, c)
+    return float(np.sqrt(0.5 * (np.mean(to_ref**2) + np.mean(to_curve**2))))
+
+
 def point_error(motion: Trajectory, reference: Trajectory, point: str) -> PointError:
     """Errors of ``point`` of ``motion`` against the same point of ``reference``."""
     return curve_error(
