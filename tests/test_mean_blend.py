@@ -127,9 +127,11 @@ def test_reach_scale_is_the_spacing_or_a_fifth_of_the_movement():
     assert 0 < movement_size(closed) < 1e-14 and reach_scale(rounding, closed) == 1.0
 
 
-def test_repetitions_of_one_reach_keep_their_shape_near_them_and_the_prior_far_away():
+def test_repetitions_of_one_reach_keep_their_shape_near_them_and_the_prior_far_away(tmp_path):
     """Ten repetitions of one reach (2 mm apart) with an 8 cm arc: a goal 3 cm away is still
-    that reach with its arc, not minimum jerk; a goal 1 m away is minimum jerk; ends exact."""
+    that reach with its arc, not minimum jerk; a goal 1 m away is minimum jerk; ends exact. The
+    scale is the model's own: saved and loaded it is the same; a file written before it was
+    stored gets the spacing alone (the arc is gone 3 cm away, as it was then)."""
     rng = np.random.default_rng(0)
     start, goal = np.zeros(3), np.array([0.3, 0.1, 0.2])
     s, g = start + rng.normal(0, 0.002, (10, 3)), goal + rng.normal(0, 0.002, (10, 3))
@@ -142,6 +144,36 @@ def test_repetitions_of_one_reach_keep_their_shape_near_them_and_the_prior_far_a
         np.testing.assert_array_equal(out[[0, -1]], np.stack([start, g_new]))
         lift = out - minimum_jerk(start[None], g_new[None], F)[:, 0]
         assert lift[F // 2, 2] == pytest.approx(want, abs=0.01)
+    assert model.coupled.reach_scale == pytest.approx(0.2 * np.linalg.norm(goal), rel=0.02)
+    near = (start[None], (goal + [0.03, 0.0, 0.0])[None])
+    path = model.save(tmp_path / "m.npz")
+    np.testing.assert_array_equal(
+        EigenMotion.load(path).generate(*near).positions, model.generate(*near).positions
+    )
+    with np.load(path, allow_pickle=False) as z:
+        arrays = dict(z)
+    header = json.loads(str(arrays["header"]))
+    del header["coupled"]["reach_scale"]
+    arrays["header"] = np.array(json.dumps(header))
+    np.savez(tmp_path / "old.npz", **arrays)
+    old = EigenMotion.load(tmp_path / "old.npz").generate(*near).positions[:, 0]
+    assert abs(old - minimum_jerk(*near, F)[:, 0])[F // 2, 2] < 1e-9
+
+
+def test_the_spread_trust_is_never_narrower_than_the_reach_scale():
+    """Repetitions of one reach whose end drifts a little: the linear trend is blended in, and
+    with ``linear_trust="spread"`` it is trusted at least as far as the kernel regression."""
+    rng = np.random.default_rng(0)
+    s = rng.normal(0, 0.002, (10, 3))
+    g = np.array([0.3, 0.1, 0.2]) + rng.normal(0, 0.002, (10, 3))
+    drift = rng.normal(0, 0.002, (10, 1, 3)) * np.linspace(0.0, 1.0, F)[None, :, None]
+    pos = minimum_jerk(s[:, None], g[:, None], F)[:, :, 0] + drift
+    coupled = EigenMotion.fit(
+        TrialSet(pos[:, :, None], ("r_wrist",), np.ones(10)), **SPREAD
+    ).coupled
+    assert any(coupled.linear_weights) and coupled.trust_scale == coupled.reach_scale
+    assert coupled.linear_trust_scale == pytest.approx(coupled.trust_scale)
+    assert spread(np.concatenate([s, g], axis=1)) < coupled.trust_scale / 10
 
 
 def test_fade_to_prior_leaves_the_training_boundaries_and_replaces_far_motions():

@@ -70,27 +70,28 @@ def test_error_is_symmetric_in_position_and_matches_rms(seed: int, duration: flo
 
 
 def test_path_error_ignores_timing_and_measures_the_offset() -> None:
-    """A re-timed copy of a curved path has no path error but a position error; a copy moved
-    2 cm across the path (away from its ends) is 2 cm off; the measure is symmetric."""
+    """One curved path timed three ways (and sampled on other grids) has one path error against
+    a straight reference, and none against itself, though its position errors differ; a copy
+    moved 2 cm out of the path's plane is 2 cm off; a hand-computed case for a path that
+    stops short."""
     s = 10 * TAU**3 - 15 * TAU**4 + 6 * TAU**5
-    path = np.stack([0.4 * s, 0.1 * np.sin(np.pi * s), np.zeros_like(s)], axis=1)
-    late = np.stack([0.4 * TAU**2, 0.1 * np.sin(np.pi * TAU**2), np.zeros_like(TAU)], axis=1)
-    assert path_error(late, path) < 2e-4 < curve_error(late, 1.0, path, 1.0).position
-    shifted = path + [0.0, 0.0, 0.02]
-    assert path_error(shifted, path) == pytest.approx(0.02, rel=1e-9)
-    bent = path + np.c_[np.zeros((51, 2)), 0.05 * np.sin(np.pi * TAU)]
-    assert path_error(bent, path) == pytest.approx(path_error(path, bent), rel=1e-12)
-    brute = np.linspace(path[:-1], path[1:], 200, axis=1).reshape(-1, 3)  # dense samples
-    d_bent = np.linalg.norm(bent[:, None] - brute[None], axis=-1).min(axis=1)
-    d_path = np.array(
-        [
-            np.linalg.norm(
-                np.linspace(bent[:-1], bent[1:], 200, axis=1).reshape(-1, 3) - p, axis=-1
-            ).min()
-            for p in path
-        ]
-    )
-    ref = np.sqrt(0.5 * (np.mean(d_bent**2) + np.mean(d_path**2)))
-    assert path_error(bent, path) == pytest.approx(ref, rel=1e-3)
+
+    def bump(u: np.ndarray) -> np.ndarray:  # a 5 cm bump over a 40 cm line, progress u
+        return np.stack([0.4 * u, 0.05 * np.sin(np.pi * u), np.zeros_like(u)], axis=1)
+
+    line = np.outer(s, [0.4, 0.0, 0.0])
+    fine = np.linspace(0.0, 1.0, 400)
+    timings = [bump(s), bump(TAU**2), bump(np.sqrt(TAU)), bump(fine)]
+    errors = [path_error(t, line) for t in timings]
+    assert max(errors) - min(errors) < 1e-3 * errors[0] and errors[0] > 0.02
+    assert max(path_error(t, bump(s)) for t in timings) < 1e-3
+    assert curve_error(timings[1], 1.0, bump(s), 1.0).position > 0.02
+    assert path_error(bump(s) + [0.0, 0.0, 0.02], bump(s)) == pytest.approx(0.02, rel=1e-9)
+    # half of a straight 1 m path against the whole: from the half, every point is on the
+    # whole (0); from the whole, the far half is 0...0.5 m away: mean d² = (1/2)(0.5²/3)
+    half, whole = np.outer(TAU, [0.5, 0, 0]), np.outer(TAU, [1.0, 0, 0])
+    assert path_error(half, whole) == pytest.approx(np.sqrt(0.5 * 0.5 * 0.25 / 3), rel=1e-3)
     with pytest.raises(InputError):
-        path_error(path[:1], path)
+        path_error(line[:1], line)
+    with pytest.raises(InputError):
+        path_error(np.full((5, 3), np.nan), line)

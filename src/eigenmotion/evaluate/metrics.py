@@ -81,18 +81,37 @@ def _to_polyline(points: np.ndarray, line: np.ndarray) -> np.ndarray:
     return np.sqrt(np.min(np.sum(np.square(ap - t[..., None] * ab), axis=-1), axis=1))
 
 
+def _along_length(curve: np.ndarray, n: int) -> np.ndarray:
+    """``n`` points ``(n, 3)`` evenly spaced along the length of the polyline through ``curve``
+    ``(f, 3)`` (its first point repeated when it does not move)."""
+    length = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(curve, axis=0), axis=1))])
+    if length[-1] <= 0.0:
+        return np.repeat(curve[:1], n, axis=0)
+    at = np.linspace(0.0, length[-1], n)
+    return np.stack([np.interp(at, length, curve[:, k]) for k in range(3)], axis=1)
+
+
 def path_error(curve: np.ndarray, reference: np.ndarray) -> float:
-    """The distance between the paths of a ``(f, 3)`` curve and a ``(f_ref, 3)`` reference
-    whatever their timing, m: ``sqrt((mean d(x_k, R)² + mean d(r_k, C)²)/2)``, ``d(x, R)`` the
-    distance of a sample from the other curve's polyline (0 for the reference re-timed; the
-    offset for a parallel copy). What it leaves out of :func:`curve_error`'s position RMS is
-    timing: where along its path a motion is when."""
+    """The distance between the paths of a ``(f, 3)`` curve and a ``(f_ref, 3)`` reference,
+    whatever their timing, m: ``sqrt((mean d(c_k, R)² + mean d(r_k, C)²)/2)``, the ``c_k`` and
+    ``r_k`` evenly spaced along each path's length (as many as the longer curve has samples; the
+    means by the trapezoidal rule) and
+    ``d(x, R)`` the distance of a point from the other path's polyline. It is 0 for the
+    reference re-timed and the offset for a parallel copy, and it does not change with the
+    speed along either path; symmetric, so a path that stops short or overshoots is not free.
+    """
     c = np.asarray(curve, dtype=float)
     r = np.asarray(reference, dtype=float)
     if c.ndim != 2 or r.ndim != 2 or c.shape[1] != 3 or r.shape[1] != 3 or min(len(c), len(r)) < 2:
         raise InputError(f"paths must be (f >= 2, 3), got {c.shape} and {r.shape}")
-    to_ref, to_curve = _to_polyline(c, r), _to_polyline(r, c)
-    return float(np.sqrt(0.5 * (np.mean(to_ref**2) + np.mean(to_curve**2))))
+    if not (np.all(np.isfinite(c)) and np.all(np.isfinite(r))):
+        raise InputError("paths must be finite")
+    n = max(len(c), len(r))
+    w = np.full(n, 1.0 / (n - 1))
+    w[[0, -1]] *= 0.5  # the trapezoidal rule: a mean over the length, not over the samples
+    to_ref = _to_polyline(_along_length(c, n), r)
+    to_curve = _to_polyline(_along_length(r, n), c)
+    return float(np.sqrt(0.5 * (w @ to_ref**2 + w @ to_curve**2)))
 
 
 def point_error(motion: Trajectory, reference: Trajectory, point: str) -> PointError:

@@ -90,6 +90,9 @@ class CoupledResidualModel:
             (:mod:`~eigenmotion.generate.local_blend`), or ``None``: :attr:`kernel_weights` and
             :attr:`linear_weights` everywhere (with a local choice they only mark the parameters
             it may blend).
+        reach_scale: the scale of the fade to minimum jerk beyond the demonstrations
+            (:func:`~eigenmotion.generate.mean_blend.reach_scale`, fixed at the fit); 0: the
+            training inputs' spacing (models saved before it was stored).
     """
 
     n_frames: int
@@ -103,6 +106,7 @@ class CoupledResidualModel:
     linear_weights: tuple[float, ...] = ()
     linear_trust_scale: float = 0.0
     local: LocalChoice | None = None
+    reach_scale: float = 0.0
 
     def _scale(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
         """``(B,)`` factor of the GP output: 1, or the movement distance."""
@@ -244,6 +248,7 @@ class CoupledResidualModel:
             "linear_trust_scale": self.linear_trust_scale,
             "local_locality": None if self.local is None else self.local.locality,
             "local_group_size": None if self.local is None else self.local.group_size,
+            "reach_scale": self.reach_scale,
             **{
                 k: float(getattr(gp, k))
                 for k in (
@@ -289,6 +294,7 @@ class CoupledResidualModel:
         ridge = h.pop("linear_ridge", None)
         lin_trust = float(h.pop("linear_trust_scale", 0.0))
         locality, local_group = h.pop("local_locality", None), h.pop("local_group_size", None)
+        reach = float(h.pop("reach_scale", 0.0))
         local = None
         if locality is not None:
             parts = {k: arrays[f"{prefix}local_{k}"] for k in LOCAL_ARRAYS}
@@ -311,6 +317,7 @@ class CoupledResidualModel:
             lin_weights if linear else (),
             lin_trust if linear else 0.0,
             local,
+            reach,
         )
 
     def summary(self) -> dict[str, Any]:

@@ -243,9 +243,8 @@ class EigenMotion:
         if options.conditioning == "coupled" and options.neighbours is None:
             group = 3 if point_names is not None else 1
             coupled = CoupledResidualModel.fit(values, group, options.gp_selection)
-            if options.blend != "none":
-                inputs = boundary_features(values[:, 0], values[:, -1], options.condition_on)
-                coupled, prior = fit_blend(coupled, values, data, pca, inputs, group, options)
+            inputs = boundary_features(values[:, 0], values[:, -1], options.condition_on)
+            coupled, prior = fit_blend(coupled, values, data, pca, inputs, group, options)
         durations_model = fit_duration_model(
             movement_distance(values[:, 0], values[:, -1]), durations
         )
@@ -464,7 +463,7 @@ class EigenMotion:
             kernel = self._linear(weighting, _NO_CONSTRAINTS) if self.prior is not None else None
             v = self.values
             inputs = boundary_features(v[:, 0], v[:, -1], self.options.condition_on)
-            plan = BlendPlan.make(self._coupled_model(), kernel, inputs, v)
+            plan = BlendPlan.make(self._coupled_model(), kernel, inputs)
             self._cache[("blend", weighting)] = plan
         return plan
 

@@ -3,7 +3,8 @@
 The linear-Gaussian conditioning of a ProMP amounts to a linear regression of the whole motion on
 its start and goal, which extrapolates linearly just past the demonstrations, where a local kernel
 falls back towards its mean. :class:`LinearResidual` is that regression on the residual from the
-minimum-jerk blend: inputs standardised per dimension, a ridge on every coefficient but the
+minimum-jerk blend: inputs standardised per dimension (an input the same in every trial up to
+rounding is left unscaled), a ridge on every coefficient but the
 intercept, the ridge chosen by closed-form leave-one-out on the training trials. It is one of the
 means :mod:`eigenmotion.generate.mean_blend` may blend into the coupled GP's.
 """

@@ -12,7 +12,8 @@ smallest leave-one-out error over the training trials near its boundary values `
     ``ω_i(x) = exp(-(d_i² - min_j d_j²) / 2H²)``
 
 with ``d_i`` the distance of ``x`` from trial ``i``'s boundary values (the nearest trial has
-weight 1). The locality ``H`` is chosen from :data:`LOCALITIES` times the demonstrations' spacing,
+weight 1). The locality ``H`` is chosen from :data:`LOCALITIES` times the demonstrations' spacing
+(:func:`~eigenmotion.generate.mean_blend.reach_scale`),
 or ``H = ∞`` (every trial alike: the global choice of :mod:`~.mean_blend`), by nested
 leave-one-out on the training trials: each trial's weights are chosen from the other trials'
 errors alone and judged on that trial. Ties keep the candidate with the most GP (the grid's
@@ -97,7 +98,7 @@ def fit_local_choice(
         inputs: ``(N, q)`` the training trials' boundary values.
         candidates: ``(G, N, f, D)`` each trial's leave-one-out error under each candidate of
             ``grid`` ``(G, K)`` (:func:`~eigenmotion.generate.mean_blend.blend_errors`).
-        scale: the demonstrations' spacing (:func:`~eigenmotion.generate.mean_blend.spacing`);
+        scale: the demonstrations' spacing (:func:`~eigenmotion.generate.mean_blend.reach_scale`);
             the localities are ``localities`` times it.
         group_size: parameters sharing one weight.
     Returns:

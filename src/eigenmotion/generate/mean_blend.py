@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from eigenmotion.errors import InputError
 from eigenmotion.generate.baselines import minimum_jerk_profile
 from eigenmotion.generate.distances import others_sq_distances, sq_distances
 from eigenmotion.generate.eigenmotion_options import (
@@ -61,6 +62,8 @@ def spacing(inputs: np.ndarray, floor: float = 0.0) -> float:
     from its nearest other one, at least ``floor`` (1 if both are 0 up to rounding: inputs the
     same in every trial have no scale)."""
     x = np.asarray(inputs, dtype=float)
+    if not (np.all(np.isfinite(x)) and np.isfinite(floor)):
+        raise InputError("spacing: the inputs and the floor must be finite")
     h = max(float(np.sqrt(others_sq_distances(x).min(axis=1).max())), float(floor))
     return h if h > 1e-9 * (1.0 + float(np.abs(x).max(initial=0.0))) else 1.0
 
@@ -96,7 +99,7 @@ def nearest_sq_distance(inputs: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 def kernel_trust(inputs: np.ndarray, x: np.ndarray, scale: float) -> np.ndarray:
     """``t(x) = exp(-d²/2h²)`` ``(B,)`` for queries ``(B, q)``, ``d`` the distance from the
-    nearest training input ``(N, q)`` and ``h`` = ``scale`` (:func:`spacing`): 1 on a training
+    nearest training input ``(N, q)`` and ``h`` = ``scale`` (:func:`reach_scale`): 1 on a training
     input, 0 far from every one."""
     return np.exp(-0.5 * nearest_sq_distance(inputs, x) / scale**2)
 
@@ -194,9 +197,11 @@ def fit_blend(
     group_size: int = 3,
     options: EigenMotionOptions | None = None,
 ) -> tuple[CoupledResidualModel, KernelRidge | None]:
-    """The coupled model with the kernel regression's mean (and with ``linear`` the linear
-    regression's, :mod:`~eigenmotion.generate.linear_residual`) blended in where leave-one-out
-    says it predicts better, and the kernel regression (``None`` if no parameter uses it).
+    """The coupled model with its :attr:`~.coupled.CoupledResidualModel.reach_scale` and the
+    kernel regression's mean (and with ``linear`` the linear regression's,
+    :mod:`~eigenmotion.generate.linear_residual`) blended in where leave-one-out says it
+    predicts better (``blend="none"``: nothing blended), and the kernel regression (``None`` if
+    no parameter uses it).
 
     Args:
         coupled: the coupled GP fitted on ``values``.
@@ -209,15 +214,18 @@ def fit_blend(
             the defaults).
     """
     opt = options or EigenMotionOptions()
+    coupled = replace(coupled, reach_scale=reach_scale(inputs, values))
+    if opt.blend == "none":
+        return coupled, None
     linear = opt.blend == "kernel+linear"
     choice_group = group_size if opt.blend_group == "point" else 1
     n = len(values)
     kernel = fit_kernel_ridge(inputs, pca.scores.reshape(n, -1))
-    h = reach_scale(kernel.inputs, values)
+    h = coupled.reach_scale
     kernel_err, trust = kernel_loo(data, pca, kernel, h)
     others = [kernel_err]
     trusts = [trust]
-    h_lin = h if opt.linear_trust == "spacing" else spread(kernel.inputs)
+    h_lin = h if opt.linear_trust == "spacing" else max(spread(kernel.inputs), h)
     lin = None
     if linear:
         blocks = data.shape[-1] if opt.linear_ridge == "parameter" else 1
@@ -301,11 +309,9 @@ class BlendPlan:
         coupled: CoupledResidualModel,
         kernel: LinearGenerator | None,
         train_inputs: np.ndarray,
-        values: np.ndarray,
     ) -> BlendPlan:
         """The plan of ``coupled``'s weights with the model's kernel generator ``kernel``
-        (``train_inputs`` ``(N, q)``: the inputs of the training trajectories ``values``
-        ``(N, f, D)``)."""
+        (``train_inputs`` ``(N, q)``: the training trials' inputs)."""
         wk = np.asarray(coupled.kernel_weights if kernel is not None else (), dtype=float)
         wl = np.asarray(coupled.linear_weights, dtype=float)
         ck = np.flatnonzero(wk)
@@ -326,7 +332,7 @@ class BlendPlan:
             train_inputs,
             coupled.linear_trust_scale or coupled.trust_scale,
             _factored_linear(coupled, wl),
-            reach_scale(train_inputs, values),
+            coupled.reach_scale or spacing(train_inputs),
         )
 
     def trust(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray]:
@@ -402,8 +408,8 @@ def blend_into(
 
 def reach_fade(d2: np.ndarray, reach: float) -> np.ndarray:
     """Weight ``(B,)`` of the learned deviation at squared distances ``d2`` ``(B,)`` of the
-    boundary values from the nearest demonstration's: 1 within ``reach`` (the demonstrations'
-    :func:`spacing` ``h``), 0 from ``2h`` on, ``1 - m((d - h)/h)`` between (``m`` the
+    boundary values from the nearest demonstration's: 1 within ``reach`` (``h``, the
+    demonstrations' :func:`reach_scale`), 0 from ``2h`` on, ``1 - m((d - h)/h)`` between (``m`` the
     minimum-jerk profile, so the motion changes smoothly with the goal)."""
     u = np.clip(np.sqrt(np.maximum(d2, 0.0)) / reach - 1.0, 0.0, 1.0)
     return 1.0 - minimum_jerk_profile(u)
@@ -421,9 +427,10 @@ def fade_to_prior(
     beyond the demonstrations' reach, in place: ``mj + w (out - mj)``, ``w`` the
     :func:`reach_fade` of the flat ``(B, D)`` ``starts`` and ``goals`` (``d2``: their squared
     distances from the nearest training input, if known). A motion more than twice the
-    demonstrations' spacing from every demonstration is the prior's (minimum jerk) whatever the
-    GP's length scale and the other means' extrapolation; within the spacing (where every
-    held-out training trial of the leave-one-out choices is) nothing changes."""
+    demonstrations' :func:`reach_scale` from every demonstration is the prior's (minimum jerk)
+    whatever the GP's length scale and the other means' extrapolation; within it (where every
+    held-out training trial of the leave-one-out choices is: it is at least their spacing)
+    nothing changes."""
     if d2 is None:
         d2 = nearest_sq_distance(plan.train_inputs, boundary_features(starts, goals, condition_on))
     far = d2 > plan.reach**2

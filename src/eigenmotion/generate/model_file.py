@@ -280,6 +280,8 @@ def _check_coupled(
         _real(p, header["trust_scale"], "coupled.trust_scale", 0.0, 1e12, True)
     if "linear_trust_scale" in header:
         _real(p, header["linear_trust_scale"], "coupled.linear_trust_scale", 0.0, 1e12)
+    if "reach_scale" in header:
+        _real(p, header["reach_scale"], "coupled.reach_scale", 0.0, 1e12)
     local = _local_arrays(p, header, arrays, n, d, big)
     rank = header.get("rank")
     if isinstance(rank, bool) or not isinstance(rank, int) or not 0 <= rank <= f * d:
