@@ -158,13 +158,15 @@ class Viewer:
         return self.content.duration
 
     def set_time(self, t: float) -> None:
-        """Pose everything at time ``t`` s (the time slider's callback)."""
+        """Pose everything at time ``t`` s (the time slider's callback); :attr:`time` is set
+        once everything is posed, so a reader that sees the new time sees the new pose."""
+        t = float(t)
         with self._lock, self.server.atomic():
-            self.time = float(t)
             if self.motion_nodes is not None:
-                self.motion_nodes.set_time(self.time)
+                self.motion_nodes.set_time(t)
             if self.path_nodes is not None:
-                self.path_nodes.set_time(self.time)
+                self.path_nodes.set_time(t)
+            self.time = t
 
     def _play(self) -> None:
         period = 1.0 / self.options.fps
