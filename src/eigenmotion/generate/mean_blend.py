@@ -14,8 +14,9 @@ by the leave-one-out errors of both models on the training trials (the error of 
 same blend of the errors), and
 ``t(x) = exp(-d(x)²/2h²)`` the trust in the regression, ``d`` the distance of the boundary values
 from the nearest demonstration's and ``h`` the demonstrations' spacing, at least a fifth of their
-movement (:func:`reach_scale`; 1 on a training input, 0 far from all of them): far from the demonstrations the kernel regression only returns the mean
-residual, so its weight goes to zero there and the motion is the GP's, i.e. minimum jerk.
+movement (:func:`reach_scale`; 1 on a training input, 0 far from all of them): far from the
+demonstrations the kernel regression only returns the mean residual, so its weight goes to zero
+there and the motion is the GP's, i.e. minimum jerk.
 Nothing of a held-out test is used.
 """
 
