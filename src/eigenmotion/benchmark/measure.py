@@ -9,8 +9,7 @@ shoulder paths. Measures against the held-out human trial, on normalised time (f
 * ``wrist_position_rms_m`` / ``wrist_velocity_rms_mps``: RMS of the wrist position / velocity
   error (Euclidean, over normalised time; velocities with the test duration);
   ``wrist_path_rms_m``: the distance between the wrist's path and the human's whatever the
-  timing (:func:`~eigenmotion.evaluate.metrics.path_error`): the part of the position error
-  that is not timing;
+  timing (:func:`~eigenmotion.evaluate.metrics.path_error`: the path alone, timing left out);
 * ``elbow_position_rms_m``: the elbow from the elbow model on the method's wrist and shoulder
   (VSDH: its own simulated elbow); ``elbow_eea_position_rms_m``: the elbow model's elbow for
   every method (VSDH included);

@@ -95,10 +95,10 @@ def path_error(curve: np.ndarray, reference: np.ndarray) -> float:
     """The distance between the paths of a ``(f, 3)`` curve and a ``(f_ref, 3)`` reference,
     whatever their timing, m: ``sqrt((mean d(c_k, R)² + mean d(r_k, C)²)/2)``, the ``c_k`` and
     ``r_k`` evenly spaced along each path's length (as many as the longer curve has samples; the
-    means by the trapezoidal rule) and
-    ``d(x, R)`` the distance of a point from the other path's polyline. It is 0 for the
-    reference re-timed and the offset for a parallel copy, and it does not change with the
-    speed along either path; symmetric, so a path that stops short or overshoots is not free.
+    means by the trapezoidal rule) and ``d(x, R)`` the distance of a point from the other path's
+    polyline. It is 0 for the reference re-timed and the offset for a parallel copy, and it does
+    not change with the speed along either path; symmetric, so a path that stops short or
+    overshoots is not free.
     """
     c = np.asarray(curve, dtype=float)
     r = np.asarray(reference, dtype=float)
