@@ -104,6 +104,8 @@ def main() -> None:
     EigenMotion.fit(trials)
     print(f"em_default_fit_ms: {1e3 * (time.perf_counter() - t):.1f}")
     print(f"em_default_shrinkage: {default.coupled.gp.shrinkage:.2f}")
+    choice = type(default.coupled.local).__name__ if default.coupled.local else "global"
+    print(f"em_default_blend_choice: {choice}")
     em = {
         "em_paper_generate_us": lambda: paper.generate(s, g, 1.0),
         "em_paper_generate_parameters_us": lambda: paper.generate_parameters(s_flat, g_flat),

@@ -72,6 +72,7 @@ VARIANTS = {
     "EM-linear-spread-local": EigenMotionOptions(
         blend="kernel+linear", linear_trust="spread", blend_choice="local"
     ),
+    "EM-global": EigenMotionOptions(blend_choice="global"),
 }
 EDGES = (("row", 0), ("row", 6), ("column", 0), ("column", 6))
 

@@ -348,9 +348,9 @@ def test_every_linear_blend_option_meets_its_ends_saves_and_matches_a_batch(tmp_
 @pytest.mark.parametrize(
     "options",
     [
-        SPREAD,
-        {**SPREAD, "linear_ridge": "parameter"},
-        {"blend": "kernel+linear", "condition_on": "goal"},
+        {**SPREAD, "blend_choice": "global"},
+        {**SPREAD, "linear_ridge": "parameter", "blend_choice": "global"},
+        {"blend": "kernel+linear", "condition_on": "goal", "blend_choice": "global"},
         {**SPREAD, "blend_choice": "local"},
     ],
 )

@@ -396,7 +396,8 @@ METHODS: dict[str, tuple[Callable[[], Method], str]] = {
         "leave-one-out error), shrunk towards minimum jerk by leave-one-out on the training "
         "trials, each coordinate blended with the kernel "
         "regression's and a linear regression's means where leave-one-out on the training "
-        "trials says they predict better, with a calibrated band",
+        "trials says they predict better (for a goal inside the training goals, on the "
+        "training trials inside the others' goals), with a calibrated band",
     ),
     "EM-kernel": (
         lambda: EigenMotionMethod("EM-kernel", EigenMotionOptions(conditioning="kernel")),

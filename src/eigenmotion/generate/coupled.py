@@ -22,6 +22,7 @@ import numpy as np
 from eigenmotion.errors import InputError
 from eigenmotion.generate.eigenmotion_options import boundary_blend
 from eigenmotion.generate.gp import SharedKernelGP, fit_shared_gp, recalibrated
+from eigenmotion.generate.interior_blend import InteriorChoice
 from eigenmotion.generate.linear_residual import LinearResidual
 from eigenmotion.generate.local_blend import LocalChoice
 
@@ -37,6 +38,7 @@ SHRINKAGE_BLOCKS = "parameter"
 _CHUNK = 1024
 LINEAR_ARRAYS = ("centre", "scale", "coef")
 LOCAL_ARRAYS = ("inputs", "errors", "grid")
+INTERIOR_ARRAYS = ("choices", "centre", "axes", "facets")
 ARRAYS = ("inputs", "dual", "precision", "output_scale", "levels", "radii", "output_mean")
 
 
@@ -87,9 +89,10 @@ class CoupledResidualModel:
         linear_weights: ``(D,)`` its weight per parameter (empty without it).
         linear_trust_scale: ``h`` of the linear regression's trust (0: :attr:`trust_scale`).
         local: the per-motion choice of the blend weights
-            (:mod:`~eigenmotion.generate.local_blend`), or ``None``: :attr:`kernel_weights` and
-            :attr:`linear_weights` everywhere (with a local choice they only mark the parameters
-            it may blend).
+            (:mod:`~eigenmotion.generate.local_blend` or
+            :mod:`~eigenmotion.generate.interior_blend`), or ``None``: :attr:`kernel_weights` and
+            :attr:`linear_weights` everywhere (with a per-motion choice they only mark the
+            parameters it may blend).
         reach_scale: the scale of the fade to minimum jerk beyond the demonstrations
             (:func:`~eigenmotion.generate.mean_blend.reach_scale`, fixed at the fit); 0: the
             training inputs' spacing (models saved before it was stored).
@@ -105,7 +108,7 @@ class CoupledResidualModel:
     linear: LinearResidual | None = None
     linear_weights: tuple[float, ...] = ()
     linear_trust_scale: float = 0.0
-    local: LocalChoice | None = None
+    local: LocalChoice | InteriorChoice | None = None
     reach_scale: float = 0.0
 
     def _scale(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
@@ -171,7 +174,7 @@ class CoupledResidualModel:
         linear: LinearResidual | None = None,
         linear_weights: np.ndarray | None = None,
         linear_trust_scale: float = 0.0,
-        local: LocalChoice | None = None,
+        local: LocalChoice | InteriorChoice | None = None,
     ) -> CoupledResidualModel:
         """The model with :attr:`kernel_weights` ``weights`` ``(D,)``, :attr:`trust_scale`,
         :attr:`linear`, :attr:`linear_weights`, :attr:`linear_trust_scale` and :attr:`local`,
@@ -235,6 +238,8 @@ class CoupledResidualModel:
     def header(self) -> dict[str, Any]:
         """JSON-able scalars of the model (arrays: :meth:`arrays`)."""
         gp = self.gp
+        local = self.local if isinstance(self.local, LocalChoice) else None
+        interior = self.local if isinstance(self.local, InteriorChoice) else None
         return {
             "n_frames": self.n_frames,
             "n_parameters": self.n_parameters,
@@ -246,8 +251,9 @@ class CoupledResidualModel:
             "linear_weights": list(self.linear_weights),
             "linear_ridge": None if self.linear is None else self.linear.ridge,
             "linear_trust_scale": self.linear_trust_scale,
-            "local_locality": None if self.local is None else self.local.locality,
-            "local_group_size": None if self.local is None else self.local.group_size,
+            "local_locality": local.locality if local else None,
+            "local_group_size": local.group_size if local else None,
+            "interior_min_depth": interior.min_depth if interior else None,
             "reach_scale": self.reach_scale,
             **{
                 k: float(getattr(gp, k))
@@ -276,8 +282,9 @@ class CoupledResidualModel:
             for k in LINEAR_ARRAYS:
                 out[f"{prefix}linear_{k}"] = np.asarray(getattr(self.linear, k))
         if self.local is not None:
-            for k in LOCAL_ARRAYS:
-                out[f"{prefix}local_{k}"] = np.asarray(getattr(self.local, k))
+            kind = "interior" if isinstance(self.local, InteriorChoice) else "local"
+            for k in INTERIOR_ARRAYS if kind == "interior" else LOCAL_ARRAYS:
+                out[f"{prefix}{kind}_{k}"] = np.asarray(getattr(self.local, k))
         return out
 
     @staticmethod
@@ -295,10 +302,14 @@ class CoupledResidualModel:
         lin_trust = float(h.pop("linear_trust_scale", 0.0))
         locality, local_group = h.pop("local_locality", None), h.pop("local_group_size", None)
         reach = float(h.pop("reach_scale", 0.0))
-        local = None
+        depth = h.pop("interior_min_depth", None)
+        local: LocalChoice | InteriorChoice | None = None
         if locality is not None:
             parts = {k: arrays[f"{prefix}local_{k}"] for k in LOCAL_ARRAYS}
             local = LocalChoice(**parts, group_size=int(local_group), locality=float(locality))
+        elif depth is not None:
+            parts = {k: arrays[f"{prefix}interior_{k}"] for k in INTERIOR_ARRAYS}
+            local = InteriorChoice(**parts, min_depth=float(depth))
         linear = None
         if lin_weights:
             lin = {k: arrays[f"{prefix}linear_{k}"] for k in LINEAR_ARRAYS}

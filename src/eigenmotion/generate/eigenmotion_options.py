@@ -29,7 +29,7 @@ LINEAR_TRUSTS = ("spacing", "spread")
 LINEAR_RIDGES = ("shared", "parameter")
 LINEAR_INPUTS = ("boundary", "smoothed")
 BLEND_GROUPS = ("parameter", "point")
-BLEND_CHOICES = ("global", "local")
+BLEND_CHOICES = ("interior", "global", "local")
 GP_SELECTIONS = SELECTIONS  # the GP owns its selection rules
 AXES = "xyz"
 
@@ -76,9 +76,12 @@ class EigenMotionOptions:
             applied to the requested start and goal.
         blend_group: what shares one blend weight: each ``"parameter"`` or each ``"point"``
             (its x, y, z).
-        blend_choice: ``"global"`` (one set of weights for every motion) or ``"local"`` (per
-            motion, from the leave-one-out errors of the training trials near its boundary
-            values, :mod:`eigenmotion.generate.local_blend`).
+        blend_choice: ``"interior"`` (default: the weights of a motion whose goal lies inside
+            the demonstrations' goals chosen on the training trials inside the others' goals,
+            every other motion's on all trials, :mod:`eigenmotion.generate.interior_blend`),
+            ``"global"`` (one set of weights for every motion) or ``"local"`` (per motion, from
+            the leave-one-out errors of the training trials near its boundary values,
+            :mod:`eigenmotion.generate.local_blend`).
         gp_selection: how the coupled GP's kernel, noise and shrinkage are picked among its
             candidates by leave-one-out (:func:`~eigenmotion.generate.gp.fit_shared_gp`):
             ``"one-se"`` (default: the one with the fewest effective degrees of freedom within
@@ -97,7 +100,7 @@ class EigenMotionOptions:
     linear_ridge: str = "shared"
     linear_inputs: str = "boundary"
     blend_group: str = "parameter"
-    blend_choice: str = "global"
+    blend_choice: str = "interior"
     gp_selection: str = "one-se"
 
     def __post_init__(self) -> None:

@@ -1,8 +1,10 @@
 """Blend weights chosen per motion from the leave-one-out errors of the nearby training trials
 (docs/method.md §4).
 
-:mod:`eigenmotion.generate.mean_blend` gives each coordinate one weight ``γ`` for the whole
-workspace, chosen by the leave-one-out errors of all training trials. Which mean predicts a
+With ``blend_choice="global"`` :mod:`eigenmotion.generate.mean_blend` gives each coordinate one
+weight ``γ`` for the whole workspace, chosen by the leave-one-out errors of all training trials
+(the default, :mod:`eigenmotion.generate.interior_blend`, tells the inside of the
+demonstrations' goals from the rest). Which mean predicts a
 person's motion best may differ across the workspace (a linear trend in one region, the kernel
 regression's local deviations or the GP's shrunk mean elsewhere). With a local choice the weights
 of a motion are the candidates of :func:`~eigenmotion.generate.mean_blend.weight_grid` with the

@@ -17,6 +17,10 @@ from the nearest demonstration's and ``h`` the demonstrations' spacing, at least
 movement (:func:`reach_scale`; 1 on a training input, 0 far from all of them): far from the
 demonstrations the kernel regression only returns the mean residual, so its weight goes to zero
 there and the motion is the GP's, i.e. minimum jerk.
+By default (``blend_choice="interior"``, :mod:`eigenmotion.generate.interior_blend`) the
+``γ_d`` of a motion whose goal lies inside the demonstrations' goals are chosen on the training
+trials inside the other trials' goals; ``"local"`` (:mod:`eigenmotion.generate.local_blend`)
+chooses them from the trials near each motion.
 Nothing of a held-out test is used.
 """
 
@@ -37,6 +41,7 @@ from eigenmotion.generate.eigenmotion_options import (
     boundary_blend,
     boundary_features,
 )
+from eigenmotion.generate.interior_blend import InteriorChoice, fit_interior_choice
 from eigenmotion.generate.linear_residual import (
     FactoredLinear,
     fit_linear_residual,
@@ -241,10 +246,17 @@ def fit_blend(
         trusts.append(np.exp(-0.5 * d2.min(axis=1) / h_lin**2))
     coupled_err = coupled.loo_errors(values)
     t = np.stack(trusts, axis=1)
-    local = None
+    local: LocalChoice | InteriorChoice | None = None
     if opt.blend_choice == "local":
         local, errors = _local(coupled_err, others, t, inputs, h, choice_group)
-    if local is not None:
+    elif opt.blend_choice == "interior":
+        goals = inputs[:, -coupled_err.shape[-1] :]
+        local, errors = fit_interior_choice(
+            goals, *_candidates(coupled_err, others, t), choice_group
+        )
+    if isinstance(local, InteriorChoice):
+        weights = (local.choices > 0).any(axis=0).astype(float)  # the parameters it may blend
+    elif local is not None:
         weights = np.ones((len(others), coupled_err.shape[-1]))  # what the choice may give
     else:
         weights = choose_blend(coupled_err, others, t, choice_group)
@@ -266,12 +278,20 @@ def _local(
 ) -> tuple[LocalChoice | None, np.ndarray]:
     """The local choice of :mod:`~eigenmotion.generate.local_blend` and its nested errors, or
     ``None`` when the global choice (``H = ∞``) predicts the training trials as well."""
-    grid = np.asarray(weight_grid(len(others)))
-    cand = np.stack([blend_errors(coupled_err, others, trust, w) for w in grid])
+    cand, grid = _candidates(coupled_err, others, trust)
     local, nested = fit_local_choice(inputs, cand, grid, h, group)
     if not np.isfinite(local.locality):
         return None, nested
     return local, nested
+
+
+def _candidates(
+    coupled_err: np.ndarray, others: Sequence[np.ndarray], trust: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The blended leave-one-out errors ``(G, N, f, D)`` under every candidate of
+    :func:`weight_grid` and that grid ``(G, K)``."""
+    grid = np.asarray(weight_grid(len(others)))
+    return np.stack([blend_errors(coupled_err, others, trust, w) for w in grid]), grid
 
 
 #: Motions blended per chunk (bounds the temporaries of a large batch).
@@ -289,10 +309,14 @@ class BlendPlan:
         trust_scale: ``h``; train_inputs: ``(N, q)`` the training trials' regression inputs.
         linear_trust_scale: ``h`` of the linear regression's trust.
         linear: the linear regression's residual of the parameters it is blended into, each
-            scaled by its weight (with a local choice by 1, as the choice weighs per motion),
+            scaled by its weight (with a per-motion choice, local or interior, by 1, as the
+            choice weighs per motion),
             in low rank (:class:`~eigenmotion.generate.linear_residual.FactoredLinear`), or
             ``None``.
         reach: the training inputs' :func:`reach_scale`, the scale of :func:`reach_fade`.
+        sides: with an interior choice (:mod:`~eigenmotion.generate.interior_blend`), the plans
+            of its outside and inside weights (the blend is linear in the weights, so a motion
+            between the two is the same mix of the two plans' motions), else ``None``.
     """
 
     kernel_cols: np.ndarray
@@ -304,6 +328,7 @@ class BlendPlan:
     linear_trust_scale: float = 0.0
     linear: FactoredLinear | None = None
     reach: float = 1.0
+    sides: tuple[BlendPlan, BlendPlan] | None = None
 
     @staticmethod
     def make(
@@ -313,6 +338,22 @@ class BlendPlan:
     ) -> BlendPlan:
         """The plan of ``coupled``'s weights with the model's kernel generator ``kernel``
         (``train_inputs`` ``(N, q)``: the training trials' inputs)."""
+        if isinstance(coupled.local, InteriorChoice):
+            c = coupled.local.choices
+            sides = tuple(
+                BlendPlan.make(
+                    replace(
+                        coupled,
+                        kernel_weights=tuple(c[e, 0]),
+                        linear_weights=tuple(c[e, -1]) if c.shape[1] > 1 else (),
+                        local=None,
+                    ),
+                    kernel,
+                    train_inputs,
+                )
+                for e in (0, 1)
+            )
+            return replace(sides[0], sides=(sides[0], sides[1]))
         wk = np.asarray(coupled.kernel_weights if kernel is not None else (), dtype=float)
         wl = np.asarray(coupled.linear_weights, dtype=float)
         ck = np.flatnonzero(wk)
@@ -354,7 +395,8 @@ class BlendPlan:
 
 def _factored_linear(coupled: CoupledResidualModel, weights: np.ndarray) -> FactoredLinear | None:
     """``coupled``'s linear regression of the parameters with a weight in ``weights`` ``(D,)``,
-    each scaled by it (with a local choice: by 1, as the choice weighs per motion), in low rank,
+    each scaled by it (with a per-motion choice, local or interior: by 1, as the choice weighs
+    per motion), in low rank,
     or ``None``."""
     lin = coupled.linear
     if lin is None or not np.any(weights):
@@ -382,9 +424,71 @@ def blend_into(
         condition_on: the regression inputs (``"boundary"`` or ``"goal"``).
     """
     x = boundary_features(starts, goals, condition_on)
+    if plan.sides is None or not isinstance(coupled.local, InteriorChoice):
+        local = coupled.local.weights(x) if coupled.local is not None else None
+        d2 = _blend(out, starts, goals, x, plan, local, condition_on)
+        return fade_to_prior(out, starts, goals, plan, condition_on, d2)
+    depth = coupled.local.depth(x)
+    d2 = np.empty(out.shape[0])
+    for lo in range(0, out.shape[0], CHUNK):
+        sl = slice(lo, lo + CHUNK)
+        d2[sl] = _blend_sides(
+            out[sl], starts[sl], goals[sl], x[sl], depth[sl], coupled.local, plan, condition_on
+        )
+    return fade_to_prior(out, starts, goals, plan, condition_on, d2)
+
+
+def _blend_sides(
+    out: np.ndarray,
+    starts: np.ndarray,
+    goals: np.ndarray,
+    x: np.ndarray,
+    depth: np.ndarray,
+    choice: InteriorChoice,
+    plan: BlendPlan,
+    condition_on: str,
+) -> np.ndarray:
+    """:func:`_blend` of one chunk with an interior choice: every motion from the outside plan,
+    and those inside or on the margin mixed with the inside plan's motion at the choice's
+    :meth:`~eigenmotion.generate.interior_blend.InteriorChoice.ramp` (the blend is linear in
+    its weights); ``depth`` ``(b,)`` the goals' depths; returns the squared distances ``(b,)``
+    from the nearest training input."""
+    sides = plan.sides
+    assert sides is not None
+    lo, hi, margin = depth.min(), depth.max(), choice.min_depth
+    if hi <= margin or lo >= 2.0 * margin:  # every motion on one side (a single one often is)
+        return _blend(
+            out,
+            starts,
+            goals,
+            x,
+            sides[int(lo >= 2.0 * margin and hi > margin)],
+            None,
+            condition_on,
+        )
+    r = choice.ramp_of_depth(depth)
+    rows = r > 0.0
+    inner = out[rows]  # the GP's mean of the motions inside or on the margin (a copy)
+    d2 = _blend(out, starts, goals, x, sides[0], None, condition_on)
+    _blend(inner, starts[rows], goals[rows], x[rows], sides[1], None, condition_on)
+    out[rows] += r[rows][:, None, None] * (inner - out[rows])
+    return d2
+
+
+def _blend(
+    out: np.ndarray,
+    starts: np.ndarray,
+    goals: np.ndarray,
+    x: np.ndarray,
+    plan: BlendPlan,
+    local: np.ndarray | None,
+    condition_on: str,
+) -> np.ndarray:
+    """The blend of :func:`blend_into` with one plan (``local``: per-motion weights
+    ``(B, K, D)`` or ``None``), in place; returns the squared distances ``(B,)`` of the inputs
+    ``x`` from the nearest training input."""
     trust, trust_lin, w, d2 = plan.trust(x)
     ck = plan.kernel_cols
-    local = coupled.local.weights(x) if coupled.local is not None else None
     for lo in range(0, out.shape[0], CHUNK):
         sl = slice(lo, lo + CHUNK)
         s, g = starts[sl], goals[sl]
@@ -404,7 +508,7 @@ def blend_into(
             _add_linear(out[sl], pair, x[sl], trust_lin[sl], plan.linear, loc)
         if k is not None:
             out[sl, :, ck] += k
-    return fade_to_prior(out, starts, goals, plan, condition_on, d2)
+    return d2
 
 
 def reach_fade(d2: np.ndarray, reach: float) -> np.ndarray:

@@ -144,7 +144,10 @@ def _real(
 ) -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise DataFormatError(path, f"header {name} is {str(value)[:30]!r}, expected a number")
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:
+        raise DataFormatError(path, f"header {name} is out of range") from None
     if not math.isfinite(x) or x < low or x > high or (open_low and x == low):
         raise DataFormatError(path, f"header {name} = {x:g} is out of range")
     return x
@@ -283,6 +286,7 @@ def _check_coupled(
     if "reach_scale" in header:
         _real(p, header["reach_scale"], "coupled.reach_scale", 0.0, 1e12)
     local = _local_arrays(p, header, arrays, n, d, big)
+    local.update(_interior_arrays(p, header, arrays, d, big))
     rank = header.get("rank")
     if isinstance(rank, bool) or not isinstance(rank, int) or not 0 <= rank <= f * d:
         raise DataFormatError(p, f"header coupled.rank {str(rank)[:20]!r} is invalid")
@@ -334,6 +338,42 @@ def _local_arrays(
         raise DataFormatError(
             p, "arrays 'coupled_local_grid' and 'coupled_local_errors' must be >= 0"
         )
+    return out
+
+
+def _interior_arrays(
+    p: Path, header: dict[str, Any], arrays: Mapping[str, np.ndarray], d: int, big: float
+) -> dict[str, np.ndarray]:
+    """The interior blend choice's arrays (prefix ``coupled_interior_``), if the header has one."""
+    depth = header.get("interior_min_depth")
+    if depth is None:
+        return {}
+    if header.get("local_locality") is not None:
+        raise DataFormatError(p, "header coupled has both a local and an interior blend choice")
+    _real(p, depth, "coupled.interior_min_depth", 0.0, big)
+    choices = arrays.get("coupled_interior_choices")
+    axes = arrays.get("coupled_interior_axes")
+    facets = arrays.get("coupled_interior_facets")
+    k = choices.shape[1] if choices is not None and choices.ndim == 3 else 0
+    a = axes.shape[0] if axes is not None and axes.ndim == 2 else 0
+    f = facets.shape[0] if facets is not None and facets.ndim == 2 else 0
+    if not 1 <= k <= 2 or not 1 <= a <= 3 or f < 2:
+        raise DataFormatError(p, "arrays 'coupled_interior_*' have the wrong shapes")
+    out = {
+        "coupled_interior_choices": _array(p, arrays, "coupled_interior_choices", (2, k, d), 1.0),
+        "coupled_interior_centre": _array(p, arrays, "coupled_interior_centre", (d,), big),
+        "coupled_interior_axes": _array(p, arrays, "coupled_interior_axes", (a, d), 1.0 + 1e-9),
+        "coupled_interior_facets": _array(p, arrays, "coupled_interior_facets", (f, a + 1), big),
+    }
+    c = out["coupled_interior_choices"]
+    if (c < 0).any() or (c.sum(axis=1) > 1.0 + 1e-9).any():
+        raise DataFormatError(p, "array 'coupled_interior_choices' must be >= 0, summing to <= 1")
+    for i, key in enumerate(("kernel_weights", "linear_weights")):
+        marks = np.asarray(header.get(key) or [0.0] * d, dtype=float) > 0  # checked above
+        if (i == 1 and marks.any() and k != 2) or (i < k and (c[:, i][:, ~marks] != 0).any()):
+            raise DataFormatError(
+                p, f"array 'coupled_interior_choices' does not match header coupled.{key}"
+            )
     return out
 
 
