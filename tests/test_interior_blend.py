@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from eigenmotion.errors import DataFormatError, InputError
-from eigenmotion.generate import ConstraintSpec, EigenMotion, EigenMotionOptions, minimum_jerk
+from eigenmotion.generate import ConstraintSpec, EigenMotion, EigenMotionOptions
 from eigenmotion.generate.interior_blend import (
     DEPTH_SHARE,
     InteriorChoice,
@@ -19,7 +19,8 @@ from eigenmotion.generate.interior_blend import (
     interior_trials,
 )
 from eigenmotion.generate.mean_blend import weight_grid
-from test_coupled import F, gp_reaches
+from test_coupled import gp_reaches
+from test_local_blend import assert_ends_and_prior
 
 
 def _grid(n: int, seed: int = 0) -> np.ndarray:
@@ -190,15 +191,7 @@ def test_the_default_is_the_interior_choice_and_keeps_ends_and_the_prior():
     assert EigenMotionOptions().blend_choice == "interior"
     model = EigenMotion.fit(gp_reaches(0, 40))
     assert isinstance(model.coupled.local, InteriorChoice)
-    train = gp_reaches(1, 40)
-    start, goal = train.positions[0, 0], train.positions[0, -1]
-    out = model.generate(start, goal).positions
-    np.testing.assert_array_equal(out[[0, -1]], np.stack([start, goal]))
-    far_goal = goal + np.array([1.0, 0.0, 0.0])  # 1 m outside every goal
-    far = model.generate(start, far_goal).positions
-    np.testing.assert_allclose(far, minimum_jerk(start, far_goal, F), atol=1e-3)
-    batch = model.generate_batch(np.stack([start, start]), np.stack([goal, far_goal]))
-    np.testing.assert_allclose(batch[0], out, atol=1e-12)
+    assert_ends_and_prior(model)
 
 
 def _with_interior_choice(model: EigenMotion) -> EigenMotion:

@@ -74,9 +74,9 @@ def test_the_choice_is_deterministic_and_ties_keep_the_gp():
     np.testing.assert_array_equal(tie.weights(q), 0.0)
 
 
-@pytest.mark.parametrize("blend", ["kernel", "kernel+linear"])
-def test_a_local_blend_model_meets_its_ends_and_gives_the_prior_far_away(blend):
-    model = EigenMotion.fit(gp_reaches(0, 40), blend=blend, blend_choice="local")
+def assert_ends_and_prior(model: EigenMotion) -> np.ndarray:
+    """``model`` meets a training-like start and goal exactly, gives minimum jerk 1 m outside
+    every goal, and the same motion alone and in a batch; returns that motion."""
     train = gp_reaches(1, 40)
     start, goal = train.positions[0, 0], train.positions[0, -1]
     out = model.generate(start, goal).positions
@@ -87,7 +87,15 @@ def test_a_local_blend_model_meets_its_ends_and_gives_the_prior_far_away(blend):
     np.testing.assert_allclose(far, minimum_jerk(start, far_goal, F), atol=1e-3)
     batch = model.generate_batch(np.stack([start, start]), np.stack([goal, far_goal]))
     np.testing.assert_allclose(batch[0], out, atol=1e-12)
+    return out
+
+
+@pytest.mark.parametrize("blend", ["kernel", "kernel+linear"])
+def test_a_local_blend_model_meets_its_ends_and_gives_the_prior_far_away(blend):
+    model = EigenMotion.fit(gp_reaches(0, 40), blend=blend, blend_choice="local")
+    out = assert_ends_and_prior(model)
     again = EigenMotion.fit(gp_reaches(0, 40), blend=blend, blend_choice="local")
+    start, goal = gp_reaches(1, 40).positions[0, [0, -1]]
     np.testing.assert_array_equal(again.generate(start, goal).positions, out)
 
 

@@ -321,12 +321,9 @@ def _local_arrays(
     group = header.get("local_group_size")
     if isinstance(group, bool) or not isinstance(group, int) or group < 1 or d % group:
         raise DataFormatError(p, f"header coupled.local_group_size must divide {d}")
-    errors = arrays.get("coupled_local_errors")
-    grid = arrays.get("coupled_local_grid")
-    inputs = arrays.get("coupled_local_inputs")
-    g = errors.shape[1] if errors is not None and errors.ndim == 3 else 0
-    k = grid.shape[1] if grid is not None and grid.ndim == 2 else 0
-    q = inputs.shape[1] if inputs is not None and inputs.ndim == 2 else 0
+    g = _dim(arrays, "coupled_local_errors", 3, 1)
+    k = _dim(arrays, "coupled_local_grid", 2, 1)
+    q = _dim(arrays, "coupled_local_inputs", 2, 1)
     if g == 0 or k == 0 or q not in (d, 2 * d):
         raise DataFormatError(p, "arrays 'coupled_local_*' have the wrong shapes")
     out = {
@@ -341,6 +338,12 @@ def _local_arrays(
     return out
 
 
+def _dim(arrays: Mapping[str, np.ndarray], name: str, ndim: int, axis: int) -> int:
+    """The length of axis ``axis`` of array ``name`` if it has ``ndim`` dimensions, else 0."""
+    a = arrays.get(name)
+    return int(a.shape[axis]) if a is not None and a.ndim == ndim else 0
+
+
 def _interior_arrays(
     p: Path, header: dict[str, Any], arrays: Mapping[str, np.ndarray], d: int, big: float
 ) -> dict[str, np.ndarray]:
@@ -351,12 +354,9 @@ def _interior_arrays(
     if header.get("local_locality") is not None:
         raise DataFormatError(p, "header coupled has both a local and an interior blend choice")
     _real(p, depth, "coupled.interior_min_depth", 0.0, big)
-    choices = arrays.get("coupled_interior_choices")
-    axes = arrays.get("coupled_interior_axes")
-    facets = arrays.get("coupled_interior_facets")
-    k = choices.shape[1] if choices is not None and choices.ndim == 3 else 0
-    a = axes.shape[0] if axes is not None and axes.ndim == 2 else 0
-    f = facets.shape[0] if facets is not None and facets.ndim == 2 else 0
+    k = _dim(arrays, "coupled_interior_choices", 3, 1)
+    a = _dim(arrays, "coupled_interior_axes", 2, 0)
+    f = _dim(arrays, "coupled_interior_facets", 2, 0)
     if not 1 <= k <= 2 or not 1 <= a <= 3 or f < 2:
         raise DataFormatError(p, "arrays 'coupled_interior_*' have the wrong shapes")
     out = {
