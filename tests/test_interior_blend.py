@@ -88,14 +88,6 @@ def _two_situations(n: int = 7, seed: int = 1) -> tuple[np.ndarray, np.ndarray, 
     return goals, cand, np.array([[0.0], [0.5], [1.0]])
 
 
-def _all_trials_choice(cand: np.ndarray) -> np.ndarray:
-    """The errors ``(N, f, D)`` under each coordinate's candidate with the smallest mean
-    error norm over all trials."""
-    norms = np.sqrt((cand**2).sum(axis=2))  # (G, N, D)
-    pick = np.argmin(norms.mean(axis=1), axis=0)  # (D,)
-    return np.stack([cand[pick[d], :, :, d] for d in range(cand.shape[-1])], axis=-1)
-
-
 def test_a_goal_inside_gets_the_interior_trials_choice():
     goals, cand, grid = _two_situations()
     choice, errors = fit_interior_choice(goals, cand, grid)
@@ -115,24 +107,24 @@ def test_the_interior_trials_do_not_bring_in_a_mean_all_trials_reject():
     goals, cand, grid = _two_situations()
     gp_wins = cand.copy()
     gp_wins[1:, _edges(7)] *= 10.0  # all trials now choose the GP alone
-    choice, errors = fit_interior_choice(goals, gp_wins, grid)
-    assert choice is None  # although the interior trials prefer the kernel regression
-    np.testing.assert_array_equal(errors, gp_wins[0])
+    # although the interior trials prefer the kernel regression
+    assert fit_interior_choice(goals, gp_wins, grid) is None
 
 
 def test_a_coordinate_all_trials_give_the_gp_keeps_it_while_the_others_change():
     goals, cand, grid = _two_situations()
     mixed = cand.copy()
     mixed[1:, _edges(7), :, 0] *= 10.0  # coordinate 0: all trials choose the GP alone
-    choice, _ = fit_interior_choice(goals, mixed, grid)
-    assert choice is not None
-    np.testing.assert_array_equal(choice.choices[:, 0], [[0.0, 0.5, 0.5], [0.0, 1.0, 1.0]])
+    made = fit_interior_choice(goals, mixed, grid)
+    assert made is not None
+    np.testing.assert_array_equal(made[0].choices[:, 0], [[0.0, 0.5, 0.5], [0.0, 1.0, 1.0]])
 
 
 def test_the_weights_change_smoothly_across_the_margin():
     goals, cand, grid = _two_situations()
-    choice, _ = fit_interior_choice(goals, cand, grid)
-    assert choice is not None
+    made = fit_interior_choice(goals, cand, grid)
+    assert made is not None
+    choice = made[0]
     # from the left edge (u = 0) towards the centre, in steps of 1 mm
     path = goals[3] + np.linspace(0.0, 0.3, 301)[:, None] * np.array([0.0, 1.0, 0.0])
     w = choice.weights(path)[:, 0, 0]
@@ -156,33 +148,30 @@ def test_repetitions_of_one_target_do_not_shrink_the_spacing():
 
 def test_without_interior_trials_or_a_difference_there_is_no_interior_choice():
     goals, cand, grid = _two_situations(3)  # a 3x3 block: its centre alone is interior
-    choice, errors = fit_interior_choice(goals, cand, grid)
-    assert choice is None
-    np.testing.assert_array_equal(errors, _all_trials_choice(cand))
+    assert fit_interior_choice(goals, cand, grid) is None
     goals, cand, grid = _two_situations()
     same = np.stack([cand[1] + 1.0, cand[1], cand[1] + 1.0])  # the half blend is best inside too
-    assert fit_interior_choice(goals, same, grid)[0] is None
-    assert fit_interior_choice(np.ones_like(goals), cand, grid)[0] is None  # one goal
+    assert fit_interior_choice(goals, same, grid) is None
+    assert fit_interior_choice(np.ones_like(goals), cand, grid) is None  # one goal
     with pytest.raises(InputError):
         fit_interior_choice(goals[:-1], cand, grid)
 
 
 def test_with_few_exterior_trials_all_trials_choose():
     goals, cand, grid = _two_situations(6)  # 20 of 36 trials on the edge
-    assert fit_interior_choice(goals, cand, grid)[0] is not None
+    assert fit_interior_choice(goals, cand, grid) is not None
     rng = np.random.default_rng(3)
     extra = np.concatenate([np.full((60, 1), 0.4), rng.uniform(0.12, 0.38, (60, 2))], axis=1)
     dense = np.concatenate([goals, extra])  # 20 of 96 on the edge: under a quarter
     more = np.concatenate([cand, cand[:, 7:8].repeat(60, axis=1)], axis=1)
-    choice, errors = fit_interior_choice(dense, more, grid)
-    assert choice is None
-    np.testing.assert_array_equal(errors, _all_trials_choice(more))
+    assert fit_interior_choice(dense, more, grid) is None
 
 
 def test_the_grouped_choice_picks_one_weight_per_point():
     goals, cand, grid = _two_situations()
-    choice, _ = fit_interior_choice(goals, cand, grid, group_size=3)
-    assert choice is not None
+    made = fit_interior_choice(goals, cand, grid, group_size=3)
+    assert made is not None
+    choice = made[0]
     assert choice.choices.shape == (2, 1, 3)
     np.testing.assert_array_equal(choice.choices[:, 0], [[0.5] * 3, [1.0] * 3])
 

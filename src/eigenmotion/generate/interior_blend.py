@@ -186,7 +186,7 @@ def _interior_pick(errors: np.ndarray, pick_all: np.ndarray, grid: np.ndarray) -
 
 def fit_interior_choice(
     goals: np.ndarray, candidates: np.ndarray, grid: np.ndarray, group_size: int = 1
-) -> tuple[InteriorChoice | None, np.ndarray]:
+) -> tuple[InteriorChoice, np.ndarray] | None:
     """The interior choice and the blended leave-one-out errors it gives the training trials.
 
     Args:
@@ -195,12 +195,12 @@ def fit_interior_choice(
             ``grid`` ``(G, K)`` (:func:`~eigenmotion.generate.mean_blend.blend_errors`).
         group_size: parameters sharing one weight.
     Returns:
-        The choice, or ``None`` when fewer than :data:`MIN_INTERIOR` trials are interior,
-        fewer than :data:`MIN_EXTERIOR_SHARE` of them exterior, or both choices agree (every
-        motion then gets the global weights of
-        :func:`~eigenmotion.generate.mean_blend.choose_blend`), and the errors ``(N, f, D)``
-        of each trial under the weights of its own situation (the band is calibrated on
-        them; they are not nested: the interior trials' errors also chose their weights).
+        The choice and the errors ``(N, f, D)`` of each trial under the weights of its own
+        situation (the band is calibrated on them; they are not nested: the interior trials'
+        errors also chose their weights), or ``None`` when fewer than :data:`MIN_INTERIOR`
+        trials are interior, fewer than :data:`MIN_EXTERIOR_SHARE` of them exterior, or both
+        choices agree (every motion then gets the global weights of
+        :func:`~eigenmotion.generate.mean_blend.choose_blend`).
         Each group's weights are the candidate with the smallest mean error norm over the
         trials that choose them; ties keep the first candidate (the most GP).
     Raises:
@@ -221,12 +221,12 @@ def fit_interior_choice(
         inner = interior_trials(z, min_depth) if np.isfinite(min_depth) else inner
     enough = inner.sum() >= MIN_INTERIOR and (~inner).mean() >= MIN_EXTERIOR_SHARE
     pick_in = _interior_pick(errors[inner], pick_all, grid) if enough else None
-    chosen = np.where(inner[:, None], pick_all if pick_in is None else pick_in, pick_all)
+    if pick_in is None or np.array_equal(pick_in, pick_all):
+        return None
+    chosen = np.where(inner[:, None], pick_in, pick_all)
     chosen = np.repeat(chosen, group_size, axis=1)  # (N, D)
     trial, frame, param = np.ix_(np.arange(n), np.arange(f), np.arange(d))
     blended = candidates[chosen[:, None, :], trial, frame, param]
-    if pick_in is None or np.array_equal(pick_in, pick_all):
-        return None, blended
     choices = np.stack([np.asarray(grid, dtype=float)[p].T for p in (pick_all, pick_in)])
     choices = np.repeat(choices, group_size, axis=2)
     assert facets is not None

@@ -251,9 +251,9 @@ def fit_blend(
         local, errors = _local(coupled_err, others, t, inputs, h, choice_group)
     elif opt.blend_choice == "interior":
         goals = inputs[:, -coupled_err.shape[-1] :]
-        local, errors = fit_interior_choice(
-            goals, *_candidates(coupled_err, others, t), choice_group
-        )
+        made = fit_interior_choice(goals, *_candidates(coupled_err, others, t), choice_group)
+        if made is not None:
+            local, errors = made
     if isinstance(local, InteriorChoice):
         weights = (local.choices > 0).any(axis=0).astype(float)  # the parameters it may blend
     elif local is not None:
@@ -424,7 +424,7 @@ def blend_into(
         condition_on: the regression inputs (``"boundary"`` or ``"goal"``).
     """
     x = boundary_features(starts, goals, condition_on)
-    if plan.sides is None or not isinstance(coupled.local, InteriorChoice):
+    if plan.sides is None or not isinstance(coupled.local, InteriorChoice):  # one plan
         local = coupled.local.weights(x) if coupled.local is not None else None
         d2 = _blend(out, starts, goals, x, plan, local, condition_on)
         return fade_to_prior(out, starts, goals, plan, condition_on, d2)
@@ -456,16 +456,9 @@ def _blend_sides(
     sides = plan.sides
     assert sides is not None
     lo, hi, margin = depth.min(), depth.max(), choice.min_depth
-    if hi <= margin or lo >= 2.0 * margin:  # every motion on one side (a single one often is)
-        return _blend(
-            out,
-            starts,
-            goals,
-            x,
-            sides[int(lo >= 2.0 * margin and hi > margin)],
-            None,
-            condition_on,
-        )
+    deep = lo > margin and lo >= 2.0 * margin  # every motion where the ramp is 1
+    if hi <= margin or deep:  # every motion on one side (a single one often is)
+        return _blend(out, starts, goals, x, sides[int(deep)], None, condition_on)
     r = choice.ramp_of_depth(depth)
     rows = r > 0.0
     inner = out[rows]  # the GP's mean of the motions inside or on the margin (a copy)
