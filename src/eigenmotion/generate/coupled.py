@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from eigenmotion.errors import InputError
+from eigenmotion.generate.chunks import in_chunks
 from eigenmotion.generate.eigenmotion_options import boundary_blend
 from eigenmotion.generate.gp import SharedKernelGP, fit_shared_gp, recalibrated
 from eigenmotion.generate.interior_blend import InteriorChoice
@@ -35,7 +36,6 @@ SCALINGS = ("none", "distance")
 #: each ``"parameter"`` (one coordinate of one point over all frames), each ``"point"`` (its x, y, z
 #: over all frames) or ``"none"`` (one factor for everything).
 SHRINKAGE_BLOCKS = "parameter"
-_CHUNK = 1024
 LINEAR_ARRAYS = ("centre", "scale", "coef")
 LOCAL_ARRAYS = ("inputs", "errors", "grid")
 INTERIOR_ARRAYS = ("choices", "centre", "axes", "facets")
@@ -199,15 +199,7 @@ class CoupledResidualModel:
 
     def mean(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
         """Mean motions ``(B, f, D)`` for flat ``(B, D)`` starts and goals (ends exact)."""
-        b = starts.shape[0]
-        if b <= _CHUNK:
-            out = self._mean_chunk(starts, goals)
-        else:
-            out = np.empty((b, self.n_frames, self.n_parameters))
-            for lo in range(0, b, _CHUNK):
-                out[lo : lo + _CHUNK] = self._mean_chunk(
-                    starts[lo : lo + _CHUNK], goals[lo : lo + _CHUNK]
-                )
+        out = in_chunks(self._mean_chunk, (starts, goals))
         out[:, 0] = starts
         out[:, -1] = goals
         return out

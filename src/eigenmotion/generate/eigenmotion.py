@@ -55,6 +55,7 @@ import numpy as np
 
 from eigenmotion import validate
 from eigenmotion.errors import InputError
+from eigenmotion.generate.chunks import MOTIONS_PER_CHUNK, in_chunks
 from eigenmotion.generate.constraints import ConstraintSolver, ConstraintSpec
 from eigenmotion.generate.coupled import CoupledResidualModel
 from eigenmotion.generate.duration import DurationModel, fit_duration_model, movement_distance
@@ -111,7 +112,6 @@ __all__ = [
     "point_parameter_names",
 ]
 
-_CHUNK = 512
 _NO_CONSTRAINTS = ConstraintSpec()  # start and goal only (frozen, shared)
 
 
@@ -433,13 +433,16 @@ class EigenMotion:
         self,
         s: np.ndarray,
         g: np.ndarray,
+        via: np.ndarray | None,
         weighting: str,
         spec: ConstraintSpec,
-        via: np.ndarray | None,
     ) -> np.ndarray:
         """The coupled GP's mean ``(B, f, D)`` (blended with the other means of
         :mod:`~eigenmotion.generate.mean_blend` and faded to minimum jerk beyond the
-        demonstrations' reach), corrected for any constraints beyond the ends."""
+        demonstrations' reach), corrected for any constraints beyond the ends; a large batch in
+        chunks (:mod:`~eigenmotion.generate.chunks`)."""
+        if s.shape[0] > MOTIONS_PER_CHUNK:
+            return in_chunks(lambda *a: self._generate_coupled(*a, weighting, spec), (s, g, via))
         coupled = self._coupled_model()
         out = coupled.mean(s, g)
         plan = self._blend_plan(weighting)
@@ -524,7 +527,7 @@ class EigenMotion:
         """Fast path for one motion without via points: ``(1, D)`` inputs -> ``(f, D)``."""
         if self.coupled is not None:
             w = resolve_weighting(weighting, self.options.weighting)
-            return self._generate_coupled(s, g, w, spec, None)[0]
+            return self._generate_coupled(s, g, None, w, spec)[0]
         key = ("single", weighting, spec)
         gen = self._cache.get(key)
         if gen is None:
@@ -555,26 +558,23 @@ class EigenMotion:
         if self.options.neighbours is not None:
             return generate_neighbours(self, s, g, weighting, spec, via)
         if self.coupled is not None:
-            return self._generate_coupled(s, g, weighting, spec, via)
-        b = s.shape[0]
-        out = np.empty((b, self.n_frames, self.n_parameters))
+            return self._generate_coupled(s, g, via, weighting, spec)
         if via is None:
             gen = self._linear(weighting, spec)
             if gen.bad:
                 warn_conditioning(gen.bad, self.options.max_condition)
-            for lo in range(0, b, _CHUNK):
-                hi = min(lo + _CHUNK, b)
-                out[lo:hi] = gen(s[lo:hi], g[lo:hi], self.options.condition_on).transpose(1, 2, 0)
+            on = self.options.condition_on
+            out = in_chunks(
+                lambda a, b: np.ascontiguousarray(gen(a, b, on).transpose(1, 2, 0)), (s, g)
+            )
         else:
             solver, bad = self._solver(weighting, spec)
             if bad:
                 warn_conditioning(bad, self.options.max_condition)
-            for lo in range(0, b, _CHUNK):
-                hi = min(lo + _CHUNK, b)
-                sl, gl = s[lo:hi], g[lo:hi]
-                out[lo:hi] = self._constrained(
-                    sl, gl, self._coefficients(sl, gl), solver, spec, via[lo:hi]
-                )
+            out = in_chunks(
+                lambda a, b, v: self._constrained(a, b, self._coefficients(a, b), solver, spec, v),
+                (s, g, via),
+            )
         out[:, 0] = s  # exact ends (the solution meets them up to rounding)
         out[:, -1] = g
         return out

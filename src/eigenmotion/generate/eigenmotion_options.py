@@ -156,10 +156,10 @@ def point_parameter_names(point_names: Sequence[str]) -> tuple[str, ...]:
 def boundary_blend(starts: np.ndarray, goals: np.ndarray, n_frames: int) -> np.ndarray:
     """Minimum-jerk blend from ``(B, D)`` starts to goals on normalised time, ``(B, f, D)``.
 
-    Written ``(1 - m(τ)) s + m(τ) g`` so it equals ``s`` and ``g`` exactly at the ends.
+    Written ``(1 - m(τ)) s + m(τ) g`` (:func:`blend_ends` times ``[s; g]``, one product) so it
+    equals ``s`` and ``g`` exactly at the ends.
     """
-    m = blend_profile(n_frames)[:, None]
-    return (1.0 - m) * starts[:, None, :] + m * goals[:, None, :]
+    return blend_ends(n_frames) @ np.stack((starts, goals), axis=1)
 
 
 @functools.lru_cache(maxsize=64)
@@ -169,6 +169,16 @@ def blend_profile(n_frames: int) -> np.ndarray:
     m = minimum_jerk_profile(normalised_time(n_frames))
     m.setflags(write=False)
     return m
+
+
+@functools.lru_cache(maxsize=64)
+def blend_ends(n_frames: int) -> np.ndarray:
+    """``[1 - m(τ), m(τ)]`` ``(f, 2)``: the weights of start and goal in :func:`boundary_blend`
+    on ``n_frames`` normalised times (cached, read-only)."""
+    m = blend_profile(n_frames)
+    ends = np.stack((1.0 - m, m), axis=1)
+    ends.setflags(write=False)
+    return ends
 
 
 def resolve_options(

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from eigenmotion.errors import InputError
-from eigenmotion.generate.eigenmotion_options import blend_profile
+from eigenmotion.generate.eigenmotion_options import blend_ends
 
 #: Candidate ridges, relative to the number of training trials (the standardised design's
 #: diagonal).
@@ -91,8 +91,7 @@ class FactoredLinear:
         us = u[:, :rank] * sv[:rank]
         gain = us[1:] / linear.scale[:, None]
         offset = us[0] - (linear.centre / linear.scale) @ us[1:]
-        m = blend_profile(n_frames)
-        ends = np.stack((1.0 - m, m), axis=1)
+        ends = blend_ends(n_frames)
         basis = vt[:rank].reshape(rank, n_frames, w.size)
         basis[:, :, w == 0.0] = 0.0  # rounding of the SVD: parameters not blended stay exact
         return FactoredLinear(gain, offset, basis.reshape(rank, -1), w, ends)
