@@ -177,3 +177,25 @@ def test_shrinkage_blocks_partition_the_outputs():
     point = _blocks(f, d, 3, "point")[1]
     np.testing.assert_array_equal(point % d // 3, 1)  # every column of the second point
     assert _blocks(f, d, 3, "none") is None
+
+
+def test_a_tie_between_the_scalings_goes_to_the_first_not_to_the_rounding():
+    """Two priors have the same leave-one-out error up to rounding, and the same motion; the
+    scaling they would keep still shapes the band, so rounding must not pick it (before the
+    rule, 3 of these 12 data sets got ``"distance"``)."""
+    from eigenmotion.generate.coupled import CoupledResidualModel
+
+    n, f = 8, 101
+    priors = 0
+    for seed in range(12):
+        rng = np.random.default_rng(seed)
+        s = rng.normal(0, 0.05, (n, 2, 3))
+        g = s + rng.uniform(0.1, 0.4, (n, 2, 3))
+        bump = np.sin(np.pi * normalised_time(f))[None, :, None]
+        v = minimum_jerk(s, g, f).reshape(n, f, 6)
+        v = v + rng.normal(0, 0.01, v.shape) * bump  # noise: no GP predicts it
+        model = CoupledResidualModel.fit(v)
+        if model.gp.is_prior:
+            priors += 1
+            assert model.scaling == "none"
+    assert priors >= 6

@@ -72,6 +72,25 @@ def test_fitted_bands_are_calibrated_on_held_out_draws():
     assert 0.9 <= np.mean(inside[0.95]) <= 0.99
 
 
+@pytest.mark.parametrize("learned", [True, False])
+def test_an_output_held_fixed_gets_no_band_and_no_part_in_the_calibration(learned):
+    """Three outputs of rounding noise only (the residual of a point that does not move, as
+    OpenPose's fitted shoulder): their band is 0 and the band radii are those of the other
+    outputs alone, for a learned model and for the prior (outputs the inputs do not predict)."""
+    rng = np.random.default_rng(2)
+    x, y = gp_data(rng, 120)
+    if not learned:
+        y = rng.normal(size=y.shape)
+    fixed = rng.normal(0, 1e-16, y.shape)
+    alone = fit_shared_gp({"x": x}, y, [[0, 1, 2]])
+    gp = fit_shared_gp({"x": x}, np.concatenate([y, fixed], axis=1), [[0, 1, 2], [3, 4, 5]])
+    assert gp.is_prior == alone.is_prior == (not learned)
+    np.testing.assert_array_equal(gp.output_scale[3:], 0.0)
+    np.testing.assert_array_equal(gp.std(x[:5])[:, 3:], 0.0)
+    np.testing.assert_allclose(gp.radii, alone.radii, rtol=1e-9)
+    np.testing.assert_allclose(gp.std(x[:5])[:, :3], alone.std(x[:5]), rtol=1e-9)
+
+
 def test_unpredictable_outputs_give_the_prior():
     """Outputs independent of the inputs: the model is the prior (almost always), and never
     much worse than it on new data."""

@@ -32,6 +32,10 @@ INPUT_SETS = ("boundary", "goal")
 #: Output scalings, chosen by leave-one-out: the residual itself, or over the movement distance
 #: ``|g - s|`` (residuals of longer movements are larger).
 SCALINGS = ("none", "distance")
+#: A later scaling is chosen only if it lowers the leave-one-out error by more than this share:
+#: a tie (both GPs the prior, whose motion the scaling does not change) goes to the first, not
+#: to the rounding (it changes the band's shape).
+TIE_SHARE = 1e-9
 #: What gets its own shrinkage towards the prior (:func:`~eigenmotion.generate.gp.block_shrinkage`):
 #: each ``"parameter"`` (one coordinate of one point over all frames), each ``"point"`` (its x, y, z
 #: over all frames) or ``"none"`` (one factor for everything).
@@ -147,7 +151,7 @@ class CoupledResidualModel:
             w = model._scale(s, g)
             y = resid / w[:, None]
             gp = fit_shared_gp(inputs, y, groups, row_weights=w, blocks=blocks, selection=selection)
-            if best is None or gp.loo_error < best.gp.loo_error:
+            if best is None or gp.loo_error < best.gp.loo_error * (1.0 - TIE_SHARE):
                 best = CoupledResidualModel(f, d, gp, scaling, floor)
         assert best is not None
         return best

@@ -61,6 +61,9 @@ NOISES = (1e-3, 1e-2, 1e-1, 1.0, 10.0)
 SELECTIONS = ("one-se", "best")
 #: Levels whose band radii are calibrated.
 LEVELS = (0.5, 0.68, 0.8, 0.9, 0.95, 0.99)
+#: An output variance below this share of the largest is rounding (a standard deviation below
+#: 1e-8 of the largest): :func:`_without_rounding`.
+ROUNDING_SHARE = 1e-16
 
 
 @dataclass(frozen=True, eq=False)
@@ -338,7 +341,9 @@ def fit_shared_gp(
     y_kept = yr[:, :rank] @ vt[:rank]  # the outputs in their first `rank` directions
     mean = y_kept.mean(axis=0) if centred else np.zeros(y.shape[1])
     yc = y_kept - mean
-    scale = np.maximum((precision @ (y - mean) * (y - mean)).sum(axis=0) / n, 0.0)
+    scale = _without_rounding(
+        np.maximum((precision @ (y - mean) * (y - mean)).sum(axis=0) / n, 0.0)
+    )
     alpha = precision @ yc
     diag = np.diag(precision)
     loo_pred = mean - yc / (n - 1) * centred + yc - alpha / diag[:, None]
@@ -431,12 +436,22 @@ def _variance_calibration(
     return float(max(a, 0.0)), float(max(b, 0.0))
 
 
+def _without_rounding(scale: np.ndarray) -> np.ndarray:
+    """Output variances ``(M,)`` with those at the level of rounding set to 0 (below
+    :data:`ROUNDING_SHARE` of the largest): an output the data holds fixed, such as a point that
+    does not move (OpenPose's fitted shoulder), gets no band and no part in its calibration,
+    as the motion's exact ends do, instead of its rounding noise standardised by itself."""
+    out = scale.copy()
+    out[scale <= ROUNDING_SHARE * scale.max(initial=0.0)] = 0.0
+    return out
+
+
 def _prior_model(
     x: np.ndarray, name: str, y: np.ndarray, groups: Sequence[Sequence[int]], prior_err: float
 ) -> SharedKernelGP:
     """The prior as a model: zero mean, the outputs' own second moment as the variance."""
     n = y.shape[0]
-    scale = (y**2).mean(axis=0)
+    scale = _without_rounding((y**2).mean(axis=0))
     noise = 0.0
     return SharedKernelGP(
         inputs=x,
