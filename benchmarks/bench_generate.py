@@ -8,8 +8,8 @@ per-coordinate kernel ridge (``conditioning="kernel"``).
 Data: 27 smooth random two-arm reaches (path bumps partly predicted by the goal) of 8 points (thumb, middle, pinky, shoulder x 2) = 24
 scalar parameters, f = 101 frames (seeded). Timings are the best of 5 repeats of many calls
 (wall clock, this machine is shared: compare ratios). A batch's first call in a process also
-pays for the first touch of its result's memory; ``memory_first_touch_..._s`` is that cost alone
-(a fresh process filling a new array of the result's size).
+pays for the first writes into its new 190 MB result, which on some machines costs more than the
+computation (``..._first_s``).
 
 The speed-up of the default over ProMP is also printed from rounds that time both back to back
 (median, min and max of the rounds' ratios), so a change of the shared machine's load between
@@ -20,8 +20,6 @@ Run: ``.venv/bin/python benchmarks/bench_generate.py`` — prints ``name: value`
 
 from __future__ import annotations
 
-import subprocess
-import sys
 import time
 from collections.abc import Callable
 
@@ -89,19 +87,6 @@ def seconds(fn: Callable[[], object], repeats: int = 3) -> tuple[float, float]:
         fn()
         best = min(best, time.perf_counter() - t)
     return first, best
-
-
-def first_touch_s() -> float:
-    """Seconds a fresh process takes to fill one new array of a batch result's size: what a
-    first call pays the operating system for its memory, whatever it computes."""
-    code = (
-        "import time, numpy as np\n"
-        "t = time.perf_counter()\n"
-        f"np.ones(({BATCH}, {N_FRAMES}, {3 * len(POINTS)}))\n"
-        "print(time.perf_counter() - t)"
-    )
-    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    return float(run.stdout)
 
 
 def main() -> None:
@@ -187,7 +172,6 @@ def main() -> None:
         print(f"em_{name}_batch_{BATCH}_s: {best:.3f}")
     _, best = seconds(lambda: default.predictive_std(starts, goals))
     print(f"em_default_band_batch_{BATCH}_s: {best:.3f}")
-    print(f"memory_first_touch_of_a_batch_{BATCH}_result_s: {first_touch_s():.3f}")
     knn = EigenMotion.fit(trials, neighbours=8, conditioning="none")
     first, _ = seconds(lambda: knn.generate_batch(starts[:1000], goals[:1000]), repeats=0)
     print(f"em_knn8_batch_1000_first_s: {first:.3f}")

@@ -181,8 +181,9 @@ def test_shrinkage_blocks_partition_the_outputs():
 
 def test_a_tie_between_the_scalings_goes_to_the_first_not_to_the_rounding():
     """Two priors have the same leave-one-out error up to rounding, and the same motion; the
-    scaling they would keep still shapes the band, so rounding must not pick it (before the
-    rule, 3 of these 12 data sets got ``"distance"``)."""
+    scaling they would keep still shapes the band, so rounding must not pick it (without the
+    rule 3 of these 12 data sets get ``"distance"``: which way the rounding goes depends on how
+    the minimum-jerk blend is computed)."""
     from eigenmotion.generate.coupled import CoupledResidualModel
 
     n, f = 8, 101
@@ -199,3 +200,27 @@ def test_a_tie_between_the_scalings_goes_to_the_first_not_to_the_rounding():
             priors += 1
             assert model.scaling == "none"
     assert priors >= 6
+
+
+def test_a_point_the_data_hold_fixed_gets_no_blend_and_no_band():
+    """A shoulder constant over every trial (as OpenPose's fitted one): its residual is rounding
+    noise, so no mean is blended into it (every mean ties there, the GP alone is kept) and it
+    gets no band, while the wrist is modelled as without it."""
+    trials = gp_reaches(0, 40)
+    pos = trials.positions.copy()
+    pos[:, :, 0] = np.array([0.1, 0.2, 0.3]) + 1e-17 * np.arange(3)  # fixed, not round numbers
+    fixed = TrialSet(pos, POINTS, trials.durations, dataset="fixed shoulder", synthetic=True)
+    model = EigenMotion.fit(fixed)
+    coupled = model.coupled
+    np.testing.assert_array_equal(coupled.held_fixed, [True] * 3 + [False] * 3)
+    for weights in (coupled.kernel_weights, coupled.linear_weights):
+        assert len(weights) == 0 or not np.any(weights[:3])
+    assert np.any(coupled.kernel_weights[3:]) or np.any(coupled.linear_weights[3:])
+    wrist = EigenMotion.fit(trials.select(["l_wrist"]))
+    np.testing.assert_array_equal(coupled.kernel_weights[3:], wrist.coupled.kernel_weights)
+    np.testing.assert_array_equal(coupled.linear_weights[3:], wrist.coupled.linear_weights)
+    s, g = pos[3, 0], pos[5, -1]
+    std = model.predictive_std(s[None], g[None])[0]
+    np.testing.assert_array_equal(std[:, 0], 0.0)
+    shoulder = model.generate(s, g).positions[:, 0]
+    np.testing.assert_allclose(shoulder, np.broadcast_to(s[0], shoulder.shape), atol=1e-15)

@@ -445,3 +445,16 @@ def test_roag_default_beats_minimum_jerk_and_paper_leave_one_target_out(roag_fil
     med = {k: float(np.median(v)) for k, v in err.items()}
     print("ROAG p01 leave-one-target-out wrist RMS median (13 targets):", med)
     assert med["default"] < med["MJ"] < med["paper"]
+
+
+def test_boundary_blend_meets_the_ends_exactly_and_checks_shapes():
+    rng = np.random.default_rng(8)
+    s, g = rng.normal(0, 1, (5, 4)), rng.normal(0, 1, (5, 4))
+    blend = boundary_blend(s, g, F)
+    np.testing.assert_array_equal(blend[:, 0], s)
+    np.testing.assert_array_equal(blend[:, -1], g)
+    m = minimum_jerk(np.zeros((1, 3)), np.ones((1, 3)), F)[:, 0, :1]  # the profile, (F, 1)
+    np.testing.assert_allclose(blend, (1 - m) * s[:, None] + m * g[:, None], rtol=0, atol=1e-15)
+    for bad in [(s[:, None], g[:, None]), (s, g[:1]), (s[0], g[0])]:
+        with pytest.raises(InputError, match="starts and goals"):
+            boundary_blend(*bad, F)

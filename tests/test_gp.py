@@ -91,6 +91,20 @@ def test_an_output_held_fixed_gets_no_band_and_no_part_in_the_calibration(learne
     np.testing.assert_allclose(gp.std(x[:5])[:, :3], alone.std(x[:5]), rtol=1e-9)
 
 
+def test_a_point_with_one_coordinate_held_fixed_is_calibrated_on_the_other_two():
+    """Planar data (z constant, as from a 2-D recording): each point's band is calibrated on
+    its x and y, as the coverage counts them; a small but real variance keeps its band."""
+    rng = np.random.default_rng(4)
+    x, y = gp_data(rng, 120, m=2)
+    planar = np.concatenate([y, rng.normal(0, 1e-16, (120, 1))], axis=1)
+    alone = fit_shared_gp({"x": x}, y, [[0, 1]])
+    gp = fit_shared_gp({"x": x}, planar, [[0, 1, 2]])
+    assert gp.output_scale[2] == 0.0 and np.all(gp.radii > 0)
+    np.testing.assert_allclose(gp.radii, alone.radii, rtol=1e-9)
+    small = np.concatenate([y, 1e-6 * rng.normal(size=(120, 1))], axis=1)
+    assert fit_shared_gp({"x": x}, small, [[0, 1, 2]]).output_scale[2] > 0
+
+
 def test_unpredictable_outputs_give_the_prior():
     """Outputs independent of the inputs: the model is the prior (almost always), and never
     much worse than it on new data."""

@@ -1,7 +1,7 @@
 """Large batches computed in chunks of motions.
 
 A batch of 10,000 motions of 101 frames x 24 parameters is 190 MB; every temporary of that
-size is a pass through main memory. Computed in chunks of a few hundred kilobytes, each step's
+size is a pass through main memory. Computed in chunks of a few megabytes, each step's
 temporaries stay in the processor's cache and their memory is reused (``benchmarks/
 bench_generate.py`` prints the batch's time).
 """

@@ -156,6 +156,14 @@ class CoupledResidualModel:
         assert best is not None
         return best
 
+    @property
+    def held_fixed(self) -> np.ndarray:
+        """``(D,)`` whether the training data hold each parameter fixed: its residual's variance
+        is rounding at every frame (:func:`~eigenmotion.generate.gp.fit_shared_gp` sets it to 0),
+        as for a point that does not move."""
+        scale = self.gp.output_scale.reshape(self.n_frames, self.n_parameters)
+        return ~(scale > 0).any(axis=0)
+
     def loo_errors(self, values: np.ndarray) -> np.ndarray:
         """Leave-one-out errors ``(N, f, D)`` of the motions on the training trajectories
         ``values`` ``(N, f, D)`` the model was fitted on (same units).

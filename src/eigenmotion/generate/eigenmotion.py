@@ -19,10 +19,9 @@ modelled on its own. Two representations (``EigenMotionOptions.representation``)
     with a polynomial and warns (:class:`~eigenmotion.errors.ConditioningWarning`).
 
 ``"residual"`` (default)
-    ``p_i(τ) = b_i(τ) + r̄_i(τ) + Σ_j α_ij φ_ij(τ)`` with ``b_i`` the minimum-jerk blend from
-    the requested start to the requested goal, and the PCA taken on each demonstration's
-    residual from its own blend. Residuals vanish at both ends, so any start and goal are met
-    exactly with no ill-conditioning, whatever the demonstrations' starts.
+    ``p_i(τ) = b_i(τ) + r̄_i(τ) + Σ_j α_ij φ_ij(τ)``, ``b_i`` the minimum-jerk blend from the
+    requested start to goal, the PCA taken on each demonstration's residual from its own blend.
+    Residuals vanish at both ends: any start and goal are met exactly, with no ill-conditioning.
 
 Coupled, calibrated generation (``conditioning="coupled"``, default; residual representation):
 the residuals of all coordinates are one output of a Gaussian process with a shared kernel over
@@ -37,11 +36,9 @@ are predicted from the requested boundary values by Gaussian-kernel ridge regres
 training trials (hyper-parameters by leave-one-out on the training trials), so the motion adapts
 to the goal instead of staying at the mean. With ``conditioning="none"`` the prior is the mean.
 
-Goal-relevant training (``neighbours=k``): generate from a model fitted on the ``k``
-demonstrations whose goals are nearest the requested goal (the paper's protocol uses 8).
-
-Extra constraints: zero velocity at the start and / or end, and via positions at normalised
-times; the coefficients change as little as possible (weighted by ``weighting``) to meet them.
+Goal-relevant training (``neighbours=k``): a model fitted on the ``k`` demonstrations whose
+goals are nearest the requested goal (the paper's protocol uses 8). Extra constraints (zero
+velocity at an end, via positions) change the coefficients as little as possible to be met.
 """
 
 from __future__ import annotations
@@ -55,7 +52,7 @@ import numpy as np
 
 from eigenmotion import validate
 from eigenmotion.errors import InputError
-from eigenmotion.generate.chunks import MOTIONS_PER_CHUNK, in_chunks
+from eigenmotion.generate.chunks import in_chunks
 from eigenmotion.generate.constraints import ConstraintSolver, ConstraintSpec
 from eigenmotion.generate.coupled import CoupledResidualModel
 from eigenmotion.generate.duration import DurationModel, fit_duration_model, movement_distance
@@ -433,23 +430,14 @@ class EigenMotion:
         self,
         s: np.ndarray,
         g: np.ndarray,
-        via: np.ndarray | None,
         weighting: str,
         spec: ConstraintSpec,
+        via: np.ndarray | None,
     ) -> np.ndarray:
-        """The coupled GP's mean ``(B, f, D)`` (blended with the other means of
-        :mod:`~eigenmotion.generate.mean_blend` and faded to minimum jerk beyond the
-        demonstrations' reach), corrected for any constraints beyond the ends; a large batch in
-        chunks (:mod:`~eigenmotion.generate.chunks`)."""
-        if s.shape[0] > MOTIONS_PER_CHUNK:
-            return in_chunks(lambda *a: self._generate_coupled(*a, weighting, spec), (s, g, via))
-        coupled = self._coupled_model()
-        out = coupled.mean(s, g)
-        plan = self._blend_plan(weighting)
-        if coupled.kernel_weights or coupled.linear_weights:
-            blend_into(out, s, g, coupled, plan, self.options.condition_on)  # and fades
-        else:
-            fade_to_prior(out, s, g, plan, self.options.condition_on)
+        """The coupled model's motions ``(B, f, D)`` (:meth:`_coupled_mean`, a large batch in
+        chunks: :mod:`~eigenmotion.generate.chunks`), corrected for any constraints beyond the
+        ends."""
+        out = in_chunks(lambda st, go: self._coupled_mean(st, go, weighting), (s, g))
         if spec.n_rows > 2:
             solver, bad = self._solver(weighting, spec)
             if bad:
@@ -458,6 +446,17 @@ class EigenMotion:
         out[:, 0] = s
         out[:, -1] = g
         return out
+
+    def _coupled_mean(self, s: np.ndarray, g: np.ndarray, weighting: str) -> np.ndarray:
+        """The coupled GP's mean ``(b, f, D)`` blended with the other means of
+        :mod:`~eigenmotion.generate.mean_blend` and faded to minimum jerk beyond the
+        demonstrations' reach."""
+        coupled = self._coupled_model()
+        out = coupled.mean(s, g)
+        plan = self._blend_plan(weighting)
+        if coupled.kernel_weights or coupled.linear_weights:
+            return blend_into(out, s, g, coupled, plan, self.options.condition_on)  # and fades
+        return fade_to_prior(out, s, g, plan, self.options.condition_on)
 
     def _blend_plan(self, weighting: str) -> BlendPlan:
         """The cached :class:`~eigenmotion.generate.mean_blend.BlendPlan` of ``weighting``."""
@@ -527,7 +526,7 @@ class EigenMotion:
         """Fast path for one motion without via points: ``(1, D)`` inputs -> ``(f, D)``."""
         if self.coupled is not None:
             w = resolve_weighting(weighting, self.options.weighting)
-            return self._generate_coupled(s, g, None, w, spec)[0]
+            return self._generate_coupled(s, g, w, spec, None)[0]
         key = ("single", weighting, spec)
         gen = self._cache.get(key)
         if gen is None:
@@ -558,21 +557,23 @@ class EigenMotion:
         if self.options.neighbours is not None:
             return generate_neighbours(self, s, g, weighting, spec, via)
         if self.coupled is not None:
-            return self._generate_coupled(s, g, via, weighting, spec)
+            return self._generate_coupled(s, g, weighting, spec, via)
         if via is None:
             gen = self._linear(weighting, spec)
             if gen.bad:
                 warn_conditioning(gen.bad, self.options.max_condition)
             on = self.options.condition_on
             out = in_chunks(
-                lambda a, b: np.ascontiguousarray(gen(a, b, on).transpose(1, 2, 0)), (s, g)
+                lambda st, go: np.ascontiguousarray(gen(st, go, on).transpose(1, 2, 0)), (s, g)
             )
         else:
             solver, bad = self._solver(weighting, spec)
             if bad:
                 warn_conditioning(bad, self.options.max_condition)
             out = in_chunks(
-                lambda a, b, v: self._constrained(a, b, self._coefficients(a, b), solver, spec, v),
+                lambda st, go, v: self._constrained(
+                    st, go, self._coefficients(st, go), solver, spec, v
+                ),
                 (s, g, via),
             )
         out[:, 0] = s  # exact ends (the solution meets them up to rounding)

@@ -158,7 +158,15 @@ def boundary_blend(starts: np.ndarray, goals: np.ndarray, n_frames: int) -> np.n
 
     Written ``(1 - m(τ)) s + m(τ) g`` (:func:`blend_ends` times ``[s; g]``, one product) so it
     equals ``s`` and ``g`` exactly at the ends.
+
+    Raises:
+        InputError: ``starts`` and ``goals`` are not ``(B, D)`` arrays of one shape.
     """
+    if starts.ndim != 2 or starts.shape != goals.shape:
+        raise InputError(
+            f"starts and goals must be (B, D) arrays of one shape, got {starts.shape} and "
+            f"{goals.shape}"
+        )
     return blend_ends(n_frames) @ np.stack((starts, goals), axis=1)
 
 

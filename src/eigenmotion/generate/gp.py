@@ -500,22 +500,25 @@ def recalibrated(
 def _radii(
     errors: np.ndarray, variances: np.ndarray, groups: Sequence[Sequence[int]]
 ) -> np.ndarray:
-    """Empirical quantiles at :data:`LEVELS` of the standardised error norm of each group, with
-    the split-conformal finite-sample correction over the ``N`` held-out trials (level ``p`` read
-    at ``p (N + 1) / N``). Levels the ``N`` trials cannot support (``p (N + 1) / N > 1``) use the
-    tail of the standardised norm of a ``k``-group (``k`` its size) whose variance is estimated
-    from ``N`` trials: ``sqrt(k F_{k, N-1})`` (the multivariate Student-t, :func:`error_norm_ppf`;
+    """Empirical quantiles at :data:`LEVELS` of the standardised error norm of each group (over
+    its coordinates with a variance, as :func:`band_coverage` counts them), with the
+    split-conformal finite-sample correction over the ``N`` held-out trials (level ``p`` read at
+    ``p (N + 1) / N``). Levels the ``N`` trials cannot support (``p (N + 1) / N > 1``) use the
+    tail of the standardised norm of a ``k``-group (``k`` the most coordinates with a variance
+    in a group) whose variance is estimated from ``N`` trials: ``sqrt(k F_{k, N-1})`` (the multivariate Student-t, :func:`error_norm_ppf`;
     the χ of ``k`` degrees of freedom as ``N`` grows), scaled to the empirical quantile at the
     highest supported level ``N / (N + 1)``."""
-    norms = []
+    norms, dof = [], 0
     for cols in groups:
         cols = np.asarray(cols)
         v = variances[:, cols]
-        ok = (v > 0).all(axis=1)
+        live = v > 0  # a coordinate without variance (an exact end, a fixed one) has no part
+        ok = live.any(axis=1)
         if not ok.any():
             continue
-        z2 = (errors[ok][:, cols] ** 2 / v[ok]).sum(axis=1)
-        norms.append(np.sqrt(z2))
+        z2 = np.where(live, errors[:, cols] ** 2 / np.where(live, v, 1.0), 0.0).sum(axis=1)
+        norms.append(np.sqrt(z2[ok]))
+        dof = max(dof, int(live.sum(axis=1).max()))
     if not norms:
         return np.zeros(len(LEVELS))
     n = errors.shape[0]
@@ -526,7 +529,6 @@ def _radii(
     beyond = adjusted > 1.0
     if beyond.any():
         top = n / (n + 1)
-        dof = len(groups[0])
         scale = float(np.quantile(all_norms, top)) / error_norm_ppf(top, dof, n)
         radii[beyond] = np.maximum(radii[beyond], scale * error_norm_ppf(levels[beyond], dof, n))
     return radii

@@ -245,6 +245,8 @@ def fit_blend(
         d2 = others_sq_distances(inputs)
         trusts.append(np.exp(-0.5 * d2.min(axis=1) / h_lin**2))
     coupled_err = coupled.loo_errors(values)
+    for err in (coupled_err, *others):  # rounding noise: every mean ties, the GP alone is kept
+        err[..., coupled.held_fixed] = 0.0
     t = np.stack(trusts, axis=1)
     local: LocalChoice | InteriorChoice | None = None
     if opt.blend_choice == "local":
