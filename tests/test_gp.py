@@ -238,6 +238,29 @@ def test_block_shrinkage_factor_is_the_least_squares_choice():
     np.testing.assert_array_equal(block_shrinkage(y, loo, np.ones(30), [[0]], 0.3)[1:], 0.3)
 
 
+def test_the_median_criterion_keeps_what_most_trials_gain_and_not_what_the_prior_keeps():
+    """A block predicted exactly but for 6 of 30 trials, which its prediction overshoots by 4
+    times their outputs (the trials a leave-one-out prediction extrapolates to): the mean of the
+    error norms shrinks the block, the median keeps all of it. A block the mean-criterion rule
+    sends to the prior stays there under the median."""
+    from eigenmotion.generate.gp import block_shrinkage
+
+    rng = np.random.default_rng(9)
+    y = rng.normal(size=(30, 2))
+    loo = y.copy()
+    loo[:6] *= 5.0
+    w = np.ones(30)
+    mean = block_shrinkage(y, loo, w, [[0, 1]], 0.0, "mean")[0]
+    assert 0.0 < mean < 0.9
+    assert block_shrinkage(y, loo, w, [[0, 1]], 0.0, "median")[0] == 1.0
+    noise = rng.normal(size=(30, 2))
+    pred = rng.normal(size=(30, 2))  # predicts nothing
+    assert block_shrinkage(noise, pred, w, [[0, 1]], 0.0, "mean")[0] == 0.0
+    assert block_shrinkage(noise, pred, w, [[0, 1]], 0.0, "median")[0] == 0.0
+    with pytest.raises(InputError, match="block_criterion"):
+        fit_shared_gp({"x": np.zeros((4, 1))}, np.zeros((4, 3)), [[0]], block_criterion="mode")
+
+
 def test_small_sample_tail_is_heavier_and_tends_to_chi():
     from scipy.stats import chi
 

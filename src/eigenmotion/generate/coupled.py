@@ -123,7 +123,10 @@ class CoupledResidualModel:
 
     @staticmethod
     def fit(
-        values: np.ndarray, group_size: int = 3, selection: str = "one-se"
+        values: np.ndarray,
+        group_size: int = 3,
+        selection: str = "one-se",
+        block_criterion: str = "median",
     ) -> CoupledResidualModel:
         """Fit on ``(N, f, D)`` training trajectories.
 
@@ -132,7 +135,8 @@ class CoupledResidualModel:
             group_size: parameters per point (3: x, y, z) for the band calibration; ``D`` must
                 be a multiple of it (use 1 for generic scalars).
             selection: how the GP picks among its candidates
-                (:func:`~eigenmotion.generate.gp.fit_shared_gp`).
+                (:func:`~eigenmotion.generate.gp.fit_shared_gp`); ``block_criterion``: how each
+                coordinate's shrinkage is judged (:func:`~eigenmotion.generate.gp.block_shrinkage`).
         """
         values = np.asarray(values, dtype=float)
         n, f, d = values.shape
@@ -150,7 +154,9 @@ class CoupledResidualModel:
             model = CoupledResidualModel(f, d, SharedKernelGP.empty(), scaling, floor)
             w = model._scale(s, g)
             y = resid / w[:, None]
-            gp = fit_shared_gp(inputs, y, groups, row_weights=w, blocks=blocks, selection=selection)
+            gp = fit_shared_gp(
+                inputs, y, groups, w, blocks, selection=selection, block_criterion=block_criterion
+            )
             if best is None or gp.loo_error < best.gp.loo_error * (1.0 - TIE_SHARE):
                 best = CoupledResidualModel(f, d, gp, scaling, floor)
         assert best is not None

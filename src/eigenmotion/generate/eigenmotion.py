@@ -32,9 +32,8 @@ the training goals, or where the demonstrations do not predict each other, the m
 minimum-jerk prior. The per-parameter PCA of the residuals then only serves extra constraints.
 
 Goal-conditioned coefficients (``conditioning="kernel"``): the PC coefficients of each parameter
-are predicted from the requested boundary values by Gaussian-kernel ridge regression over the
-training trials (hyper-parameters by leave-one-out on the training trials), so the motion adapts
-to the goal instead of staying at the mean. With ``conditioning="none"`` the prior is the mean.
+are predicted from the requested boundary values by Gaussian-kernel ridge regression (chosen by
+leave-one-out on the training trials), so the motion adapts to the goal; ``"none"``: the mean.
 
 Goal-relevant training (``neighbours=k``): a model fitted on the ``k`` demonstrations whose
 goals are nearest the requested goal (the paper's protocol uses 8). Extra constraints (zero
@@ -239,7 +238,8 @@ class EigenMotion:
         coupled = None
         if options.conditioning == "coupled" and options.neighbours is None:
             group = 3 if point_names is not None else 1
-            coupled = CoupledResidualModel.fit(values, group, options.gp_selection)
+            o = options
+            coupled = CoupledResidualModel.fit(values, group, o.gp_selection, o.gp_shrinkage)
             inputs = boundary_features(values[:, 0], values[:, -1], options.condition_on)
             coupled, prior = fit_blend(coupled, values, data, pca, inputs, group, options)
         durations_model = fit_duration_model(

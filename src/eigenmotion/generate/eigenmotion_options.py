@@ -17,7 +17,7 @@ import numpy as np
 from eigenmotion import validate
 from eigenmotion.errors import InputError
 from eigenmotion.generate.baselines import minimum_jerk_profile
-from eigenmotion.generate.gp import SELECTIONS
+from eigenmotion.generate.gp import SELECTIONS, SHRINKAGE_CRITERIA
 from eigenmotion.types import normalised_time
 
 REPRESENTATIONS = ("residual", "absolute")
@@ -31,6 +31,7 @@ LINEAR_INPUTS = ("boundary", "smoothed")
 BLEND_GROUPS = ("parameter", "point")
 BLEND_CHOICES = ("interior", "global", "local")
 GP_SELECTIONS = SELECTIONS  # the GP owns its selection rules
+GP_SHRINKAGES = SHRINKAGE_CRITERIA
 AXES = "xyz"
 
 
@@ -86,6 +87,10 @@ class EigenMotionOptions:
             candidates by leave-one-out (:func:`~eigenmotion.generate.gp.fit_shared_gp`):
             ``"one-se"`` (default: the one with the fewest effective degrees of freedom within
             one standard error of the smallest error) or ``"best"`` (the smallest error).
+        gp_shrinkage: how each coordinate's shrinkage of the coupled GP towards the prior is
+            judged on the training trials (:func:`~eigenmotion.generate.gp.block_shrinkage`):
+            by the median of their leave-one-out error norms (``"median"``, default) or by
+            their mean (``"mean"``, the default before).
     """
 
     npc: int = 4
@@ -102,6 +107,7 @@ class EigenMotionOptions:
     blend_group: str = "parameter"
     blend_choice: str = "interior"
     gp_selection: str = "one-se"
+    gp_shrinkage: str = "median"
 
     def __post_init__(self) -> None:
         choices = {
@@ -116,6 +122,7 @@ class EigenMotionOptions:
             "blend_group": BLEND_GROUPS,
             "blend_choice": BLEND_CHOICES,
             "gp_selection": GP_SELECTIONS,
+            "gp_shrinkage": GP_SHRINKAGES,
         }
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:

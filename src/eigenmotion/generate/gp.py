@@ -61,6 +61,9 @@ NOISES = (1e-3, 1e-2, 1e-1, 1.0, 10.0)
 SELECTIONS = ("one-se", "best")
 #: Levels whose band radii are calibrated.
 LEVELS = (0.5, 0.68, 0.8, 0.9, 0.95, 0.99)
+#: How :func:`block_shrinkage` judges a block's shrinkage on the training trials: by the median
+#: (default) or the mean of their leave-one-out error norms.
+SHRINKAGE_CRITERIA = ("median", "mean")
 #: An output variance below this share of the largest is rounding (a standard deviation below
 #: 1e-8 of the largest): :func:`_without_rounding`.
 ROUNDING_SHARE = 1e-16
@@ -267,6 +270,7 @@ def fit_shared_gp(
     row_weights: np.ndarray | None = None,
     blocks: Sequence[Sequence[int]] | None = None,
     selection: str = "one-se",
+    block_criterion: str = "median",
 ) -> SharedKernelGP:
     """Fit the GP of ``outputs`` on one of ``inputs``, every choice by leave-one-out.
 
@@ -284,13 +288,20 @@ def fit_shared_gp(
             default one ``β`` for all outputs.
         selection: ``"one-se"`` (the simplest candidate within one standard error of the
             smallest LOO error, :func:`simplest_within_se`) or ``"best"`` (the smallest).
+        block_criterion: how each block's ``β_b`` is judged, one of :data:`SHRINKAGE_CRITERIA`
+            (:func:`block_shrinkage`).
     Returns:
         The chosen model (the prior if it does not beat the prior).
     Raises:
-        InputError: fewer than 3 training outputs, mismatched shapes or an unknown selection.
+        InputError: fewer than 3 training outputs, mismatched shapes or an unknown selection or
+            criterion.
     """
     if selection not in SELECTIONS:
         raise InputError(f"selection must be one of {SELECTIONS}, got {selection!r}")
+    if block_criterion not in SHRINKAGE_CRITERIA:
+        raise InputError(
+            f"block_criterion must be one of {SHRINKAGE_CRITERIA}, got {block_criterion!r}"
+        )
     y = np.asarray(outputs, dtype=float)
     n = y.shape[0]
     if y.ndim != 2 or n < 3:
@@ -352,7 +363,7 @@ def fit_shared_gp(
         return _prior_model(x, name, y, groups, prior_err)
     betas = np.full(y.shape[1], beta)
     if blocks is not None:
-        betas = block_shrinkage(y, loo_pred, w2, blocks, beta)
+        betas = block_shrinkage(y, loo_pred, w2, blocks, beta, block_criterion)
         if not betas.any():
             return _prior_model(x, name, y, groups, prior_err)
         loo_err = y - betas * loo_pred
@@ -397,12 +408,17 @@ def block_shrinkage(
     w2: np.ndarray,
     blocks: Sequence[Sequence[int]],
     default: float,
+    criterion: str = "median",
 ) -> np.ndarray:
     """Per-output shrinkage ``(M,)``: for each block the ``β_b`` of :data:`SHRINKAGES` with the
-    smallest mean per-trial LOO error norm of its outputs ``y[:, block]`` (LOO predictions
-    ``loo_pred``), set to 0 (the prior) unless it beats the prior by the one-standard-error rule
-    on that block alone; columns in no block keep ``default``. Where one coordinate's learned
-    deviation does not predict the held-out trials, that coordinate follows the prior."""
+    smallest median (``criterion="median"``) or mean (``"mean"``) per-trial LOO error norm of its
+    outputs ``y[:, block]`` (LOO predictions ``loo_pred``), set to 0 (the prior) unless the
+    ``β_b`` of the smallest mean beats the prior by the one-standard-error rule on that block
+    alone; columns in no block keep ``default``. Where one coordinate's learned deviation does
+    not predict the held-out trials, that coordinate follows the prior, by either criterion. The
+    median judges how much of the deviation to keep by the typical trial, as a motion is judged
+    by the median of its tests' errors, and not by the few trials a leave-one-out prediction
+    extrapolates to (docs/method.md §4.4)."""
     out = np.full(y.shape[1], float(default))
     beta = SHRINKAGES[:, None]
     for cols in blocks:
@@ -411,10 +427,12 @@ def block_shrinkage(
         a = w2 * (yb * yb).sum(axis=1)
         b = w2 * (yb * pb).sum(axis=1)
         c = w2 * (pb * pb).sum(axis=1)
-        err = np.sqrt(np.maximum(a - 2 * beta * b + beta**2 * c, 0.0)).mean(axis=1)
-        best = float(SHRINKAGES[int(np.argmin(err))])
-        keep = best > 0 and _beats_prior(yb, yb - best * pb, w2)
-        out[cols] = best if keep else 0.0
+        norms = np.sqrt(np.maximum(a - 2 * beta * b + beta**2 * c, 0.0))  # (β, N)
+        learned = float(SHRINKAGES[int(np.argmin(norms.mean(axis=1)))])
+        keep = learned > 0 and _beats_prior(yb, yb - learned * pb, w2)
+        if criterion == "median":
+            learned = float(SHRINKAGES[int(np.argmin(np.median(norms, axis=1)))])
+        out[cols] = learned if keep else 0.0
     return out
 
 
