@@ -126,7 +126,7 @@ class CoupledResidualModel:
         values: np.ndarray,
         group_size: int = 3,
         selection: str = "one-se",
-        block_criterion: str = "median",
+        block_criterion: str = "mean",
     ) -> CoupledResidualModel:
         """Fit on ``(N, f, D)`` training trajectories.
 

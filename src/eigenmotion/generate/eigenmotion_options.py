@@ -87,10 +87,11 @@ class EigenMotionOptions:
             candidates by leave-one-out (:func:`~eigenmotion.generate.gp.fit_shared_gp`):
             ``"one-se"`` (default: the one with the fewest effective degrees of freedom within
             one standard error of the smallest error) or ``"best"`` (the smallest error).
-        gp_shrinkage: how each coordinate's shrinkage of the coupled GP towards the prior is
+        gp_shrinkage: how much of each coordinate's learned deviation the coupled GP keeps,
             judged on the training trials (:func:`~eigenmotion.generate.gp.block_shrinkage`):
-            by the median of their leave-one-out error norms (``"median"``, default) or by
-            their mean (``"mean"``, the default before).
+            by the mean of their leave-one-out error norms (``"mean"``, default) or by their
+            median (``"median"``; whether a coordinate is learned at all is the mean's either
+            way).
     """
 
     npc: int = 4
@@ -107,7 +108,7 @@ class EigenMotionOptions:
     blend_group: str = "parameter"
     blend_choice: str = "interior"
     gp_selection: str = "one-se"
-    gp_shrinkage: str = "median"
+    gp_shrinkage: str = "mean"
 
     def __post_init__(self) -> None:
         choices = {

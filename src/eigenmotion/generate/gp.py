@@ -61,9 +61,9 @@ NOISES = (1e-3, 1e-2, 1e-1, 1.0, 10.0)
 SELECTIONS = ("one-se", "best")
 #: Levels whose band radii are calibrated.
 LEVELS = (0.5, 0.68, 0.8, 0.9, 0.95, 0.99)
-#: How :func:`block_shrinkage` judges a block's shrinkage on the training trials: by the median
-#: (default) or the mean of their leave-one-out error norms.
-SHRINKAGE_CRITERIA = ("median", "mean")
+#: How :func:`block_shrinkage` judges a block's shrinkage on the training trials: by the mean
+#: (default) or the median of their leave-one-out error norms.
+SHRINKAGE_CRITERIA = ("mean", "median")
 #: An output variance below this share of the largest is rounding (a standard deviation below
 #: 1e-8 of the largest): :func:`_without_rounding`.
 ROUNDING_SHARE = 1e-16
@@ -270,7 +270,7 @@ def fit_shared_gp(
     row_weights: np.ndarray | None = None,
     blocks: Sequence[Sequence[int]] | None = None,
     selection: str = "one-se",
-    block_criterion: str = "median",
+    block_criterion: str = "mean",
 ) -> SharedKernelGP:
     """Fit the GP of ``outputs`` on one of ``inputs``, every choice by leave-one-out.
 
@@ -408,10 +408,10 @@ def block_shrinkage(
     w2: np.ndarray,
     blocks: Sequence[Sequence[int]],
     default: float,
-    criterion: str = "median",
+    criterion: str = "mean",
 ) -> np.ndarray:
     """Per-output shrinkage ``(M,)``: for each block the ``β_b`` of :data:`SHRINKAGES` with the
-    smallest median (``criterion="median"``) or mean (``"mean"``) per-trial LOO error norm of its
+    smallest mean (``criterion="mean"``) or median (``"median"``) per-trial LOO error norm of its
     outputs ``y[:, block]`` (LOO predictions ``loo_pred``), set to 0 (the prior) unless the
     ``β_b`` of the smallest mean beats the prior by the one-standard-error rule on that block
     alone; columns in no block keep ``default``. Where one coordinate's learned deviation does
