@@ -199,16 +199,18 @@ def test_errors():
         gp.radius(0.999)
 
 
-def test_block_shrinkage_sends_unpredictable_outputs_to_the_prior():
+@pytest.mark.parametrize("criterion", ["mean", "median"])
+def test_block_shrinkage_sends_unpredictable_outputs_to_the_prior(criterion):
     """Outputs 0-2 follow the inputs, outputs 3-5 are noise independent of them: with one block
     per output set the noise block gets β = 0 (the prior, zero mean) and the other keeps its
-    learned mean; without blocks both share one β."""
+    learned mean, by either criterion (the median alone would keep β = 0.2 of the noise);
+    without blocks both share one β."""
     rng = np.random.default_rng(7)
     x, y = gp_data(rng, 60)
     noise = rng.normal(0, 1.0, (60, 3))
     outputs = np.concatenate([y, noise], axis=1)
     groups = [[0, 1, 2], [3, 4, 5]]
-    gp = fit_shared_gp({"x": x}, outputs, groups, blocks=groups)
+    gp = fit_shared_gp({"x": x}, outputs, groups, blocks=groups, block_criterion=criterion)
     query = rng.uniform(-1, 1, (20, 2))
     mean = gp.mean(query)
     np.testing.assert_array_equal(gp.dual[:, 3:], 0.0)
@@ -238,11 +240,10 @@ def test_block_shrinkage_factor_is_the_least_squares_choice():
     np.testing.assert_array_equal(block_shrinkage(y, loo, np.ones(30), [[0]], 0.3)[1:], 0.3)
 
 
-def test_the_median_criterion_keeps_what_most_trials_gain_and_not_what_the_prior_keeps():
+def test_the_median_criterion_keeps_what_most_trials_gain():
     """A block predicted exactly but for 6 of 30 trials, which its prediction overshoots by 4
     times their outputs (the trials a leave-one-out prediction extrapolates to): the mean of the
-    error norms shrinks the block, the median keeps all of it. A block the mean-criterion rule
-    sends to the prior stays there under the median."""
+    error norms shrinks the block, the median keeps all of it."""
     from eigenmotion.generate.gp import block_shrinkage
 
     rng = np.random.default_rng(9)
@@ -253,10 +254,6 @@ def test_the_median_criterion_keeps_what_most_trials_gain_and_not_what_the_prior
     mean = block_shrinkage(y, loo, w, [[0, 1]], 0.0, "mean")[0]
     assert 0.0 < mean < 0.9
     assert block_shrinkage(y, loo, w, [[0, 1]], 0.0, "median")[0] == 1.0
-    noise = rng.normal(size=(30, 2))
-    pred = rng.normal(size=(30, 2))  # predicts nothing
-    assert block_shrinkage(noise, pred, w, [[0, 1]], 0.0, "mean")[0] == 0.0
-    assert block_shrinkage(noise, pred, w, [[0, 1]], 0.0, "median")[0] == 0.0
     with pytest.raises(InputError, match="block_criterion"):
         fit_shared_gp({"x": np.zeros((4, 1))}, np.zeros((4, 3)), [[0]], block_criterion="mode")
 

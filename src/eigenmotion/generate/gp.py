@@ -523,9 +523,9 @@ def _radii(
     split-conformal finite-sample correction over the ``N`` held-out trials (level ``p`` read at
     ``p (N + 1) / N``). Levels the ``N`` trials cannot support (``p (N + 1) / N > 1``) use the
     tail of the standardised norm of a ``k``-group (``k`` the most coordinates with a variance
-    in a group) whose variance is estimated from ``N`` trials: ``sqrt(k F_{k, N-1})`` (the multivariate Student-t, :func:`error_norm_ppf`;
-    the χ of ``k`` degrees of freedom as ``N`` grows), scaled to the empirical quantile at the
-    highest supported level ``N / (N + 1)``."""
+    in a group) whose variance is estimated from ``N`` trials: ``sqrt(k F_{k, N-1})`` (the
+    multivariate Student-t, :func:`error_norm_ppf`; the χ of ``k`` degrees of freedom as ``N``
+    grows), scaled to the empirical quantile at the highest supported level ``N / (N + 1)``."""
     norms, dof = [], 0
     for cols in groups:
         cols = np.asarray(cols)

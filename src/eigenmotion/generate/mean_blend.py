@@ -35,6 +35,7 @@ import numpy as np
 
 from eigenmotion.errors import InputError
 from eigenmotion.generate.baselines import minimum_jerk_profile
+from eigenmotion.generate.chunks import MOTIONS_PER_CHUNK
 from eigenmotion.generate.distances import others_sq_distances, sq_distances
 from eigenmotion.generate.eigenmotion_options import (
     EigenMotionOptions,
@@ -245,8 +246,9 @@ def fit_blend(
         d2 = others_sq_distances(inputs)
         trusts.append(np.exp(-0.5 * d2.min(axis=1) / h_lin**2))
     coupled_err = coupled.loo_errors(values)
+    fixed = coupled.held_fixed
     for err in (coupled_err, *others):  # rounding noise: every mean ties, the GP alone is kept
-        err[..., coupled.held_fixed] = 0.0
+        err[..., fixed] = 0.0
     t = np.stack(trusts, axis=1)
     local: LocalChoice | InteriorChoice | None = None
     if opt.blend_choice == "local":
@@ -294,10 +296,6 @@ def _candidates(
     :func:`weight_grid` and that grid ``(G, K)``."""
     grid = np.asarray(weight_grid(len(others)))
     return np.stack([blend_errors(coupled_err, others, trust, w) for w in grid]), grid
-
-
-#: Motions blended per chunk (bounds the temporaries of a large batch).
-CHUNK = 512
 
 
 @dataclass(frozen=True, eq=False)
@@ -432,8 +430,8 @@ def blend_into(
         return fade_to_prior(out, starts, goals, plan, condition_on, d2)
     depth = coupled.local.depth(x)
     d2 = np.empty(out.shape[0])
-    for lo in range(0, out.shape[0], CHUNK):
-        sl = slice(lo, lo + CHUNK)
+    for lo in range(0, out.shape[0], MOTIONS_PER_CHUNK):
+        sl = slice(lo, lo + MOTIONS_PER_CHUNK)
         d2[sl] = _blend_sides(
             out[sl], starts[sl], goals[sl], x[sl], depth[sl], coupled.local, plan, condition_on
         )
@@ -484,8 +482,8 @@ def _blend(
     ``x`` from the nearest training input."""
     trust, trust_lin, w, d2 = plan.trust(x)
     ck = plan.kernel_cols
-    for lo in range(0, out.shape[0], CHUNK):
-        sl = slice(lo, lo + CHUNK)
+    for lo in range(0, out.shape[0], MOTIONS_PER_CHUNK):
+        sl = slice(lo, lo + MOTIONS_PER_CHUNK)
         s, g = starts[sl], goals[sl]
         gp = out[sl]  # the GP's mean, read before any write below
         k = None
