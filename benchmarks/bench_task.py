@@ -2,8 +2,9 @@
 
 Prints ``name: value`` lines: the real-time factor of the task (paper and closed-loop mode,
 minimum-jerk targets), the cost of one task step against its parts measured in the same run (one
-VDM RK4 step and one ``mj_step``; target: task step <= 1.5x their sum) and the projected wall time
-of a 100-condition sweep on 2 processes (target < 180 s).
+VDM RK4 step and the period's ``mj_step`` calls, ``PlantParams.substeps`` of them: 2 at the
+default 2 kHz physics; target: task step <= 1.5x their sum) and the projected wall time of a
+100-condition sweep on 2 processes (target < 180 s).
 
 ``mj_step`` is timed two ways: from the robot at rest with the ball falling free (no contact with
 the hands; ``*_mj_step_us``), and from the physics states the task itself visits, every 25th step
@@ -119,6 +120,7 @@ def main() -> None:
         steps = m["sim_time_s"] / 1e-3
         t_vdm, t_mj = min(p[0] for p in parts), min(p[1] for p in parts)
         t_mj_task = min(in_task)
+        n_mj = params.plant.substeps  # mj_step calls per control period
         print(f"{mode}_sim_time_s: {m['sim_time_s']:.2f}")
         print(f"{mode}_wall_time_s_median: {wall:.3f}")
         print(f"{mode}_wall_time_s_best: {best:.3f}")
@@ -128,11 +130,12 @@ def main() -> None:
         print(f"{mode}_vdm_step_us: {1e6 * t_vdm:.1f} (best of {len(parts)})")
         print(f"{mode}_mj_step_us: {1e6 * t_mj:.1f} (at rest, best of {len(parts)})")
         print(f"{mode}_mj_step_in_task_us: {1e6 * t_mj_task:.1f} (best of {len(in_task)})")
-        ratio = best / steps / (t_vdm + t_mj)
-        print(f"{mode}_step_ratio: {ratio:.2f} (best of / (VDM + mj_step at rest); target <= 1.5)")
-        ratio = best / steps / (t_vdm + t_mj_task)
-        print(f"{mode}_step_ratio_in_task: {ratio:.2f} (/ (VDM + mj_step in the task); <= 1.5)")
-        ratio = wall / steps / (t_vdm + t_mj)
+        print(f"{mode}_mj_steps_per_task_step: {n_mj}")
+        ratio = best / steps / (t_vdm + n_mj * t_mj)
+        print(f"{mode}_step_ratio: {ratio:.2f} (best of / (VDM + mj_steps at rest); target <= 1.5)")
+        ratio = best / steps / (t_vdm + n_mj * t_mj_task)
+        print(f"{mode}_step_ratio_in_task: {ratio:.2f} (/ (VDM + mj_steps in the task); <= 1.5)")
+        ratio = wall / steps / (t_vdm + n_mj * t_mj)
         print(f"{mode}_step_ratio_median: {ratio:.2f} (median task step / the parts at rest)")
         print(f"{mode}_success: {m['success']}")
         print(f"{mode}_grip_force_mean_N: {m['grip_force_mean_N']:.2f}")

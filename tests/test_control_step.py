@@ -6,15 +6,22 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+import pytest
 
 from eigenmotion.control.vdm import VDMOptions, make_data, make_vdm, point_states, vdm_step
 from eigenmotion.robot.model import rest_pose
 from eigenmotion.sim.control_step import ControlStep, control_step, fused
+from eigenmotion.robot.scene import SceneParams
 from eigenmotion.sim.plant import Plant, PlantParams
+from eigenmotion.sim.world import TaskWorld
+
+#: (physics step s, physics steps per control period): the default 2 kHz, 1 kHz and 4 kHz.
+RATES = [(5e-4, 2), (1e-3, 1), (2.5e-4, 4)]
 
 
-def _run(robot, options, stepper, n=150):
-    plant = Plant(robot, PlantParams(ft_noise=0.3, ft_seed=2))
+def _run(robot, options, stepper, n=150, rate=RATES[0]):
+    world = TaskWorld(scene=SceneParams(timestep=rate[0]))
+    plant = Plant(robot, PlantParams(ft_noise=0.3, ft_seed=2, substeps=rate[1]), world)
     q0 = rest_pose(robot)
     plant.reset(q0)
     vdm = make_vdm(robot, options=options)
@@ -47,11 +54,15 @@ def _three_calls(vdm, data, plant, targets, velocities, payload):
     return wrench
 
 
-def test_fused_step_is_wrenches_vdm_step_then_plant_step(robot):
+@pytest.mark.parametrize("rate", RATES)
+def test_fused_step_is_wrenches_vdm_step_then_plant_step(robot, rate):
+    """Bit for bit at every physics rate: the servo command renewed before each physics step
+    of the period and one F/T noise draw per physics step, as ``plant.step`` does them."""
     options = VDMOptions(damper="relative")
-    reference = _run(robot, options, _three_calls)[0]
+    reference = _run(robot, options, _three_calls, rate=rate)[0]
     for stepper in (_sensing, _given):
-        state, vdm, plant = _run(robot, options, stepper)
+        state, vdm, plant = _run(robot, options, stepper, rate=rate)
+        assert plant.params.substeps == rate[1]
         assert fused(vdm, plant)
         for a, b in zip(state, reference, strict=True):
             np.testing.assert_array_equal(a, b)
@@ -75,15 +86,16 @@ def test_bound_control_step_is_the_same(robot):
         np.testing.assert_array_equal(a, b)
 
 
-def test_fused_step_without_the_raw_physics_step(robot, monkeypatch):
+@pytest.mark.parametrize("rate", RATES[:2])
+def test_fused_step_without_the_raw_physics_step(robot, monkeypatch, rate):
     """Where MuJoCo's library cannot be called from the compiled step (``mujoco.mj_step``
-    after it), the same numbers."""
+    after it, every physics step of the period in Python), the same numbers."""
     from eigenmotion.sim import raw_step
 
     options = VDMOptions(damper="relative")
-    reference = _run(robot, options, _sensing)[0]
+    reference = _run(robot, options, _sensing, rate=rate)[0]
     monkeypatch.setattr(raw_step, "mj_step_address", lambda: 0)
-    state, _, plant = _run(robot, options, _sensing)
+    state, _, plant = _run(robot, options, _sensing, rate=rate)
     assert plant.physics_inputs[0] == 0
     for a, b in zip(state, reference, strict=True):
         np.testing.assert_array_equal(a, b)
@@ -94,7 +106,7 @@ def test_encoder_springs_fall_back_to_the_two_calls(robot):
     vdm = make_vdm(robot, options=options)
     plant = Plant(robot)
     assert not fused(vdm, plant)
-    assert not fused(make_vdm(robot), Plant(robot, PlantParams(substeps=2)))
+    assert fused(make_vdm(robot), Plant(robot, PlantParams(substeps=3)))
     assert fused(make_vdm(robot, options=replace(options, spring_state="vdm")), plant)
 
 

@@ -70,11 +70,16 @@ def test_tare_removes_a_sensor_bias(robot):
 
 
 def test_pressing_the_ball_gives_the_contact_force(robot):
+    from eigenmotion.robot.scene import SceneParams
+    from eigenmotion.sim.world import TaskWorld
+
     ball, _ = placed(robot)
     centre = np.array(ball.position)
     q_pre, err = palms_on_ball(robot, centre, ball.radius + 0.01)
     assert err < 1e-6
-    plant = Plant(robot)
+    # one physics step per control period, so that the per-period readings below are all of
+    # the steps the grip metric's windows average
+    plant = Plant(robot, PlantParams(substeps=1), TaskWorld(scene=SceneParams(timestep=1e-3)))
     plant.reset(q_pre)
     vdm = make_vdm(robot, gains=VDMGains.paper())  # soft springs, hands 10 cm inside the ball
     data = make_data(vdm, q_pre)
@@ -119,12 +124,10 @@ def test_bad_options(robot):
         PlantParams(substeps=0)
 
 
-def test_two_kilohertz_physics(robot):
-    from eigenmotion.robot.scene import SceneParams
-    from eigenmotion.sim.world import TaskWorld
-
-    world = TaskWorld(scene=SceneParams(timestep=5e-4))
-    plant = Plant(robot, PlantParams(substeps=2), world)
+def test_two_kilohertz_physics_by_default(robot):
+    plant = Plant(robot)
+    assert plant.model.opt.timestep == pytest.approx(5e-4)
+    assert plant.params.substeps == 2
     assert plant.dt == pytest.approx(1e-3)
     plant.reset(rest_pose(robot))
     for _ in range(100):
@@ -173,3 +176,29 @@ def test_palm_normal_forces_are_those_of_mj_contact_force(robot, cone):
         np.testing.assert_array_equal(plant.palm_normal_forces(), expected)
         touching += bool(np.all(expected > 0))
     assert touching > 100  # both palms pressed the ball for most of the run
+
+
+def test_after_period_runs_the_rest_of_the_period(robot):
+    """A period whose compiled call stopped after its first physics step, finished by
+    after_period, is plant.step's period: states, F/T noise and the grip window."""
+    from eigenmotion.sim.plant_kernel import servo_command
+    from eigenmotion.sim.raw_step import physics_step
+
+    q0 = rest_pose(robot)
+    q_des, v_des = q0 + 0.05, np.full(robot.nv, 0.1)
+    plants = [Plant(robot, PlantParams(ft_noise=0.5, ft_seed=3)) for _ in range(2)]
+    for plant in plants:
+        plant.reset(q0)
+    plants[0].step(q_des, v_des)
+    late = plants[1]
+    fixed = late.servo_inputs
+    servo_command(fixed[0], fixed[1], fixed[2], fixed[3], q_des, v_des, True)
+    status = physics_step(late.physics_inputs, fixed[2])
+    late.after_period(status, 1, q_des, v_des)
+    assert late.time == pytest.approx(plants[0].time) and late.time == pytest.approx(1e-3)
+    np.testing.assert_array_equal(late.data.qpos, plants[0].data.qpos)
+    np.testing.assert_array_equal(late.data.qvel, plants[0].data.qvel)
+    np.testing.assert_array_equal(late.wrist_wrenches(), plants[0].wrist_wrenches())
+    np.testing.assert_array_equal(
+        late.mean_palm_normal_forces(), plants[0].mean_palm_normal_forces()
+    )

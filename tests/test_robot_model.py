@@ -208,14 +208,14 @@ def test_scene_has_a_free_ball_stand_and_cameras(robot):
     data = mujoco.MjData(model)
     data.qpos[: robot.nq] = rest_pose(robot)
     data.ctrl[:] = rest_pose(robot)
-    for _ in range(500):
+    for _ in range(round(0.5 / model.opt.timestep)):
         mujoco.mj_step(model, data)
     adr = model.jnt_qposadr[joint]
     np.testing.assert_allclose(data.qpos[adr : adr + 3], placed(robot)[0].position, atol=2e-3)
     assert data.ncon >= 3
     # ... and it is free: a push moves it.
     data.xfrc_applied[ball, :3] = [0.0, 0.0, 10.0]
-    for _ in range(100):
+    for _ in range(round(0.1 / model.opt.timestep)):
         mujoco.mj_step(model, data)
     assert data.qpos[adr + 2] > placed(robot)[0].position[2] + 0.05
 

@@ -4,7 +4,7 @@ Built on the MuJoCo side only, with ``mujoco.MjSpec`` around the robot of
 :func:`eigenmotion.robot.mjspec.robot_spec` (made from the robot's own URDF or MJCF; Pinocchio
 reads the robot alone: it would drop or choke on the ball, see docs/method.md). The scene adds one
 servo actuator per active joint (``general`` actuators with position and velocity feedback whose
-gains the plant sets; the plant keeps the whole command within the effort limits), the world options (1 kHz,
+gains the plant sets; the plant keeps the whole command within the effort limits), the world options (2 kHz,
 implicit-in-velocity integration), a stand carrying the ball on three small supports and two
 cameras for 640x480 offscreen rendering (``front`` and ``three_quarter``), all placed from the
 robot's :class:`~eigenmotion.robot.model.TaskPlacement` unless given. A contact sensor per hand
@@ -60,7 +60,8 @@ class SceneParams:
     """World options and stand geometry.
 
     Attributes:
-        timestep: physics step, s (1 kHz default).
+        timestep: physics step, s (2 kHz default: two steps per 1 ms control period,
+            ``PlantParams.substeps``; docs/method.md §7.6).
         floor_height: floor z in the robot frame (origin on the waist axis), m; ``None``: from
             the robot's placement.
         support_radius: radius of the circle of the three ball supports on the stand, m.
@@ -69,7 +70,7 @@ class SceneParams:
         meshes: load the robot description's mesh visuals (only rendering needs them).
     """
 
-    timestep: float = 1e-3
+    timestep: float = 5e-4
     floor_height: float | None = None
     support_radius: float = 0.06
     support_size: float = 0.015

@@ -340,12 +340,12 @@ class _ControlStep:
             )  # fmt: skip
         if not self.logs:
             row = _NO_ROW
-        energy, radius, rate, status, sync, logged = closed_loop_table(
+        energy, radius, rate, status, done, sync, logged = closed_loop_table(
             *self._table_args, step, self._state, row
         )
         finish_advanced(vdm, data, energy)
         if status or self._noisy:
-            plant.after_step(status)
+            plant.after_period(status, done, data.q, data.v)
         return radius, rate, sync, logged
 
 

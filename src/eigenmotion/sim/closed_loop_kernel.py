@@ -20,7 +20,7 @@ from eigenmotion.control.vdm_kernel import vdm_rk4
 from eigenmotion.robot.tree import njit
 from eigenmotion.sim.array_table import f64, f64_2, f64_3, i64, i64_2, ints
 from eigenmotion.sim.contact_kernel import record_row
-from eigenmotion.sim.control_step import advance
+from eigenmotion.sim.control_step import advance, servo_steps
 from eigenmotion.sim.grip_kernel import (
     CONTACT,
     CONTACT_TIME,
@@ -33,9 +33,7 @@ from eigenmotion.sim.grip_kernel import (
     speed,
 )
 from eigenmotion.sim.plant_kernel import _palm_levers, environment, unpack
-from eigenmotion.sim.plant_kernel import servo as plant_servo
 from eigenmotion.sim.plant_table import plant_views
-from eigenmotion.sim.raw_step import physics_step
 
 
 @njit(cache=True)
@@ -168,9 +166,9 @@ def _control(fixed, plant, grip, plan, geometry, step, out):
 def closed_loop_act(plant, grip, plan, geometry, step, out, vdm, physics):
     """:func:`closed_loop_control`, then the VDM's RK4 step on its target, velocity and fed
     wrench and (unless it diverged) the servo command on the new set-points and the physics
-    step (:func:`~eigenmotion.sim.raw_step.physics_step` on ``physics``), the new state then
+    steps (:func:`~eigenmotion.sim.control_step.servo_steps` on ``physics``), the new state then
     copied to ``q``, ``v`` (:func:`~eigenmotion.sim.control_step.advance`); returns
-    ``(energy J, radius m, rate, the physics step's status (2: not run))``.
+    ``(energy J, radius m, rate, the physics step's status (2: not run), the steps done)``.
 
     ``vdm = (model, q, v, dt, k_p, k_d, f_fixed, q_out, v_out, a_out, max_energy)``: the VDM's
     kernel tuple, state, gains and buffers as :func:`vdm_rk4` takes them.
@@ -182,12 +180,11 @@ def closed_loop_act(plant, grip, plan, geometry, step, out, vdm, physics):
     target, velocity, _, fed, _ = out
     inputs = (target, velocity, k_p, k_d, False, f_fixed, fed)  # KernelInputs order
     energy = vdm_rk4(model, q, v, dt, inputs, q_out, v_out, a_out)
-    status = 2
+    status, done = 2, 0
     if energy <= max_energy:
-        plant_servo(fixed, idata, mdata, mj, q_out, v_out, True)
-        status = physics_step(physics, mdata)
+        status, done = servo_steps(fixed, idata, mdata, mj, q_out, v_out, physics)
         advance(q_out, v_out, q, v)
-    return energy, radius, rate, status
+    return energy, radius, rate, status, done
 
 
 #: The rows of the loop's table (:class:`~eigenmotion.sim.array_table.ArrayTable`) that
@@ -212,7 +209,7 @@ def closed_loop_table(plant, loop, step, vdm, row):
     and the physics step is done (status 0), log row ``i`` (:func:`_log_row`).
 
     Returns:
-        ``(energy J, radius m, rate, status, sync, logged)``: as :func:`closed_loop_act`, then
+        ``(energy J, radius m, rate, status, done, sync, logged)``: as :func:`closed_loop_act`, then
         whether the grip has events to record (a slip, or the contact found at this step:
         :meth:`GripController.sync <eigenmotion.sim.grip.GripController.sync>`) and whether
         the row was logged (0: no, 1: yes, 2: all but the grip forces, an empty window).
@@ -224,7 +221,7 @@ def closed_loop_table(plant, loop, step, vdm, row):
     scalars = f64(loop, 9)
     geometry = (i64(loop, 6), i64_2(loop, 7), i64(loop, 8), scalars[0], scalars[1], scalars[2])
     out = (f64_2(loop, 10), f64_2(loop, 11), f64_2(loop, 12), f64_2(loop, 13), f64_2(loop, 14))
-    energy, radius, rate, status = closed_loop_act(
+    energy, radius, rate, status, done = closed_loop_act(
         (fdata, idata, mdata, mj, sensordata), grip, plan, geometry, step, out, vdm, physics
     )
     state, t = grip[1], step[1]
@@ -232,7 +229,7 @@ def closed_loop_table(plant, loop, step, vdm, row):
     logged = 0
     if row[0] >= 0 and status == 0:
         logged = _log_row(plant, loop, row, step, out, vdm[1], radius, grip)
-    return energy, radius, rate, status, sync, logged
+    return energy, radius, rate, status, done, sync, logged
 
 
 @njit(cache=True)

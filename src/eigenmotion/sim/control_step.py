@@ -6,8 +6,9 @@
 ``vdm_step(vdm, data, p_d, v_d, wrench)`` and ``plant.step(data.q, data.v)``
 (``tests/test_control_step.py`` checks them bit for bit) without the Python between the compiled
 parts. It falls back to those two calls where the fused call
-does not apply: the Pinocchio backend, springs on the encoder state (docs/method.md §13 #2) or
-several physics steps per control step.
+does not apply: the Pinocchio backend or springs on the encoder state (docs/method.md §13 #2).
+With several physics steps per control step (``PlantParams.substeps``) the servo command is
+renewed before each of them, as ``plant.step`` does.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from eigenmotion.robot.tree import njit
 from eigenmotion.sim.array_table import ArrayTable, f64, f64_2, f64_3, i64, ints
 from eigenmotion.sim.contact_kernel import record_row
 from eigenmotion.sim.plant import Plant
-from eigenmotion.sim.plant_kernel import environment, unpack
+from eigenmotion.sim.plant_kernel import environment, physics_substeps, unpack
 from eigenmotion.sim.plant_kernel import servo as plant_servo
 from eigenmotion.sim.plant_table import plant_table, plant_views
 from eigenmotion.sim.raw_step import physics_step
@@ -52,6 +53,25 @@ def finish_advanced(vdm: VDMModel, data: VDMData, energy: float) -> None:
 
 
 @njit(cache=True)
+def servo_steps(fixed, idata, mdata, mj, q_des, v_des, physics):
+    """The plant's control period on the set-points ``q_des``, ``v_des`` (rad, rad/s): the servo
+    command (:func:`~eigenmotion.sim.plant_kernel.servo`) and the physics step
+    (:func:`~eigenmotion.sim.raw_step.physics_step`), once per physics substep; stops at a step
+    whose status is not 0. Returns ``(status, the physics steps done)``; the caller finishes the
+    period with :meth:`Plant.after_period <eigenmotion.sim.plant.Plant.after_period>`."""
+    substeps, done, status = physics_substeps(idata), 0, 0
+    while done < substeps:
+        plant_servo(fixed, idata, mdata, mj, q_des, v_des, True)
+        status = physics_step(physics, mdata)
+        if status == 2:  # (not run)
+            break
+        done += 1
+        if status:
+            break
+    return status, done
+
+
+@njit(cache=True)
 def _act(model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, servo, sense, physics, adv):
     """(When ``sense[0]``) the plant's wrist wrenches into the step's wrench
     (:func:`~eigenmotion.sim.plant_kernel.environment`), :func:`vdm_rk4`, then (unless it
@@ -59,20 +79,19 @@ def _act(model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, servo, sense,
     the physics step (``physics``: :attr:`Plant.physics_inputs
     <eigenmotion.sim.plant.Plant.physics_inputs>`) and, when ``adv``, the new state copied to
     ``q``, ``v`` (:func:`advance`); returns the energy and the physics step's status (2: not
-    run)."""
+    run) with the physics steps done (:func:`servo_steps`)."""
     fdata, idata, mdata, mj = servo
     fixed = unpack(fdata, idata)
     on, sensordata, share = sense
     if on:
         environment(fixed, idata, mdata, sensordata, mj[0], share, inputs[6])
     energy = vdm_rk4(model, q, v, dt, inputs, q_out, v_out, a_out)
-    status = 2
+    status, done = 2, 0
     if energy <= max_energy:
-        plant_servo(fixed, idata, mdata, mj, q_out, v_out, True)
-        status = physics_step(physics, mdata)
+        status, done = servo_steps(fixed, idata, mdata, mj, q_out, v_out, physics)
         if adv:
             advance(q_out, v_out, q, v)
-    return energy, status
+    return energy, status, done
 
 
 @njit(cache=True)
@@ -91,7 +110,6 @@ def fused(vdm: VDMModel, plant: Plant) -> bool:
     return (
         vdm.backend == "numba"
         and vdm.options.spring_state == "vdm"
-        and plant.params.substeps == 1
         and (vdm.robot is plant.robot or vdm.nv == plant.robot.nv)
     )
 
@@ -131,14 +149,14 @@ def control_step(
         wrench, share = np.empty((len(plant.sides), 6)), plant.payload_share(payload)
     inputs = kernel_inputs(vdm, data, p_d, v_d, wrench)
     opts = vdm.options
-    energy, status = _act(
+    energy, status, done = _act(
         vdm.kernel_tuple, data.q, data.v, opts.dt, inputs, data._q_new, data._v_new, data.a,
         opts.max_kinetic_energy, plant.servo_inputs, (sense, plant.sensor_data, share),
         plant.physics_inputs, False,
     )  # fmt: skip
     finish_step(vdm, data, energy)
     if status or plant.noisy:
-        plant.after_step(status)
+        plant.after_period(status, done, data.q, data.v)
     return wrench
 
 
@@ -181,11 +199,11 @@ class ControlStep:
         v_d = data._zero_targets if v_d is None else v_d
         inputs = (p_d, v_d, data.k_p, data.k_d, False, data._fixed, self._wrench)
         model, dt, max_energy, table = self._fixed
-        energy, status = _act_table(
+        energy, status, done = _act_table(
             model, data.q, data.v, dt, inputs, data._q_new, data._v_new, data.a, max_energy,
             table, self._share(payload),
         )  # fmt: skip
-        self._finish(energy, status)
+        self._finish(energy, status, done)
         return self._wrench
 
     def _share(self, payload: float | None) -> float:
@@ -201,12 +219,12 @@ class ControlStep:
             return float(payload)
         return self.plant.payload_share(payload)  # raises
 
-    def _finish(self, energy: float, status: int) -> None:
+    def _finish(self, energy: float, status: int, done: int) -> None:
         """Close the step the compiled call ran (:func:`finish_advanced`, then the plant's
-        :meth:`~eigenmotion.sim.plant.Plant.after_step` where it has work left)."""
+        :meth:`~eigenmotion.sim.plant.Plant.after_period` where it has work left)."""
         finish_advanced(self.vdm, self.data, energy)
         if status or self._noisy:
-            self.plant.after_step(status)
+            self.plant.after_period(status, done, self.data.q, self.data.v)
 
 
 #: The rows of :class:`ScheduledStep`'s table: the schedule's targets and velocities
@@ -223,11 +241,11 @@ def _scheduled(
     """:func:`_act_table` on row ``k`` of the schedule in ``loop`` (:data:`LAYOUT`), then, when
     ``row >= 0`` and the physics step is done, log row ``row`` (the plant's
     :func:`~eigenmotion.sim.contact_kernel.record_row`, the VDM's angles, the wrench); returns
-    the energy, the physics step's status and whether the row was logged (0: no, 1: yes, 2: all
-    but the grip forces, an empty window)."""
+    the energy, the physics step's status, the physics steps done and whether the row was
+    logged (0: no, 1: yes, 2: all but the grip forces, an empty window)."""
     wrench = f64_2(loop, 2)
     inputs = (f64_3(loop, 0)[k], f64_3(loop, 1)[k], k_p, k_d, False, fixed, wrench)
-    energy, status = _act_table(
+    energy, status, done = _act_table(
         model, q, v, dt, inputs, q_out, v_out, a_out, max_energy, plant, share
     )
     logged = 0
@@ -244,7 +262,7 @@ def _scheduled(
             for r in range(6):
                 wrist[row, h, r] = wrench[h, r]
         logged = 1 if full else 2
-    return energy, status, logged
+    return energy, status, done, logged
 
 
 class ScheduledStep(ControlStep):
@@ -289,12 +307,12 @@ class ScheduledStep(ControlStep):
                 log.add_measured(self.vdm, self.plant, data, wrench)
             return wrench
         model, dt, max_energy, table = self._fixed
-        energy, status, logged = _scheduled(
+        energy, status, done, logged = _scheduled(
             model, data.q, data.v, dt, data.k_p, data.k_d, data._fixed, data._q_new,
             data._v_new, data.a, max_energy, table, self._loop.table, k, self._share(payload),
             log.i if log_row else -1,
         )  # fmt: skip
-        self._finish(energy, status)
+        self._finish(energy, status, done)
         if logged:
             log.added(self.vdm, self.plant, logged)
         elif log_row:

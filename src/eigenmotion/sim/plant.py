@@ -34,8 +34,6 @@ VDM's compiled step, and with them the physics step (:mod:`eigenmotion.sim.raw_s
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import mujoco
 import numpy as np
 
@@ -59,83 +57,11 @@ from eigenmotion.sim.plant_kernel import (
     servo_command,
     wrist_wrenches,
 )
+from eigenmotion.sim.plant_params import FT_NOISE_LEVER, PlantParams, ServoGains
 from eigenmotion.sim.raw_step import physics_inputs, physics_step
 from eigenmotion.sim.world import TaskWorld
 
-#: Torque-noise lever of a scalar ``PlantParams.ft_noise``: σ_τ = σ_F × 0.04 m (the ratio of the
-#: torque to force resolution of a small six-axis wrist sensor).
-FT_NOISE_LEVER = 0.04
-
-
-@dataclass(frozen=True)
-class ServoGains:
-    """Independent joint servo gains (docs/method.md §7 step 6).
-
-    Attributes:
-        k_p: position gain of every joint, N·m/rad; k_d: velocity gain, N·m·s/rad; ``None``
-            (default): the robot config's per-joint gains.
-        gravity_feedforward: add g(q) of the robot model.
-        velocity_feedforward: add k_d q̇_d (track the set-point velocity, not only damp).
-    """
-
-    k_p: float | None = None
-    k_d: float | None = None
-    gravity_feedforward: bool = True
-    velocity_feedforward: bool = True
-
-
-@dataclass(frozen=True)
-class PlantParams:
-    """Plant options.
-
-    Attributes:
-        servo: joint servo gains.
-        substeps: physics steps per control step (2 with ``scene.timestep = 0.5 ms`` runs the
-            physics at 2 kHz under a 1 kHz controller).
-        ft_compensation: ``"dynamic"`` (hand weight + inertial wrench), ``"static"`` (weight
-            only) or ``"none"``.
-        sensor_bias: simulated constant offset ``(K, 6)`` added to the raw F/T readings (site
-            frame), to exercise :meth:`Plant.tare`; zeros by default.
-        ft_noise: standard deviation of the white noise on the raw F/T readings: one number σ
-            (N on the three force axes, σ · :data:`FT_NOISE_LEVER` N·m on the torques) or six
-            per-axis values (fx, fy, fz N, tx, ty, tz N·m); a fresh draw every physics step.
-        ft_seed: seed of that noise.
-        friction_cone, impratio: MuJoCo's friction cone (``"elliptic"`` or ``"pyramidal"``) and
-            the ratio of frictional to normal constraint impedance. MuJoCo's defaults
-            (pyramidal, 1) let a squeezed object creep down between the palms at a fraction
-            of the friction limit; elliptic cones with impratio 10 (MuJoCo's advice for
-            grasping) hold it until the friction limit.
-        noslip_iterations: MuJoCo's no-slip solver iterations (0: off).
-    """
-
-    servo: ServoGains = field(default_factory=ServoGains)
-    substeps: int = 1
-    ft_compensation: str = "dynamic"
-    sensor_bias: tuple[tuple[float, ...], ...] = ()
-    ft_noise: float | tuple[float, ...] = 0.0
-    ft_seed: int = 0
-    friction_cone: str = "elliptic"
-    impratio: float = 10.0
-    noslip_iterations: int = 0
-
-    def noise_sigma(self) -> np.ndarray:
-        """Per-axis F/T noise σ ``(6,)`` (N, N·m)."""
-        sigma = np.atleast_1d(np.asarray(self.ft_noise, dtype=float))
-        if sigma.size == 1:
-            sigma = np.concatenate([np.full(3, sigma[0]), np.full(3, sigma[0] * FT_NOISE_LEVER)])
-        return sigma
-
-    def __post_init__(self) -> None:
-        if self.ft_compensation not in ("dynamic", "static", "none"):
-            raise InputError(
-                f"ft_compensation must be 'dynamic', 'static' or 'none', got "
-                f"{self.ft_compensation!r}"
-            )
-        if self.substeps < 1:
-            raise InputError("substeps must be >= 1")
-        sigma = np.atleast_1d(np.asarray(self.ft_noise, dtype=float))
-        if sigma.size not in (1, 6) or not np.all(np.isfinite(sigma)) or np.any(sigma < 0):
-            raise InputError(f"ft_noise must be one σ >= 0 or six, got {self.ft_noise!r}")
+__all__ = ["FT_NOISE_LEVER", "Plant", "PlantParams", "ServoGains", "started_plant"]
 
 
 class Plant:
@@ -280,6 +206,7 @@ class Plant:
             levers,
             COMPENSATION[self.params.ft_compensation],
             self._noisy,
+            self.params.substeps,
         )
         self._servo_inputs = (*self._fixed, self._buffer, self._mj)
         self._physics = physics_inputs(self.model, d, self.sides, self._vadr, self._grip)
@@ -387,7 +314,27 @@ class Plant:
                 contact.efc_address, dims, d.efc_force, self._pyramidal, self._grip,
             )  # fmt: skip
         if self._noisy:
-            self._noise[:] = self._rng.standard_normal(self._noise.shape) * self._noise_sigma
+            self._draw_noise()
+
+    def _draw_noise(self) -> None:
+        self._noise[:] = self._rng.standard_normal(self._noise.shape) * self._noise_sigma
+
+    def after_period(self, status: int, done: int, q_des: np.ndarray, v_des: np.ndarray) -> None:
+        """Finish a control period whose compiled call (:func:`~eigenmotion.sim.control_step.
+        servo_steps`) ran ``done`` of its :attr:`PlantParams.substeps` physics steps on the
+        set-points ``q_des``, ``v_des`` (rad, rad/s) and stopped with ``status``: the last step's
+        :meth:`after_step` (``status`` 1; 2: that step is run here), the F/T noise draws of the
+        steps done, then the period's remaining steps as :meth:`step` runs them."""
+        if status:
+            self.after_step(status)  # (its own noise draw)
+            done += status == 2
+        if self._noisy:
+            for _ in range(done - (status != 0)):
+                self._draw_noise()
+        fixed, mj = self._fixed, self._mj
+        for _ in range(self.params.substeps - done):
+            servo_command(fixed[0], fixed[1], self._buffer, mj, q_des, v_des, True)
+            self.physics_step()
 
     def servo_feedback(self, q: np.ndarray, v: np.ndarray, q_des: np.ndarray) -> np.ndarray:
         """The servo feedback K_s (q_d − q) − D_s q̇ ``(nv,)`` N·m (the actuators' force)."""

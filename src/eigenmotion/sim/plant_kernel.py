@@ -135,6 +135,7 @@ def pack(
     levers: tuple[np.ndarray, np.ndarray],
     mode: int,
     noisy: bool,
+    substeps: int = 1,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The fixed inputs of the kernels as one float and one int array (the kernels unpack them
     with :func:`unpack`; a call then types three arrays instead of some thirty).
@@ -151,6 +152,7 @@ def pack(
         levers: ``(3K,)`` joints and ``(3K, 3)`` offsets of each hand's thumb, pinky and wrist
             points (empty: the robot lacks them).
         mode: :data:`COMPENSATION` code of the wrist wrenches; noisy: add the F/T noise.
+        substeps: physics steps per control period (:func:`physics_substeps` reads it).
     """
     n, k = tree.n, len(wrist[0])
     floats = [
@@ -161,6 +163,7 @@ def pack(
     lever_joint = np.asarray(levers[0]) if len(levers[0]) else np.full(3 * k, -1)
     need = _subtrees(tree.parent, np.asarray(wrist[0]))
     header = [n, k, int(len(levers[0]) == 3 * k), *np.asarray(flags, dtype=int), mode, noisy]
+    header.append(substeps)
     ints = [header, tree.parent, index, wrist[0], need, sensors[0], lever_joint]
     return (
         np.concatenate([np.ravel(np.asarray(x, dtype=float)) for x in floats]),
@@ -209,7 +212,7 @@ def unpack(fdata, idata):
     raw_bias = fdata[a8:a9].reshape((k, 6))
     gains = fdata[a9:a10].reshape((3, n))
     lever_offset = fdata[a10 : a10 + 9 * k].reshape((3 * k, 3))
-    at = 8  # after the header: n, K, has_levers, flags (3), mode, noisy
+    at = 9  # after the header: n, K, has_levers, flags (3), mode, noisy, substeps
     parent = idata[at : at + n]
     at += n
     index = idata[at : at + 3 * n].reshape((3, n))
@@ -226,6 +229,12 @@ def unpack(fdata, idata):
         tree, gravity, wrist, wrist_offset, wrist_rotation, need, sensor_index, raw_bias, gains,
         lever_joint, lever_offset, index, flags, has_levers,
     )  # fmt: skip
+
+
+@njit(cache=True)
+def physics_substeps(idata):
+    """The physics steps per control period :func:`pack` packed."""
+    return idata[8]
 
 
 @njit(cache=True)
