@@ -10,8 +10,8 @@ import pytest
 
 from eigenmotion.control.vdm import VDMOptions, make_data, make_vdm, point_states, vdm_step
 from eigenmotion.robot.model import rest_pose
-from eigenmotion.sim.control_step import ControlStep, control_step, fused
 from eigenmotion.robot.scene import SceneParams
+from eigenmotion.sim.control_step import ControlStep, control_step, fused
 from eigenmotion.sim.plant import Plant, PlantParams
 from eigenmotion.sim.world import TaskWorld
 
