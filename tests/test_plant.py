@@ -202,3 +202,13 @@ def test_after_period_runs_the_rest_of_the_period(robot):
     np.testing.assert_array_equal(
         late.mean_palm_normal_forces(), plants[0].mean_palm_normal_forces()
     )
+
+
+def test_a_physics_rate_off_the_control_period_is_refused(robot):
+    from eigenmotion.robot.scene import SceneParams
+    from eigenmotion.sim.plant import started_plant
+    from eigenmotion.sim.world import TaskWorld
+
+    world = TaskWorld(scene=SceneParams(timestep=1e-3))  # 1 ms × the default 2 substeps
+    with pytest.raises(InputError, match=r"control period 0.002 s .*substeps 2"):
+        started_plant(robot, PlantParams(), world, rest_pose(robot), 1, 1e-3)

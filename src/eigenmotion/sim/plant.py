@@ -535,5 +535,8 @@ def started_plant(
     plant.reset(q0)
     plant.tare(tare_steps, q0)
     if abs(plant.dt - control_dt) > 1e-12:
-        raise InputError(f"VDM dt {control_dt} s differs from the plant's {plant.dt} s")
+        raise InputError(
+            f"VDM dt {control_dt} s differs from the plant's control period {plant.dt} s (scene "
+            f"timestep {plant.model.opt.timestep} s × PlantParams.substeps {plant.params.substeps})"
+        )
     return plant
