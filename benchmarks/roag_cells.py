@@ -73,7 +73,7 @@ VARIANTS = {
         blend="kernel+linear", linear_trust="spread", blend_choice="local"
     ),
     "EM-global": EigenMotionOptions(blend_choice="global"),
-    "EM-median-shrinkage": EigenMotionOptions(gp_shrinkage="median"),
+    "EM-mean-shrinkage": EigenMotionOptions(gp_shrinkage="mean"),
 }
 EDGES = (("row", 0), ("row", 6), ("column", 0), ("column", 6))
 

@@ -89,9 +89,8 @@ class EigenMotionOptions:
             one standard error of the smallest error) or ``"best"`` (the smallest error).
         gp_shrinkage: how much of each coordinate's learned deviation the coupled GP keeps,
             judged on the training trials (:func:`~eigenmotion.generate.gp.block_shrinkage`):
-            by the mean of their leave-one-out error norms (``"mean"``, default) or by their
-            median (``"median"``; whether a coordinate is learned at all is the mean's either
-            way).
+            by the median of their leave-one-out error norms (``"median"``, default) or by their
+            mean (``"mean"``); whether a coordinate is learned at all is the mean's either way.
     """
 
     npc: int = 4
@@ -108,7 +107,7 @@ class EigenMotionOptions:
     blend_group: str = "parameter"
     blend_choice: str = "interior"
     gp_selection: str = "one-se"
-    gp_shrinkage: str = "mean"
+    gp_shrinkage: str = "median"
 
     def __post_init__(self) -> None:
         choices = {
