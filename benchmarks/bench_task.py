@@ -7,7 +7,7 @@ default 2 kHz physics; target: task step <= 1.5x their sum) and the projected wa
 100-condition sweep on 2 processes (target < 180 s).
 
 ``mj_step`` is timed two ways: from the robot at rest with the ball falling free (no contact with
-the hands; ``*_mj_step_us``), and from the physics states the task itself visits, every 25th step
+the hands; ``*_mj_step_us``), and from the physics states the task itself visits, every 25th physics step
 of the same task recorded and stepped again (``*_mj_step_in_task_us``; the held ball's contacts
 make MuJoCo's step 1.2-1.5x dearer; the recording run takes the Python ``mujoco.mj_step``, the
 timed runs MuJoCo's C ``mj_step`` inside the compiled control step, the same states bit for
@@ -117,7 +117,7 @@ def main() -> None:
         m = runs[-1].metrics
         walls = [r.metrics["wall_time_s"] for r in runs]
         wall, best = float(np.median(walls)), min(walls)
-        steps = m["sim_time_s"] / 1e-3
+        steps = m["sim_time_s"] / params.vdm_options.dt  # control periods
         t_vdm, t_mj = min(p[0] for p in parts), min(p[1] for p in parts)
         t_mj_task = min(in_task)
         n_mj = params.plant.substeps  # mj_step calls per control period

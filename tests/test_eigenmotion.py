@@ -344,6 +344,15 @@ def test_save_load_round_trip(tmp_path):
         s, g = np.full((8, 3), 0.1), np.full((8, 3), 0.4)
         np.testing.assert_array_equal(loaded.generate(s, g).positions, m.generate(s, g).positions)
         assert loaded.generate(s, g).duration == m.generate(s, g).duration
+    # a file written before gp_shrinkage existed was fitted with the mean criterion
+    m = EigenMotion.fit(random_trials(11), options=EigenMotionOptions(gp_shrinkage="mean"))
+    with np.load(m.save(tmp_path / "old.npz"), allow_pickle=False) as f:
+        arrays = {k: f[k] for k in f.files}
+    header = json.loads(str(arrays["header"]))
+    del header["options"]["gp_shrinkage"]
+    arrays["header"] = np.array(json.dumps(header))
+    np.savez(tmp_path / "older.npz", **arrays)
+    assert EigenMotion.load(tmp_path / "older.npz").options.gp_shrinkage == "mean"
     (tmp_path / "bad.npz").write_bytes(b"not a zip")
     with pytest.raises(DataFormatError, match=r"bad\.npz"):
         EigenMotion.load(tmp_path / "bad.npz")

@@ -193,8 +193,8 @@ def test_after_period_runs_the_rest_of_the_period(robot):
     late = plants[1]
     fixed = late.servo_inputs
     servo_command(fixed[0], fixed[1], fixed[2], fixed[3], q_des, v_des, True)
-    status = physics_step(late.physics_inputs, fixed[2])
-    late.after_period(status, 1, q_des, v_des)
+    status = physics_step(late.physics_inputs, fixed[2])  # (2: not run, as servo_steps reports)
+    late.after_period(status, 0 if status == 2 else 1, q_des, v_des)
     assert late.time == pytest.approx(plants[0].time) and late.time == pytest.approx(1e-3)
     np.testing.assert_array_equal(late.data.qpos, plants[0].data.qpos)
     np.testing.assert_array_equal(late.data.qvel, plants[0].data.qvel)

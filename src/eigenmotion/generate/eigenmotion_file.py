@@ -27,6 +27,8 @@ from eigenmotion.generate.pca import ParameterPCA, fit_pca
 from eigenmotion.generate.regression import KernelRidge
 
 FORMAT_VERSION = 1
+#: Options a file written before they existed was fitted with (their defaults then).
+_BEFORE_OPTIONS = {"gp_shrinkage": "mean"}
 
 #: The model class (:class:`~eigenmotion.generate.eigenmotion.EigenMotion`), passed in by it.
 M = TypeVar("M")
@@ -110,7 +112,7 @@ def load_eigenmotion(cls: type[M], path: str | Path) -> M:
         if header.get("coupled") is not None:
             coupled = CoupledResidualModel.from_saved(header["coupled"], data, "coupled_")
         model = cls(  # type: ignore[call-arg]  (cls is EigenMotion)
-            options=EigenMotionOptions(**header["options"]),
+            options=EigenMotionOptions(**{**_BEFORE_OPTIONS, **header["options"]}),
             parameter_names=tuple(header["parameter_names"]),
             point_names=None if points is None else tuple(points),
             values=data["values"],

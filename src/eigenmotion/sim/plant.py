@@ -291,7 +291,7 @@ class Plant:
     def physics_inputs(self) -> tuple:
         """What :func:`~eigenmotion.sim.raw_step.physics_step` takes besides the kernels'
         buffer (for a caller that runs it inside its own compiled step, then
-        :meth:`after_step` when it returns non-zero or :attr:`noisy`)."""
+        :meth:`after_period` when it returns non-zero or :attr:`noisy`)."""
         return self._physics
 
     @property
@@ -459,9 +459,10 @@ class Plant:
 
     def mean_palm_normal_forces(self) -> np.ndarray:
         """Mean of :meth:`palm_normal_forces` over the physics steps since the last call (or
-        the reset or tare), ``(K,)`` N: the grip a force sensor of that bandwidth reports. MuJoCo's soft
-        contact between a ball and two stiff palms can alternate step to step by several N around
-        its mean while neither moves; the mean over a few steps is the physical squeeze."""
+        the reset or tare), ``(K,)`` N: the grip a force sensor of that bandwidth reports. MuJoCo's
+        soft contact between a ball and two stiff palms can alternate step to step by several N
+        around its mean while a palm slips about its normal (docs/method.md §7.6); the mean over
+        a few steps is the physical squeeze."""
         k, n = len(self.sides), self._grip[-1]
         if n == 0:
             return self.palm_normal_forces()
