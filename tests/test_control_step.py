@@ -145,3 +145,32 @@ def test_scheduled_step_logs_what_the_python_loop_logs(robot, monkeypatch):
     for other in runs:
         for name in (*columns, "object_target", "grip_force", "points"):
             np.testing.assert_array_equal(getattr(compiled.log, name), getattr(other.log, name))
+
+
+@pytest.mark.parametrize("mode", ["paper", "closed_loop"])
+def test_missed_palm_contacts_finish_the_period_in_python(robot, monkeypatch, mode):
+    """With no palm-sensor slots every physics step with a palm contact reports the contacts
+    missed (status 1), the first step of a period too: the plant then reads MuJoCo's contact
+    arrays and runs the rest of the period in Python (``Plant.after_period``). The task is the
+    same bit for bit."""
+    from eigenmotion.sim import raw_step
+    from eigenmotion.sim.targets import minimum_jerk_targets
+    from eigenmotion.sim.task import TaskParams, run_task
+
+    targets = minimum_jerk_targets(robot)
+    noisy = PlantParams(ft_noise=0.3, ft_seed=1)  # (one draw per physics step on both paths)
+    params = TaskParams(mode=mode, hold_time=0.2, final_hold_time=0.1, plant=noisy)
+    reference = run_task(robot, targets, params)
+    finish, early = Plant.after_period, []
+
+    def watched(self, status, done, q_des, v_des):
+        early.append(status == 1 and done < self.params.substeps)
+        finish(self, status, done, q_des, v_des)
+
+    monkeypatch.setattr(Plant, "after_period", watched)
+    monkeypatch.setattr(raw_step, "PALM_CONTACT_SLOTS", 0)
+    missed = run_task(robot, targets, params)
+    assert sum(early) > 100  # periods stopped after their first step
+    assert reference.log.grip_force.max() > 1.0  # the ball held
+    for name in ("times", "q", "q_vdm", "wrist", "ball_position", "ball_quat", "grip_force"):
+        np.testing.assert_array_equal(getattr(missed.log, name), getattr(reference.log, name))
