@@ -134,12 +134,18 @@ def test_effort_limits_bound_the_whole_servo_command(tmp_path):
     plant = Plant(robot, world=TaskWorld(scene=SceneParams(meshes=False)))
     q0 = rest_pose(robot)
     plant.reset(q0, np.array([100.0, 0.0, 0.0]))
-    worst = 0.0
+    commands, physics_step = [], plant.physics_step
+
+    def watched() -> None:  # the command of every physics step, each substep of a period
+        physics_step()
+        commands.append(float(np.abs(plant.joint_command()).max()))
+
+    plant.physics_step = watched
     for k in range(300):  # a fast commanded swing of every joint
         s = np.sin(0.02 * k)
         plant.step(q0 + 0.4 * s, np.full(robot.nv, 8.0 * np.cos(0.02 * k)))
-        worst = max(worst, float(np.abs(plant.joint_command()).max()))
-    assert 2.5 < worst <= 3.0 + 1e-9
+    assert len(commands) == 300 * plant.params.substeps
+    assert 2.5 < max(commands) <= 3.0 + 1e-9
 
 
 def test_bad_joint_configs(tmp_path):
