@@ -9,8 +9,9 @@ from eigenmotion.control.vdm import VDMGains, make_data, make_vdm, point_states,
 from eigenmotion.errors import InputError
 from eigenmotion.robot.ik import palms_on_ball
 from eigenmotion.robot.model import rest_pose
-from eigenmotion.robot.scene import BallParams, placed
-from eigenmotion.sim.plant import Plant, PlantParams, ServoGains
+from eigenmotion.robot.scene import BallParams, SceneParams, placed
+from eigenmotion.sim.plant import Plant, PlantParams, ServoGains, started_plant
+from eigenmotion.sim.world import TaskWorld
 
 
 def test_servo_tracks_a_set_point(robot):
@@ -70,9 +71,6 @@ def test_tare_removes_a_sensor_bias(robot):
 
 
 def test_pressing_the_ball_gives_the_contact_force(robot):
-    from eigenmotion.robot.scene import SceneParams
-    from eigenmotion.sim.world import TaskWorld
-
     ball, _ = placed(robot)
     centre = np.array(ball.position)
     q_pre, err = palms_on_ball(robot, centre, ball.radius + 0.01)
@@ -139,8 +137,6 @@ def test_two_kilohertz_physics_by_default(robot):
 def test_plant_simulates_the_world_ball(robot):
     import mujoco
 
-    from eigenmotion.sim.world import TaskWorld
-
     world = TaskWorld(ball=BallParams(mass=0.5, position=(0.42, 0.01, 0.22)))
     plant = Plant(robot, world=world)
     assert plant.model.body_mass[plant.ball_body] == pytest.approx(0.5)
@@ -205,10 +201,6 @@ def test_after_period_runs_the_rest_of_the_period(robot):
 
 
 def test_a_physics_rate_off_the_control_period_is_refused(robot):
-    from eigenmotion.robot.scene import SceneParams
-    from eigenmotion.sim.plant import started_plant
-    from eigenmotion.sim.world import TaskWorld
-
     world = TaskWorld(scene=SceneParams(timestep=1e-3))  # 1 ms × the default 2 substeps
     with pytest.raises(InputError, match=r"control period 0.002 s .*substeps 2"):
         started_plant(robot, PlantParams(), world, rest_pose(robot), 1, 1e-3)

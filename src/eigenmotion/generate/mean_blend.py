@@ -35,7 +35,6 @@ import numpy as np
 
 from eigenmotion.errors import InputError
 from eigenmotion.generate.baselines import minimum_jerk_profile
-from eigenmotion.generate.chunks import MOTIONS_PER_CHUNK
 from eigenmotion.generate.distances import others_sq_distances, sq_distances
 from eigenmotion.generate.eigenmotion_options import (
     EigenMotionOptions,
@@ -415,7 +414,8 @@ def blend_into(
 ) -> np.ndarray:
     """Blend the other means into the GP's motions ``out`` ``(B, f, D)`` in place, fade the
     result to minimum jerk beyond the demonstrations' reach (:func:`fade_to_prior`) and return
-    it.
+    it. Its temporaries are the batch's size: ``EigenMotion`` passes a large batch in chunks
+    (:mod:`~eigenmotion.generate.chunks`).
 
     Args:
         out: the coupled GP's mean motions for flat ``(B, D)`` ``starts`` and ``goals``.
@@ -429,12 +429,7 @@ def blend_into(
         d2 = _blend(out, starts, goals, x, plan, local, condition_on)
         return fade_to_prior(out, starts, goals, plan, condition_on, d2)
     depth = coupled.local.depth(x)
-    d2 = np.empty(out.shape[0])
-    for lo in range(0, out.shape[0], MOTIONS_PER_CHUNK):
-        sl = slice(lo, lo + MOTIONS_PER_CHUNK)
-        d2[sl] = _blend_sides(
-            out[sl], starts[sl], goals[sl], x[sl], depth[sl], coupled.local, plan, condition_on
-        )
+    d2 = _blend_sides(out, starts, goals, x, depth, coupled.local, plan, condition_on)
     return fade_to_prior(out, starts, goals, plan, condition_on, d2)
 
 
@@ -448,7 +443,7 @@ def _blend_sides(
     plan: BlendPlan,
     condition_on: str,
 ) -> np.ndarray:
-    """:func:`_blend` of one chunk with an interior choice: every motion from the outside plan,
+    """:func:`_blend` with an interior choice: every motion from the outside plan,
     and those inside or on the margin mixed with the inside plan's motion at the choice's
     :meth:`~eigenmotion.generate.interior_blend.InteriorChoice.ramp` (the blend is linear in
     its weights); ``depth`` ``(b,)`` the goals' depths; returns the squared distances ``(b,)``
@@ -482,25 +477,21 @@ def _blend(
     ``x`` from the nearest training input."""
     trust, trust_lin, w, d2 = plan.trust(x)
     ck = plan.kernel_cols
-    for lo in range(0, out.shape[0], MOTIONS_PER_CHUNK):
-        sl = slice(lo, lo + MOTIONS_PER_CHUNK)
-        s, g = starts[sl], goals[sl]
-        gp = out[sl]  # the GP's mean, read before any write below
-        k = None
-        if plan.kernel is not None:
-            ks = plan.kernel(s[:, ck], g[:, ck], condition_on, None if w is None else w[sl])
-            kw = plan.kernel_weights if local is None else local[sl, 0][:, None, ck]
-            k = (trust[sl, None, None] * kw) * (ks.transpose(1, 2, 0) - gp[:, :, ck])
-        if plan.linear is not None:
-            # [s; g] (b, 2, D): a view of the inputs when they are start and goal
-            if condition_on == "goal":
-                pair = np.stack((s, g), axis=1)
-            else:
-                pair = x[sl].reshape(-1, 2, s.shape[1])
-            loc = None if local is None else local[sl, -1]
-            _add_linear(out[sl], pair, x[sl], trust_lin[sl], plan.linear, loc)
-        if k is not None:
-            out[sl, :, ck] += k
+    k = None  # (computed from the GP's mean before any write below)
+    if plan.kernel is not None:
+        ks = plan.kernel(starts[:, ck], goals[:, ck], condition_on, w)
+        kw = plan.kernel_weights if local is None else local[:, 0][:, None, ck]
+        k = (trust[:, None, None] * kw) * (ks.transpose(1, 2, 0) - out[:, :, ck])
+    if plan.linear is not None:
+        # [s; g] (B, 2, D): a view of the inputs when they are start and goal
+        if condition_on == "goal":
+            pair = np.stack((starts, goals), axis=1)
+        else:
+            pair = x.reshape(-1, 2, starts.shape[1])
+        loc = None if local is None else local[:, -1]
+        _add_linear(out, pair, x, trust_lin, plan.linear, loc)
+    if k is not None:
+        out[:, :, ck] += k
     return d2
 
 

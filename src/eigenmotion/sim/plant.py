@@ -260,8 +260,14 @@ class Plant:
         q_des = self._set_point(q_des, "q_des (rad)")
         feedforward = v_des is not None
         v_des = self._set_point(v_des, "v_des (rad/s)") if feedforward else self._zero_v
+        self._physics_steps(self.params.substeps, q_des, v_des, feedforward)
+
+    def _physics_steps(
+        self, n: int, q_des: np.ndarray, v_des: np.ndarray, feedforward: bool
+    ) -> None:
+        """``n`` physics steps, each after the servo command on the set-points."""
         fixed, mj = self._fixed, self._mj
-        for _ in range(self.params.substeps):
+        for _ in range(n):
             servo_command(fixed[0], fixed[1], self._buffer, mj, q_des, v_des, feedforward)
             self.physics_step()
 
@@ -331,10 +337,7 @@ class Plant:
         if self._noisy:
             for _ in range(done - (status != 0)):
                 self._draw_noise()
-        fixed, mj = self._fixed, self._mj
-        for _ in range(self.params.substeps - done):
-            servo_command(fixed[0], fixed[1], self._buffer, mj, q_des, v_des, True)
-            self.physics_step()
+        self._physics_steps(self.params.substeps - done, q_des, v_des, True)
 
     def servo_feedback(self, q: np.ndarray, v: np.ndarray, q_des: np.ndarray) -> np.ndarray:
         """The servo feedback K_s (q_d − q) − D_s q̇ ``(nv,)`` N·m (the actuators' force)."""
